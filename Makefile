@@ -1,0 +1,30 @@
+# Fresh-machine entry points. Each target creates the virtual environment on first use.
+#   make demo    the main job (for now: the simulator demo, headless)
+#   make test    the test suite
+#   make bench   the benchmarks (figures go to bench/RESULTS.md by hand)
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+# DDS stays on this machine, in a private domain.
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+export ROS_DOMAIN_ID ?= 42
+
+.PHONY: demo test bench venv
+venv: $(VENV)/.installed
+
+$(VENV)/.installed: requirements.txt setup.py
+	$(PYTHON) -m venv $(VENV)
+	touch $(VENV)/COLCON_IGNORE
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.txt
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	touch $@
+
+demo: venv
+	$(PY) -m biped_sim.demo
+
+test: venv
+	$(PY) -m pytest -q test
+
+bench: venv
+	$(PY) bench/bench_sim.py

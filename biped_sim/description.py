@@ -1,0 +1,71 @@
+"""Single source of truth for the robot's names: joints, soles, links and compensation joints.
+
+Everything that needs a joint list, a sole frame or the URDF path imports it from here.
+"""
+
+from importlib import resources
+from pathlib import Path
+from typing import Dict, List, Tuple
+
+LEG_JOINTS: Tuple[str, ...] = (
+    'hip_yaw', 'hip_roll', 'hip_pitch', 'knee', 'ankle_pitch', 'ankle_roll')
+
+#: The 18 actuated joints, in the order used by every array, message and file of the project.
+JOINT_NAMES: Tuple[str, ...] = (
+    tuple(f'l_{j}' for j in LEG_JOINTS)
+    + tuple(f'r_{j}' for j in LEG_JOINTS)
+    + ('waist_pitch', 'waist_roll',
+       'l_shoulder_pitch', 'l_elbow', 'r_shoulder_pitch', 'r_elbow'))
+
+NUM_JOINTS: int = len(JOINT_NAMES)
+
+#: Sole frames (at the sole centre, z normal to the sole, pointing up).
+SOLE_FRAMES: Dict[str, str] = {'left': 'l_sole', 'right': 'r_sole'}
+#: Foot links whose ground contacts make up a sole's wrench.
+FOOT_LINKS: Dict[str, str] = {'left': 'l_foot', 'right': 'r_foot'}
+BASE_LINK: str = 'pelvis'
+TRUNK_LINK: str = 'trunk'
+
+#: Joints that share the GARIC compensation moment (paper: ankle, hip and waist), by stance foot.
+#: Roll joints take the moment about x, pitch joints the moment about y.
+COMPENSATION_JOINTS: Dict[str, Dict[str, Tuple[str, str, str]]] = {
+    side: {
+        'x': (f'{p}_ankle_roll', f'{p}_hip_roll', 'waist_roll'),
+        'y': (f'{p}_ankle_pitch', f'{p}_hip_pitch', 'waist_pitch'),
+    }
+    for side, p in (('left', 'l'), ('right', 'r'))
+}
+
+
+def urdf_path() -> Path:
+    """Return the path of the robot's URDF shipped inside the package."""
+    return Path(str(resources.files('biped_sim') / 'model' / 'biped.urdf'))
+
+
+def segments_path() -> Path:
+    """Return the path of the parameter table the URDF is generated from."""
+    return Path(str(resources.files('biped_sim') / 'model' / 'segments.yaml'))
+
+
+def joint_index(names: List[str]) -> List[int]:
+    """Map joint names to indices in `JOINT_NAMES`.
+
+    Raises:
+        KeyError: if a name is not one of the 18 actuated joints.
+    """
+    lookup = {n: i for i, n in enumerate(JOINT_NAMES)}
+    return [lookup[n] for n in names]
+
+
+#: A quiet standing pose [rad]: knees slightly bent, soles flat and parallel to the pelvis.
+STANDING_POSE_RAD: Dict[str, float] = {
+    'l_hip_pitch': -0.15, 'l_knee': 0.30, 'l_ankle_pitch': -0.15,
+    'r_hip_pitch': -0.15, 'r_knee': 0.30, 'r_ankle_pitch': -0.15,
+    'l_elbow': -0.30, 'r_elbow': -0.30,
+}
+
+
+def standing_pose() -> 'np.ndarray':
+    """Return the standing pose as an (18,) array in `JOINT_NAMES` order [rad]."""
+    import numpy as np
+    return np.array([STANDING_POSE_RAD.get(n, 0.0) for n in JOINT_NAMES])

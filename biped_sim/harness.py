@@ -1,0 +1,130 @@
+"""In-process, launch-free test harness: one rclpy context, one executor, the nodes you add.
+
+Usable from pytest (see test/conftest.py) or any script::
+
+    from biped_sim.harness import GraphHarness, PDHoldNode
+    from biped_sim.sim_node import SimNode
+
+    with GraphHarness() as h:
+        sim = h.add(SimNode, slope_sagittal_deg=3.0)
+        h.add(PDHoldNode)
+        h.spin_until(lambda: sim.t_ns >= 1_000_000_000, timeout_s=30)
+
+Before rclpy starts it makes DDS discovery stay on this machine unless the caller chose otherwise.
+"""
+
+import os
+import time
+from collections import defaultdict
+from typing import Any, Callable, Dict, List, Optional, Type
+
+import numpy as np
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+
+from biped_sim import topics
+from biped_sim.description import JOINT_NAMES, standing_pose
+
+
+def keep_dds_local() -> None:
+    """Default ROS 2 discovery to localhost and a private domain, unless already set."""
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
+
+
+class GraphHarness:
+    """Context manager owning an rclpy context, a single-threaded executor and its nodes."""
+
+    def __init__(self):
+        """Prepare (nothing starts before `__enter__`)."""
+        self.context: Optional[Context] = None
+        self.executor: Optional[SingleThreadedExecutor] = None
+        self.nodes: List[Node] = []
+
+    def __enter__(self) -> 'GraphHarness':
+        """Start rclpy in a fresh context."""
+        keep_dds_local()
+        self.context = Context()
+        rclpy.init(context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        """Destroy every node and shut the context down."""
+        for node in reversed(self.nodes):
+            self.executor.remove_node(node)
+            node.destroy_node()
+        self.nodes.clear()
+        self.executor.shutdown()
+        rclpy.shutdown(context=self.context)
+
+    def add(self, node_cls: Type[Node], **parameters: Any) -> Node:
+        """Create `node_cls` with parameter overrides in this context and add it to the executor."""
+        overrides = [Parameter(k, value=v) for k, v in parameters.items()]
+        node = node_cls(context=self.context, parameter_overrides=overrides)
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def helper(self, name: str = 'harness_helper') -> Node:
+        """A plain node for a test's own publishers and subscriptions."""
+        node = Node(name, context=self.context)
+        self.nodes.append(node)
+        self.executor.add_node(node)
+        return node
+
+    def spin_until(self, done: Callable[[], bool], timeout_s: float = 10.0) -> bool:
+        """Spin until `done()` is true or `timeout_s` of wall time passed; return `done()`."""
+        end = time.monotonic() + timeout_s
+        while not done() and time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.01)
+        return done()
+
+    def spin_for(self, seconds: float) -> None:
+        """Spin for `seconds` of wall time."""
+        self.spin_until(lambda: False, seconds)
+
+
+class TopicLog:
+    """Subscribe to topics on a helper node and keep every message received."""
+
+    def __init__(self, node: Node, subscriptions: Dict[str, type], depth: int = 100):
+        """Subscribe to each topic name -> message type."""
+        self.messages: Dict[str, List[Any]] = defaultdict(list)
+        self._subs = [node.create_subscription(t, name, self._keep(name), depth)
+                      for name, t in subscriptions.items()]
+
+    def _keep(self, name: str) -> Callable[[Any], None]:
+        return lambda msg: self.messages[name].append(msg)
+
+
+class PDHoldNode(Node):
+    """Test controller: answers each /joint_states with joint-space PD torques about a pose.
+
+    tau = Kp (q_ref - q) - Kd qd, legs and waist Kp = 1500 N m/rad, Kd = 10 N m s/rad, arms
+    200 and 5. Not part of the walking stack: a known, simple load for simulator tests.
+    """
+
+    def __init__(self, q_ref: Optional[np.ndarray] = None, **kwargs):
+        """Hold `q_ref` (default: the standing pose)."""
+        super().__init__('pd_hold', **kwargs)
+        self.q_ref = standing_pose() if q_ref is None else np.asarray(q_ref, dtype=float)
+        self.kp = np.array([1500.0] * 14 + [200.0] * 4)
+        self.kd = np.array([10.0] * 14 + [5.0] * 4)
+        self.pub = self.create_publisher(JointState, topics.JOINT_TORQUE_CMD, 10)
+        self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, 10)
+        self.answered = 0
+
+    def _on_state(self, msg: JointState) -> None:
+        q = np.asarray(msg.position)
+        qd = np.asarray(msg.velocity)
+        cmd = JointState()
+        cmd.header.stamp = msg.header.stamp
+        cmd.name = list(JOINT_NAMES)
+        cmd.effort = (self.kp * (self.q_ref - q) - self.kd * qd).tolist()
+        self.pub.publish(cmd)
+        self.answered += 1

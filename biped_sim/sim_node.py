@@ -1,0 +1,228 @@
+"""The simulator node: publishes the robot's sensors each control period and applies torque commands.
+
+``ros2 run biped_garic biped_sim`` (parameters: config/biped.yaml, section ``biped_sim``).
+"""
+
+import sys
+import time
+from typing import Optional
+
+import numpy as np
+import pybullet
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from pybullet_utils.bullet_client import BulletClient
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
+
+from biped_sim import ros_messages as rm
+from biped_sim import topics
+from biped_sim.command import CommandGate, CommandRejected
+from biped_sim.params import ParameterError
+from biped_sim.physics import BipedPhysics, InitialState, SimConfig, standing_initial_state
+from biped_sim.ros_params import declare_validated
+from biped_sim.sim_params import SIM_PARAMS
+
+DIAGNOSTIC_NAME = 'biped_sim: safety'
+
+
+def config_from_params(p: dict) -> SimConfig:
+    """Build the physics configuration from validated parameters.
+
+    Raises:
+        ParameterError: if the control period is not a whole number of physics steps.
+    """
+    ratio = p['control_period_s'] / p['physics_dt_s']
+    if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+        raise ParameterError(
+            f"parameter 'control_period_s' = {p['control_period_s']} is not allowed: expected a "
+            f"whole multiple of physics_dt_s = {p['physics_dt_s']}")
+    return SimConfig(
+        physics_dt_s=p['physics_dt_s'], control_period_s=p['control_period_s'],
+        slope_sagittal_deg=p['slope_sagittal_deg'], slope_frontal_deg=p['slope_frontal_deg'],
+        friction=p['friction'], fall_height_m=p['fall_height_m'], fall_tilt_deg=p['fall_tilt_deg'])
+
+
+def initial_state_from_params(p: dict, config: SimConfig) -> InitialState:
+    """Build the initial state from validated parameters (empty lists take the defaults)."""
+    init = standing_initial_state(config)
+    if p['initial_joint_positions_rad']:
+        init.q_rad = np.array(p['initial_joint_positions_rad'])
+    if p['initial_joint_velocities_rad_s']:
+        init.qd_rad_s = np.array(p['initial_joint_velocities_rad_s'])
+    if p['initial_base_twist']:
+        init.base_twist_world = np.array(p['initial_base_twist'])
+    init.anchor = p['initial_anchor']
+    init.anchor_xy_m = tuple(p['initial_anchor_xy_m'])
+    return init
+
+
+class SimNode(Node):
+    """Thin ROS wrapper around `BipedPhysics` and `CommandGate`."""
+
+    def __init__(self, **kwargs):
+        """Declare and validate parameters, build the world, publish the initial state."""
+        super().__init__('biped_sim', **kwargs)
+        self.p = declare_validated(self, SIM_PARAMS)
+        config = config_from_params(self.p)
+        self.initial = initial_state_from_params(self.p, config)
+        mode = pybullet.GUI if self.p['gui'] else pybullet.DIRECT
+        self.physics = BipedPhysics(config, BulletClient(mode))
+        self.gate = CommandGate(self.physics.effort_limit_nm)
+        self.fallback_effort_nm = self.p['fallback_effort_fraction'] * self.physics.effort_limit_nm
+        self.lockstep = self.p['stepping'] == 'lockstep'
+        self.timeout_s = self.p['command_timeout_s']
+        self.period_ns = rm.seconds_to_ns(config.substeps * config.physics_dt_s)
+
+        self.pub_clock = self.create_publisher(ClockMsg, topics.CLOCK, 10)
+        self.pub_joints = self.create_publisher(JointState, topics.JOINT_STATES, 10)
+        self.pub_wrench = {s: self.create_publisher(WrenchStamped, t, 10)
+                           for s, t in topics.FOOT_WRENCH.items()}
+        self.pub_imu = self.create_publisher(Imu, topics.IMU, 10)
+        self.pub_odom = self.create_publisher(Odometry, topics.GROUND_TRUTH_ODOM, 10)
+        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
+        self.create_subscription(JointState, topics.JOINT_TORQUE_CMD, self._on_command, 10)
+        self.create_service(Trigger, '~/reset', self._on_reset)
+
+        # Timers run on the steady clock: the sim is the time source and must not wait on itself.
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        if self.lockstep:
+            self.create_timer(min(self.timeout_s / 5.0, 0.05), self._watchdog, clock=steady)
+        else:
+            self.create_timer(config.control_period_s, self._realtime_tick, clock=steady)
+        self.create_timer(self.p['diagnostics_period_s'], self.publish_diagnostics, clock=steady)
+
+        self.t_ns = 0
+        self.any_command = False
+        self.reported_fall = False
+        self.held_tau: Optional[np.ndarray] = None
+        self.held_stamp_ns = -1
+        self.physics.reset(self.initial, t_s=0.0)
+        self._publish_state()
+        self.get_logger().info(
+            f"{self.p['stepping']} stepping, control period {config.control_period_s * 1e3:g} ms, "
+            f"physics {config.physics_dt_s * 1e3:g} ms, slope {config.slope_sagittal_deg:g} deg "
+            f"sagittal / {config.slope_frontal_deg:g} deg frontal")
+
+    def _publish_state(self) -> None:
+        state = self.physics.state()
+        t = self.t_ns
+        self.pub_clock.publish(rm.clock_msg(t))
+        self.pub_joints.publish(rm.joint_state_msg(state, t))
+        for side, msg in rm.wrench_msgs(state, t).items():
+            self.pub_wrench[side].publish(msg)
+        self.pub_imu.publish(rm.imu_msg(state, t))
+        self.pub_odom.publish(rm.odom_msg(state, t))
+        self.published_wall_s = time.monotonic()
+        if state.fallen and not self.reported_fall:
+            self.reported_fall = True
+            self.get_logger().warning(f'the robot has fallen at t = {t * 1e-9:.3f} s')
+            self.publish_diagnostics()
+
+    def _advance(self, tau: Optional[np.ndarray]) -> None:
+        """Step one control period with `tau`, or the safe fallback when None; publish."""
+        if tau is None:
+            self.gate.counters['fallback_steps'] += 1
+            self.physics.brake(self.fallback_effort_nm)
+        else:
+            self.physics.step(tau)
+        self.t_ns += self.period_ns
+        self._publish_state()
+
+    def _on_command(self, msg: JointState) -> None:
+        stamp = rm.stamp_ns(msg.header.stamp)
+        oldest = self.t_ns if self.lockstep else self.t_ns - rm.seconds_to_ns(self.timeout_s)
+        try:
+            tau = self.gate.accept(list(msg.name), list(msg.effort), stamp, oldest, self.t_ns)
+        except CommandRejected as err:
+            self.get_logger().error(f'rejected torque command: {err}',
+                                    throttle_duration_sec=1.0)
+            self.publish_diagnostics()
+            return
+        self.any_command = True
+        if self.lockstep:
+            self._advance(tau)
+        else:
+            self.held_tau, self.held_stamp_ns = tau, stamp
+
+    def _watchdog(self) -> None:
+        if time.monotonic() - self.published_wall_s < self.timeout_s:
+            return
+        if not self.any_command and self.p['hold_until_first_command']:
+            self._publish_state()
+            return
+        self.gate.counters['missed_deadlines'] += 1
+        self.get_logger().warning(
+            f'no valid command for t = {self.t_ns * 1e-9:.3f} s within {self.timeout_s:g} s: '
+            'braking the joints', throttle_duration_sec=1.0)
+        self._advance(None)
+
+    def _realtime_tick(self) -> None:
+        fresh = (self.held_tau is not None
+                 and self.t_ns - self.held_stamp_ns <= rm.seconds_to_ns(self.timeout_s))
+        if not fresh and self.any_command:
+            self.get_logger().warning('torque command stale: braking the joints',
+                                      throttle_duration_sec=1.0)
+        self._advance(self.held_tau if fresh else None)
+
+    def _on_reset(self, request: Trigger.Request, response: Trigger.Response):
+        # Sim time keeps increasing across resets so /clock never jumps backwards.
+        self.t_ns += self.period_ns
+        self.physics.reset(self.initial, t_s=self.t_ns * 1e-9)
+        self.reported_fall = False
+        self.held_tau, self.any_command = None, False
+        self._publish_state()
+        response.success = True
+        response.message = f'reset to the initial state at t = {self.t_ns * 1e-9:.3f} s'
+        self.get_logger().info(response.message)
+        return response
+
+    def publish_diagnostics(self) -> None:
+        """Publish the safety counters and the fall flag on /diagnostics."""
+        c = self.gate.counters
+        warnings = []
+        if self.physics.fallen:
+            warnings.append('fallen')
+        if c['fallback_steps']:
+            warnings.append(f"{c['fallback_steps']} fallback steps")
+        rejected = sum(c[k] for k in ('length_mismatch', 'unknown_joint', 'duplicate_joint',
+                                      'missing_joint', 'non_finite'))
+        if rejected:
+            warnings.append(f'{rejected} malformed commands rejected')
+        extra = {'fallen': str(self.physics.fallen).lower(), 'sim_time_s': f'{self.t_ns * 1e-9:.3f}',
+                 'stepping': self.p['stepping']}
+        self.pub_diag.publish(rm.diagnostics_msg(self.t_ns, DIAGNOSTIC_NAME, c, extra, warnings))
+
+    def destroy_node(self) -> None:
+        """Close the physics client with the node."""
+        self.physics.close()
+        super().destroy_node()
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run biped_garic biped_sim``."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SimNode()
+        rclpy.spin(node)
+    except ParameterError as err:
+        print(f'biped_sim: {err}', file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,47 @@
+"""Parameters of the simulator node (`biped_sim: ros__parameters:` in config/biped.yaml)."""
+
+from typing import Tuple
+
+from biped_sim.description import NUM_JOINTS
+from biped_sim.params import SHARED_PARAMS, ParamSpec
+
+SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
+    ParamSpec('physics_dt_s', 0.001, 'float', 'Physics time step [s].', 1e-4, 0.01),
+    ParamSpec('control_period_s', 0.002, 'float',
+              'Sim time between published states; a multiple of physics_dt_s [s].', 1e-4, 0.1),
+    ParamSpec('stepping', 'lockstep', 'str',
+              'lockstep: wait for the command answering each state; realtime: wall-clock pacing '
+              'with zero-order hold of the latest command.', choices=('lockstep', 'realtime')),
+    ParamSpec('command_timeout_s', 0.5, 'float',
+              'lockstep: wall time to wait for a command before the safe fallback; realtime: '
+              'age in sim time after which the held command is stale [s].', 1e-3, 60.0),
+    ParamSpec('hold_until_first_command', True, 'bool',
+              'lockstep: republish the initial state, without stepping, until a first command '
+              'arrives (so a sim started before its controllers does not fall).'),
+    ParamSpec('fallback_effort_fraction', 0.3, 'float',
+              'Safe fallback: each joint is braked towards zero velocity with at most this '
+              'fraction of its effort limit.', 0.0, 1.0),
+    ParamSpec('friction', 1.0, 'float', 'Coulomb friction coefficient of feet and ground.',
+              0.0, 5.0),
+    ParamSpec('fall_height_m', 0.55, 'float',
+              'Fallen when the pelvis is closer than this to the ground plane [m].', 0.0, 2.0),
+    ParamSpec('fall_tilt_deg', 45.0, 'float',
+              'Fallen when the trunk tilts further than this from the ground normal [deg].',
+              0.0, 180.0),
+    ParamSpec('initial_joint_positions_rad', [], 'float_list',
+              'Initial joint positions in joint_names order; empty: the standing pose [rad].',
+              length=(0, NUM_JOINTS)),
+    ParamSpec('initial_joint_velocities_rad_s', [], 'float_list',
+              'Initial joint velocities; empty: zero [rad/s].', length=(0, NUM_JOINTS)),
+    ParamSpec('initial_base_twist', [], 'float_list',
+              'Initial base twist in world, vx vy vz wx wy wz; empty: zero [m/s, rad/s].',
+              length=(0, 6)),
+    ParamSpec('initial_anchor', 'mid', 'str',
+              'Which sole lies flat on the slope at initial_anchor_xy_m (mid: both soles\' '
+              'midpoint).', choices=('mid', 'left', 'right')),
+    ParamSpec('initial_anchor_xy_m', [0.0, 0.0], 'float_list',
+              'Anchor position in ground-plane coordinates [m].', length=(2,)),
+    ParamSpec('diagnostics_period_s', 1.0, 'float', 'Wall time between /diagnostics [s].',
+              0.05, 60.0),
+    ParamSpec('gui', False, 'bool', 'Open the PyBullet window (needs a display).'),
+)

@@ -1,0 +1,31 @@
+# Parameters of every node of the graph. Pass to each node with
+#   ros2 run biped_garic <node> --ros-args --params-file config/biped.yaml [-p key:=value ...]
+# Without the file, each node uses the same defaults (test/test_config.py keeps them equal).
+/**:
+  ros__parameters:
+    scenario: walk              # walk | paper_half_step
+    steps: 10                   # steps of the walk scenario
+    seed: 0                     # random draws (initial deviations, exploration)
+    deviation_max_deg: 0.0      # initial joint deviations, uniform in +/- this [deg]
+    slope_sagittal_deg: 0.0     # ground rising along +x [deg]
+    slope_frontal_deg: 0.0      # ground rising along +y [deg]
+
+biped_sim:
+  ros__parameters:
+    physics_dt_s: 0.001
+    control_period_s: 0.002
+    stepping: lockstep          # lockstep | realtime
+    command_timeout_s: 0.5
+    hold_until_first_command: true
+    fallback_effort_fraction: 0.3
+    friction: 1.0
+    fall_height_m: 0.55
+    fall_tilt_deg: 45.0
+    # Unset by default (ROS params files cannot hold empty lists):
+    # initial_joint_positions_rad: [18 values, joint_names order]  # unset: standing pose [rad]
+    # initial_joint_velocities_rad_s: [18 values]                  # unset: zero [rad/s]
+    # initial_base_twist: [vx, vy, vz, wx, wy, wz]                 # unset: zero, world axes
+    initial_anchor: mid                # mid | left | right
+    initial_anchor_xy_m: [0.0, 0.0]
+    diagnostics_period_s: 1.0
+    gui: false
