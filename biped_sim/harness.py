@@ -6,7 +6,7 @@ Usable from pytest (see test/conftest.py) or any script::
     from biped_sim.sim_node import SimNode
 
     with GraphHarness() as h:
-        sim = h.add(SimNode, slope_sagittal_deg=3.0)
+        sim = h.add(SimNode, {'slope_sagittal_deg': 3.0})
         h.add(PDHoldNode)
         h.spin_until(lambda: sim.t_ns >= 1_000_000_000, timeout_s=30)
 
@@ -62,10 +62,17 @@ class GraphHarness:
         self.executor.shutdown()
         rclpy.shutdown(context=self.context)
 
-    def add(self, node_cls: Type[Node], **parameters: Any) -> Node:
-        """Create `node_cls` with parameter overrides in this context and add it to the executor."""
-        overrides = [Parameter(k, value=v) for k, v in parameters.items()]
-        node = node_cls(context=self.context, parameter_overrides=overrides)
+    def add(self, node_cls: Type[Node], parameters: Optional[Dict[str, Any]] = None,
+            **node_kwargs: Any) -> Node:
+        """Create `node_cls(**node_kwargs)` in this context, with ROS parameter overrides.
+
+        Args:
+            node_cls: a Node subclass accepting `context` and `parameter_overrides`.
+            parameters: ROS parameters, name -> value (as `-p name:=value` would set).
+            node_kwargs: other constructor arguments.
+        """
+        overrides = [Parameter(k, value=v) for k, v in (parameters or {}).items()]
+        node = node_cls(context=self.context, parameter_overrides=overrides, **node_kwargs)
         self.nodes.append(node)
         self.executor.add_node(node)
         return node

@@ -170,6 +170,7 @@ class BipedPhysics:
         if tau.shape != (desc.NUM_JOINTS,) or not np.all(np.isfinite(tau)):
             raise ValueError('torques must be 18 finite values')
         self._advance(pybullet.TORQUE_CONTROL, {'forces': tau.tolist()})
+        self.applied_tau_nm = tau.copy()
 
     def brake(self, max_effort_nm: np.ndarray) -> None:
         """Safe fallback for one control period: drive every joint velocity to zero.
@@ -189,6 +190,7 @@ class BipedPhysics:
             # Bullet forgets torque commands after every stepSimulation: re-apply each substep.
             c.setJointMotorControlArray(r, self.joint_ids, mode, **motor_args)
             c.stepSimulation()
+            # Bullet reports the torque its motors applied (zero under TORQUE_CONTROL).
             applied += [js[3] for js in c.getJointStates(r, self.joint_ids)]
             for s in self.sole_links:
                 self._wrench_sum[s] += self._sole_wrench_now(s)

@@ -1,0 +1,143 @@
+"""The simulation core without ROS: standing load, collapse, slope placement, determinism, brake."""
+
+import numpy as np
+import pytest
+
+from biped_sim import description as desc
+from biped_sim.physics import (GRAVITY_M_S2, BipedPhysics, InitialState, SimConfig,
+                               standing_initial_state)
+from biped_sim.transforms import rotation_from_quat
+
+KP = np.array([1500.0] * 14 + [200.0] * 4)
+KD = np.array([10.0] * 14 + [5.0] * 4)
+
+
+def pd(sim, q_ref):
+    s = sim.state()
+    return np.clip(KP * (q_ref - s.q_rad) - KD * s.qd_rad_s, -sim.effort_limit_nm,
+                   sim.effort_limit_nm)
+
+
+def world_zmp(state):
+    """Combined CoP of both feet, in world, from the sole wrenches."""
+    num, fz_sum = np.zeros(3), 0.0
+    for w in state.sole_wrenches.values():
+        fz = w.force_n[2]
+        if fz < 5.0:
+            continue
+        cop_sole = np.array([-w.torque_nm[1] / fz, w.torque_nm[0] / fz, 0.0])
+        rot = rotation_from_quat(w.sole_quat_world_xyzw)
+        num += fz * (w.sole_position_world_m + rot @ cop_sole)
+        fz_sum += fz
+    return num / fz_sum
+
+
+@pytest.mark.parametrize('slope', [(0.0, 0.0), (3.0, 2.0)])
+def test_initial_state_puts_both_soles_flat_on_the_slope(slope):
+    sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1]))
+    try:
+        state = sim.state()
+        for w in state.sole_wrenches.values():
+            rot = rotation_from_quat(w.sole_quat_world_xyzw)
+            assert rot[:, 2] @ sim.ground_rotation[:, 2] == pytest.approx(1.0, abs=1e-6)
+            # On the plane: no offset along its normal.
+            assert w.sole_position_world_m @ sim.ground_rotation[:, 2] == pytest.approx(
+                0.0, abs=1e-6)
+    finally:
+        sim.close()
+
+
+def test_anchor_left_places_the_left_sole_at_the_given_point():
+    sim = BipedPhysics(SimConfig(slope_sagittal_deg=3.0))
+    try:
+        sim.reset(InitialState(anchor='left', anchor_xy_m=(0.4, 0.1)))
+        pos = sim.state().sole_wrenches['left'].sole_position_world_m
+        assert pos == pytest.approx(sim.ground_rotation @ [0.4, 0.1, 0.0], abs=1e-6)
+    finally:
+        sim.close()
+
+
+def test_quiet_standing_carries_the_weight_with_the_cop_under_the_com():
+    sim = BipedPhysics(SimConfig())
+    try:
+        q_ref = standing_initial_state(sim.config).q_rad
+        fz, zmp, com = [], [], []
+        for k in range(2500):          # 5 s at 2 ms
+            sim.step(pd(sim, q_ref))
+            if k >= 2000:              # the last second
+                s = sim.state()
+                fz.append(sum(w.force_n[2] for w in s.sole_wrenches.values()))
+                zmp.append(world_zmp(s))
+                com.append(sim.com_world_m())
+        assert not sim.state().fallen
+        assert np.mean(fz) == pytest.approx(70.0 * GRAVITY_M_S2, rel=0.01)
+        offset = np.mean(zmp, axis=0)[:2] - np.mean(com, axis=0)[:2]
+        assert np.linalg.norm(offset) < 0.005
+    finally:
+        sim.close()
+
+
+def test_zero_torque_collapses_and_the_fall_is_detected():
+    sim = BipedPhysics(SimConfig())
+    try:
+        for _ in range(1000):
+            sim.step(np.zeros(desc.NUM_JOINTS))
+        assert sim.state().fallen
+        assert sim.state().base_position_world_m[2] < 0.55
+    finally:
+        sim.close()
+
+
+def test_stepping_is_deterministic():
+    rng = np.random.default_rng(7)
+    taus = rng.uniform(-20, 20, size=(200, desc.NUM_JOINTS))
+    runs = []
+    for _ in range(2):
+        sim = BipedPhysics(SimConfig(slope_sagittal_deg=3.0, slope_frontal_deg=2.0))
+        for tau in taus:
+            sim.step(tau)
+        s = sim.state()
+        runs.append(np.concatenate([s.q_rad, s.qd_rad_s, s.base_position_world_m]))
+        sim.close()
+    assert np.array_equal(runs[0], runs[1])
+
+
+def test_brake_slows_the_joints_within_its_torque_bound():
+    sim = BipedPhysics(SimConfig())
+    try:
+        for _ in range(50):
+            sim.step(np.zeros(desc.NUM_JOINTS))
+        speed_before = np.abs(sim.state().qd_rad_s).max()
+        bound = 0.3 * sim.effort_limit_nm
+        for _ in range(50):
+            sim.brake(bound)
+            assert np.all(np.abs(sim.state().tau_applied_nm) <= bound + 1e-6)
+        assert np.abs(sim.state().qd_rad_s).max() < 0.5 * speed_before
+    finally:
+        sim.close()
+
+
+def test_step_refuses_non_finite_torques():
+    sim = BipedPhysics(SimConfig())
+    try:
+        tau = np.zeros(desc.NUM_JOINTS)
+        tau[3] = np.nan
+        with pytest.raises(ValueError):
+            sim.step(tau)
+        assert sim.t_s == 0.0
+    finally:
+        sim.close()
+
+
+def test_imu_reads_gravity_when_standing_still():
+    sim = BipedPhysics(SimConfig())
+    try:
+        q_ref = standing_initial_state(sim.config).q_rad
+        for _ in range(500):
+            sim.step(pd(sim, q_ref))
+        s = sim.state()
+        assert np.linalg.norm(s.trunk_specific_force_trunk_m_s2) == pytest.approx(
+            GRAVITY_M_S2, rel=0.05)
+        assert np.linalg.norm(s.trunk_angular_velocity_trunk_rad_s) < 0.05
+    finally:
+        sim.close()

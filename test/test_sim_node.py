@@ -1,0 +1,245 @@
+"""The simulator node in-process: topics, standing, falls, determinism, the safety gate, reset."""
+
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
+
+from biped_sim import topics
+from biped_sim.description import JOINT_NAMES, NUM_JOINTS
+from biped_sim.harness import PDHoldNode, TopicLog
+from biped_sim.params import ParameterError
+from biped_sim.physics import GRAVITY_M_S2
+from biped_sim.ros_messages import diagnostic_values, stamp_ns
+from biped_sim.sim_node import DIAGNOSTIC_NAME, SimNode
+
+SECOND_NS = 1_000_000_000
+
+
+class ScriptedCommander(Node):
+    """Answers the k-th state with row k of `efforts`; `names`/`mangle` let tests send bad input."""
+
+    def __init__(self, efforts, names=JOINT_NAMES, **kwargs):
+        super().__init__('scripted_commander', **kwargs)
+        self.efforts, self.names, self.k = efforts, list(names), 0
+        self.enabled = True
+        self.pub = self.create_publisher(JointState, topics.JOINT_TORQUE_CMD, 10)
+        self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, 10)
+
+    def _on_state(self, msg):
+        if not self.enabled or self.k >= len(self.efforts):
+            return
+        cmd = JointState(name=self.names, effort=[float(e) for e in self.efforts[self.k]])
+        cmd.header.stamp = msg.header.stamp
+        self.pub.publish(cmd)
+        self.k += 1
+
+
+def latest_diagnostics(log):
+    msgs = log.messages[topics.DIAGNOSTICS]
+    return diagnostic_values(msgs[-1], DIAGNOSTIC_NAME) if msgs else {}
+
+
+ALL_TOPICS = {
+    topics.CLOCK: Clock, topics.JOINT_STATES: JointState, topics.IMU: Imu,
+    topics.GROUND_TRUTH_ODOM: Odometry, topics.FOOT_WRENCH['left']: WrenchStamped,
+    topics.FOOT_WRENCH['right']: WrenchStamped, topics.DIAGNOSTICS: DiagnosticArray,
+}
+
+
+def test_topics_types_frames_and_sim_time_stamps(harness):
+    sim = harness.add(SimNode, dict(diagnostics_period_s=0.1))
+    log = TopicLog(harness.helper(), ALL_TOPICS)
+    harness.add(PDHoldNode)
+    assert harness.spin_until(lambda: sim.t_ns >= 0.2 * SECOND_NS, 30)
+    harness.spin_for(0.3)
+    names_types = dict(harness.nodes[-1].get_topic_names_and_types())
+    for name, msg_type in ALL_TOPICS.items():
+        assert names_types[name] == [f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"]
+        assert log.messages[name], name
+    js = log.messages[topics.JOINT_STATES]
+    assert list(js[-1].name) == list(JOINT_NAMES)
+    assert len(js[-1].position) == len(js[-1].velocity) == len(js[-1].effort) == NUM_JOINTS
+    # Sim-time stamps, one per control period (2 ms); the initial state may repeat while held.
+    stamps = sorted({stamp_ns(m.header.stamp) for m in js})
+    assert np.all(np.diff(stamps) == 2_000_000)
+    clock = sorted({stamp_ns(m.clock) for m in log.messages[topics.CLOCK]})
+    assert clock == stamps
+    assert log.messages[topics.FOOT_WRENCH['left']][-1].header.frame_id == 'l_sole'
+    assert log.messages[topics.FOOT_WRENCH['right']][-1].header.frame_id == 'r_sole'
+    assert log.messages[topics.IMU][-1].header.frame_id == 'trunk'
+    odom = log.messages[topics.GROUND_TRUTH_ODOM][-1]
+    assert (odom.header.frame_id, odom.child_frame_id) == ('world', 'pelvis')
+    for name in (topics.IMU, topics.GROUND_TRUTH_ODOM) + tuple(topics.FOOT_WRENCH.values()):
+        assert stamp_ns(log.messages[name][-1].header.stamp) in stamps
+
+
+def test_quiet_standing_through_the_node(harness):
+    sim = harness.add(SimNode)
+    log = TopicLog(harness.helper(), {topics.FOOT_WRENCH['left']: WrenchStamped,
+                                      topics.FOOT_WRENCH['right']: WrenchStamped}, depth=3000)
+    harness.add(PDHoldNode)
+    com_xy = []
+    ok = harness.spin_until(lambda: sim.t_ns >= 5 * SECOND_NS
+                            or com_xy.append(sim.physics.com_world_m()[:2]), 120)
+    assert ok and not sim.physics.fallen
+    left = log.messages[topics.FOOT_WRENCH['left']][-500:]
+    right = log.messages[topics.FOOT_WRENCH['right']][-500:]
+    fz = np.array([lw.wrench.force.z + rw.wrench.force.z for lw, rw in zip(left, right)])
+    assert fz.mean() == pytest.approx(70.0 * GRAVITY_M_S2, rel=0.01)
+    # On flat ground the soles are level at y = +/-0.09 about the origin: CoP in world from both.
+    cop = []
+    for lw, rw in zip(left, right):
+        fl, fr = lw.wrench.force.z, rw.wrench.force.z
+        cl = np.array([-lw.wrench.torque.y / fl, lw.wrench.torque.x / fl + 0.09])
+        cr = np.array([-rw.wrench.torque.y / fr, rw.wrench.torque.x / fr - 0.09])
+        cop.append((fl * cl + fr * cr) / (fl + fr))
+    sole_x = sim.physics.state().sole_wrenches['left'].sole_position_world_m[0]
+    cop_world = np.mean(cop, axis=0) + [sole_x, 0.0]
+    assert np.linalg.norm(cop_world - np.mean(com_xy[-500:], axis=0)) < 0.005
+
+
+def test_zero_torque_falls_and_diagnostics_say_so(harness):
+    sim = harness.add(SimNode, dict(diagnostics_period_s=0.1))
+    log = TopicLog(harness.helper(), {topics.DIAGNOSTICS: DiagnosticArray})
+    harness.add(ScriptedCommander, efforts=np.zeros((1500, NUM_JOINTS)))
+    assert harness.spin_until(lambda: latest_diagnostics(log).get('fallen') == 'true', 60)
+    assert sim.physics.fallen
+
+
+def _joint_trajectory(harness_cls, efforts):
+    with harness_cls() as h:
+        sim = h.add(SimNode, dict(slope_sagittal_deg=3.0, slope_frontal_deg=2.0))
+        log = TopicLog(h.helper(), {topics.JOINT_STATES: JointState}, depth=1000)
+        h.add(ScriptedCommander, efforts=efforts)
+        h.spin_until(lambda: sim.t_ns >= len(efforts) * 2_000_000, 60)
+        h.spin_until(lambda: stamp_ns(log.messages[topics.JOINT_STATES][-1].header.stamp)
+                     == sim.t_ns, 5)
+        by_stamp = {stamp_ns(m.header.stamp): (tuple(m.position), tuple(m.velocity))
+                    for m in log.messages[topics.JOINT_STATES]}
+    return by_stamp
+
+
+def test_lockstep_is_deterministic():
+    from biped_sim.harness import GraphHarness
+    efforts = np.random.default_rng(1).uniform(-30, 30, size=(150, NUM_JOINTS))
+    a = _joint_trajectory(GraphHarness, efforts)
+    b = _joint_trajectory(GraphHarness, efforts)
+    assert len(a) == 151
+    assert a == b
+
+
+BAD_COMMANDS = {
+    'length_mismatch': (list(JOINT_NAMES), [0.0] * (NUM_JOINTS - 1)),
+    'unknown_joint': (list(JOINT_NAMES[:-1]) + ['r_wrist'], [0.0] * NUM_JOINTS),
+    'duplicate_joint': (list(JOINT_NAMES[:-1]) + [JOINT_NAMES[0]], [0.0] * NUM_JOINTS),
+    'missing_joint': (list(JOINT_NAMES[:-1]), [0.0] * (NUM_JOINTS - 1)),
+    'non_finite': (list(JOINT_NAMES), [0.0] * 5 + [math.nan] + [0.0] * 6 + [math.inf] + [0.0] * 5),
+}
+
+
+def test_each_bad_command_is_rejected_counted_and_never_applied(harness):
+    sim = harness.add(SimNode)
+    log = TopicLog(harness.helper(), {topics.JOINT_STATES: JointState,
+                                      topics.DIAGNOSTICS: DiagnosticArray})
+    pub = harness.nodes[-1].create_publisher(JointState, topics.JOINT_TORQUE_CMD, 10)
+    harness.spin_until(lambda: pub.get_subscription_count() > 0, 5)
+    for reason, (names, efforts) in BAD_COMMANDS.items():
+        msg = JointState(name=names, effort=efforts)
+        msg.header.stamp.nanosec = 0          # answers the waiting state at t = 0
+        pub.publish(msg)
+    stale = JointState(name=list(JOINT_NAMES), effort=[0.0] * NUM_JOINTS)
+    stale.header.stamp.sec = 7                # a state that was never published
+    pub.publish(stale)
+    expected = {reason: '1' for reason in list(BAD_COMMANDS) + ['stale']}
+    assert harness.spin_until(
+        lambda: all(latest_diagnostics(log).get(k) == v for k, v in expected.items()), 10)
+    assert sim.t_ns == 0                      # nothing was stepped
+    assert latest_diagnostics(log)['accepted'] == '0'
+    assert all(np.all(np.isfinite(m.effort)) for m in log.messages[topics.JOINT_STATES])
+
+
+def test_efforts_are_clipped_to_the_urdf_limits(harness):
+    sim = harness.add(SimNode)
+    harness.add(ScriptedCommander, efforts=np.full((3, NUM_JOINTS), 1e6))
+    assert harness.spin_until(lambda: sim.t_ns >= 3 * 2_000_000, 10)
+    assert np.allclose(sim.physics.state().tau_applied_nm, sim.physics.effort_limit_nm)
+    assert sim.gate.counters['clipped_commands'] == 3
+
+
+def test_a_missing_command_brakes_the_joints_within_one_timeout(harness):
+    sim = harness.add(SimNode, dict(command_timeout_s=0.2))
+    pd = harness.add(PDHoldNode)
+    log = TopicLog(harness.helper(), {topics.JOINT_STATES: JointState}, depth=1000)
+    assert harness.spin_until(lambda: sim.t_ns >= 0.1 * SECOND_NS, 30)
+    harness.executor.remove_node(pd)          # the controller dies
+    stopped_at = sim.t_ns
+    harness.spin_for(0.35)                    # more than one timeout of wall time
+    assert sim.gate.counters['missed_deadlines'] >= 1
+    assert sim.gate.counters['fallback_steps'] >= 1
+    after = [m for m in log.messages[topics.JOINT_STATES] if stamp_ns(m.header.stamp) > stopped_at]
+    bound = sim.p['fallback_effort_fraction'] * sim.physics.effort_limit_nm
+    assert after and all(np.all(np.abs(m.effort) <= bound + 1e-6) for m in after)
+    harness.executor.add_node(pd)
+
+
+def test_held_initial_state_waits_for_the_first_command(harness):
+    sim = harness.add(SimNode, dict(command_timeout_s=0.05))
+    harness.spin_for(0.3)
+    assert sim.t_ns == 0 and sim.gate.counters['fallback_steps'] == 0
+
+
+def test_reset_service_restores_the_initial_state_and_time_moves_on(harness):
+    sim = harness.add(SimNode)
+    harness.add(ScriptedCommander, efforts=np.zeros((100, NUM_JOINTS)))
+    assert harness.spin_until(lambda: sim.t_ns >= 100 * 2_000_000, 20)
+    q_before = sim.physics.state().q_rad
+    client = harness.helper('reset_client').create_client(Trigger, '/biped_sim/reset')
+    assert client.wait_for_service(timeout_sec=5)
+    future = client.call_async(Trigger.Request())
+    assert harness.spin_until(future.done, 5) and future.result().success
+    assert sim.t_ns == 101 * 2_000_000
+    q_after = sim.physics.state().q_rad
+    assert np.allclose(q_after, sim.initial.q_rad, atol=1e-6)
+    assert not np.allclose(q_before, q_after, atol=1e-3)
+    assert not sim.physics.fallen
+
+
+def test_realtime_mode_holds_the_command_and_brakes_when_it_goes_stale(harness):
+    sim = harness.add(SimNode, dict(stepping='realtime', command_timeout_s=0.05))
+    pd = harness.add(PDHoldNode)
+    assert harness.spin_until(lambda: sim.t_ns >= 0.2 * SECOND_NS, 30)
+    assert pd.answered > 0 and sim.gate.counters['accepted'] > 0
+    harness.executor.remove_node(pd)
+    before = sim.gate.counters['fallback_steps']
+    t_stop = sim.t_ns
+    assert harness.spin_until(lambda: sim.t_ns >= t_stop + 0.15 * SECOND_NS, 10)
+    assert sim.gate.counters['fallback_steps'] > before
+    harness.executor.add_node(pd)
+
+
+@pytest.mark.parametrize('name, value', [('friction', -1.0), ('stepping', 'fast'),
+                                         ('control_period_s', 0.0015),
+                                         ('initial_anchor_xy_m', [1.0])])
+def test_a_bad_parameter_stops_the_node_naming_it(harness, name, value):
+    with pytest.raises(ParameterError, match=name):
+        harness.add(SimNode, {name: value})
+
+
+def test_the_executable_exits_with_a_message_on_a_bad_parameter():
+    env = dict(os.environ)
+    proc = subprocess.run(
+        [sys.executable, '-m', 'biped_sim.sim_node', '--ros-args', '-p', 'fall_tilt_deg:=400.0'],
+        env=env, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert "parameter 'fall_tilt_deg'" in proc.stderr and '[0, 180]' in proc.stderr

@@ -1,0 +1,56 @@
+"""Sole wrench aggregation and CoP: known contact forces give the analytic wrench."""
+
+import numpy as np
+import pytest
+
+from biped_sim.sole_wrench import contact_wrench_in_sole, cop_in_sole
+from biped_sim.transforms import quat_from_rotation, rotation_from_quat, slope_rotation
+
+
+def test_four_equal_corner_forces_put_the_cop_at_the_centre():
+    pts = np.array([[0.11, 0.06, 0], [0.11, -0.06, 0], [-0.11, 0.06, 0], [-0.11, -0.06, 0]])
+    f = np.tile([0.0, 0.0, 100.0], (4, 1))
+    force, torque = contact_wrench_in_sole(pts, f, np.zeros(3), np.eye(3))
+    assert force == pytest.approx([0, 0, 400])
+    assert torque == pytest.approx([0, 0, 0], abs=1e-12)
+    assert cop_in_sole(force, torque) == pytest.approx([0, 0], abs=1e-12)
+
+
+def test_single_point_force_gives_its_position_as_cop():
+    p = np.array([[0.05, -0.02, 0.0]])
+    force, torque = contact_wrench_in_sole(p + [1.0, 2.0, 0.0], [[3.0, -1.0, 200.0]],
+                                           np.array([1.0, 2.0, 0.0]), np.eye(3))
+    assert cop_in_sole(force, torque) == pytest.approx([0.05, -0.02])
+    # tau = p x f
+    assert torque == pytest.approx(np.cross(p[0], [3.0, -1.0, 200.0]))
+
+
+def test_wrench_is_expressed_in_sole_axes():
+    rot = slope_rotation(3.0, 2.0)
+    normal = rot[:, 2]
+    force, _ = contact_wrench_in_sole(np.zeros((1, 3)), [100.0 * normal], np.zeros(3), rot)
+    assert force == pytest.approx([0, 0, 100.0])
+
+
+def test_no_contact_and_no_load_give_no_cop():
+    force, torque = contact_wrench_in_sole(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(3),
+                                           np.eye(3))
+    assert np.all(force == 0) and np.all(torque == 0)
+    assert np.all(np.isnan(cop_in_sole(force, torque)))
+    assert np.all(np.isnan(cop_in_sole(np.array([0, 0, -5.0]), np.zeros(3))))
+
+
+def test_quaternion_round_trip():
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        q = q if q[3] >= 0 else -q
+        assert quat_from_rotation(rotation_from_quat(q)) == pytest.approx(q, abs=1e-12)
+
+
+def test_slope_rises_along_plus_x_and_plus_y():
+    rot = slope_rotation(3.0, 2.0)
+    assert rot[2, 0] == pytest.approx(np.sin(np.radians(3.0)))
+    assert rot[:, 1][2] > 0
+    assert np.degrees(np.arccos(rot[2, 2])) == pytest.approx(np.hypot(3.0, 2.0), rel=0.01)
