@@ -27,7 +27,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from biped_sim import topics
-from biped_sim.description import JOINT_NAMES, standing_pose
+from biped_sim.description import JOINT_NAMES
 
 
 def keep_dds_local() -> None:
@@ -39,8 +39,9 @@ def keep_dds_local() -> None:
 class GraphHarness:
     """Context manager owning an rclpy context, a single-threaded executor and its nodes."""
 
-    def __init__(self):
-        """Prepare (nothing starts before `__enter__`)."""
+    def __init__(self, args: Optional[List[str]] = None):
+        """Prepare; `args` are command-line arguments for rclpy (e.g. ``--ros-args ...``)."""
+        self.args = args
         self.context: Optional[Context] = None
         self.executor: Optional[SingleThreadedExecutor] = None
         self.nodes: List[Node] = []
@@ -49,7 +50,7 @@ class GraphHarness:
         """Start rclpy in a fresh context."""
         keep_dds_local()
         self.context = Context()
-        rclpy.init(context=self.context)
+        rclpy.init(args=self.args, context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         return self
 
@@ -117,9 +118,9 @@ class PDHoldNode(Node):
     """
 
     def __init__(self, q_ref: Optional[np.ndarray] = None, **kwargs):
-        """Hold `q_ref` (default: the standing pose)."""
+        """Hold `q_ref` [rad]; by default the joint positions of the first state received."""
         super().__init__('pd_hold', **kwargs)
-        self.q_ref = standing_pose() if q_ref is None else np.asarray(q_ref, dtype=float)
+        self.q_ref = None if q_ref is None else np.asarray(q_ref, dtype=float)
         self.kp = np.array([1500.0] * 14 + [200.0] * 4)
         self.kd = np.array([10.0] * 14 + [5.0] * 4)
         self.pub = self.create_publisher(JointState, topics.JOINT_TORQUE_CMD, 10)
@@ -129,6 +130,8 @@ class PDHoldNode(Node):
     def _on_state(self, msg: JointState) -> None:
         q = np.asarray(msg.position)
         qd = np.asarray(msg.velocity)
+        if self.q_ref is None:
+            self.q_ref = q.copy()
         cmd = JointState()
         cmd.header.stamp = msg.header.stamp
         cmd.name = list(JOINT_NAMES)

@@ -190,8 +190,9 @@ class BipedPhysics:
             # Bullet forgets torque commands after every stepSimulation: re-apply each substep.
             c.setJointMotorControlArray(r, self.joint_ids, mode, **motor_args)
             c.stepSimulation()
-            # Bullet reports the torque its motors applied (zero under TORQUE_CONTROL).
-            applied += [js[3] for js in c.getJointStates(r, self.joint_ids)]
+            if mode == pybullet.VELOCITY_CONTROL:
+                # The torque Bullet's motors applied (it reports zero under TORQUE_CONTROL).
+                applied += [js[3] for js in c.getJointStates(r, self.joint_ids)]
             for s in self.sole_links:
                 self._wrench_sum[s] += self._sole_wrench_now(s)
         if mode == pybullet.VELOCITY_CONTROL:
@@ -215,16 +216,16 @@ class BipedPhysics:
     def _sole_wrench_now(self, side: str) -> np.ndarray:
         c, r = self.client, self.robot_id
         contacts = c.getContactPoints(r, self.ground_id, self.foot_links[side], -1)
-        pts, forces = [], []
-        for cp in contacts:
-            # contactNormalOnB points from the ground (B) to the foot (A); the friction
-            # directions with their forces give the ground's tangential force on A.
-            n, fn = np.array(cp[7]), cp[9]
-            f = fn * n + cp[10] * np.array(cp[11]) + cp[12] * np.array(cp[13])
-            pts.append(cp[6])
-            forces.append(f)
+        if not contacts:
+            return np.zeros(6)
+        # contactNormalOnB points from the ground (B) to the foot (A); the friction directions
+        # with their forces give the ground's tangential force on A.
+        pts = np.array([cp[6] for cp in contacts])
+        dirs = np.array([(cp[7], cp[11], cp[13]) for cp in contacts])      # (N, 3, 3)
+        mags = np.array([(cp[9], cp[10], cp[12]) for cp in contacts])     # (N, 3)
+        forces = np.einsum('nk,nkj->nj', mags, dirs)
         pos, quat = c.getLinkState(r, self.sole_links[side], computeForwardKinematics=1)[4:6]
-        force, torque = contact_wrench_in_sole(np.array(pts), np.array(forces), np.array(pos),
+        force, torque = contact_wrench_in_sole(pts, forces, np.array(pos),
                                                rotation_from_quat(quat))
         return np.concatenate([force, torque])
 

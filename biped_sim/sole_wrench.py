@@ -30,7 +30,11 @@ def contact_wrench_in_sole(points_world_m: np.ndarray, forces_world_n: np.ndarra
         return np.zeros(3), np.zeros(3)
     lever = pts - np.asarray(sole_origin_world_m, dtype=float)
     force_w = f.sum(axis=0)
-    torque_w = np.cross(lever, f).sum(axis=0)
+    # Sum of lever x force, written out: np.cross costs more than the physics for 4 points.
+    lx, ly, lz = lever.T
+    fx, fy, fz = f.T
+    torque_w = np.array([(ly * fz - lz * fy).sum(), (lz * fx - lx * fz).sum(),
+                         (lx * fy - ly * fx).sum()])
     rot_t = np.asarray(sole_rotation_world, dtype=float).T
     return rot_t @ force_w, rot_t @ torque_w
 

@@ -236,6 +236,21 @@ def test_a_bad_parameter_stops_the_node_naming_it(harness, name, value):
         harness.add(SimNode, {name: value})
 
 
+def test_the_params_file_and_command_line_overrides_reach_the_node():
+    from pathlib import Path
+
+    from biped_sim.harness import GraphHarness
+    config = Path(__file__).resolve().parents[1] / 'config' / 'biped.yaml'
+    args = ['--ros-args', '--params-file', str(config), '-p', 'slope_sagittal_deg:=3',
+            '-p', 'biped_sim:command_timeout_s:=0.25']
+    with GraphHarness(args=args) as h:
+        sim = h.add(SimNode)
+        assert sim.p['slope_sagittal_deg'] == 3.0       # an integer on the command line
+        assert sim.p['command_timeout_s'] == 0.25
+        assert sim.physics.config.slope_sagittal_deg == 3.0
+        assert sim.p['stepping'] == 'lockstep'
+
+
 def test_the_executable_exits_with_a_message_on_a_bad_parameter():
     env = dict(os.environ)
     proc = subprocess.run(

@@ -1,0 +1,81 @@
+"""Simulator demo, headless: the robot stands on the paper's 3/2 deg slope, then its controller dies.
+
+``python -m biped_sim.demo`` (or ``make demo``). The simulator node and a joint-space PD test
+controller run in-process in lockstep; the demo prints what the sole sensors measure and what the
+safety fallback does. It exercises the foundation only: the walking controllers come later.
+"""
+
+import argparse
+import sys
+import time
+from typing import List, Optional
+
+import numpy as np
+
+from biped_sim.harness import GraphHarness, PDHoldNode
+from biped_sim.physics import GRAVITY_M_S2
+from biped_sim.sim_node import SimNode
+from biped_sim.transforms import rotation_from_quat
+
+
+def measured_cop_world_m(sim: SimNode) -> np.ndarray:
+    """Combined CoP of both soles in world [m], from the simulated sole wrenches."""
+    num, fz_sum = np.zeros(3), 0.0
+    for w in sim.physics.state().sole_wrenches.values():
+        fz = w.force_n[2]
+        if fz > 5.0:
+            cop = np.array([-w.torque_nm[1] / fz, w.torque_nm[0] / fz, 0.0])
+            num += fz * (w.sole_position_world_m + rotation_from_quat(w.sole_quat_world_xyzw) @ cop)
+            fz_sum += fz
+    return num / fz_sum if fz_sum > 0 else np.full(3, np.nan)
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Run the demo and print a short report."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--stand-s', type=float, default=3.0, help='sim seconds under PD')
+    ap.add_argument('--slope', type=float, nargs=2, default=(3.0, 2.0),
+                    metavar=('SAGITTAL_DEG', 'FRONTAL_DEG'))
+    args = ap.parse_args(argv)
+    with GraphHarness() as h:
+        sim = h.add(SimNode, {'slope_sagittal_deg': args.slope[0],
+                              'slope_frontal_deg': args.slope[1], 'command_timeout_s': 0.01})
+        pd = h.add(PDHoldNode)
+        samples = []
+
+        def sample_last_second() -> bool:
+            if sim.t_ns >= (args.stand_s - 1.0) * 1e9:
+                state = sim.physics.state()
+                samples.append((sum(w.force_n[2] for w in state.sole_wrenches.values()),
+                                measured_cop_world_m(sim), sim.physics.com_world_m()))
+            return sim.t_ns >= args.stand_s * 1e9
+
+        wall0 = time.monotonic()
+        h.spin_until(sample_last_second, timeout_s=600)
+        wall = time.monotonic() - wall0
+        state = sim.physics.state()
+        fz = np.mean([s[0] for s in samples])
+        cop = np.mean([s[1] for s in samples], axis=0)
+        com = np.mean([s[2] for s in samples], axis=0)
+        print(f'standing {sim.t_ns * 1e-9:.2f} s on a {args.slope[0]:g}/{args.slope[1]:g} deg '
+              f'slope in {wall:.2f} s wall ({sim.t_ns * 1e-9 / wall:.2f}x real time)')
+        print('mean over the last second of standing:')
+        weight_normal = sim.physics.total_mass_kg * GRAVITY_M_S2 * sim.physics.ground_rotation[2, 2]
+        print(f'  sum of sole normal forces {fz:7.1f} N   (m g cos(slope) = {weight_normal:.1f} N)')
+        print(f'  CoP from sole wrenches  x {cop[0]:+.4f} m  y {cop[1]:+.4f} m')
+        print(f'  CoM (ground truth)      x {com[0]:+.4f} m  y {com[1]:+.4f} m')
+        print(f'  fallen: {state.fallen}')
+        h.executor.remove_node(pd)
+        t_stop = sim.t_ns
+        h.spin_until(lambda: sim.t_ns >= t_stop + 0.2e9, timeout_s=600)
+        c = sim.gate.counters
+        print('controller removed; after 0.2 s of sim time on the safe fallback (joint brakes):')
+        print(f"  missed deadlines {c['missed_deadlines']}, fallback steps {c['fallback_steps']}, "
+              f'pelvis height {sim.physics.state().base_position_world_m[2]:.3f} m, '
+              f'fallen: {sim.physics.fallen}')
+        h.executor.add_node(pd)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
