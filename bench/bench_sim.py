@@ -6,17 +6,12 @@ Prints one line per figure; copy them into bench/RESULTS.md with the machine and
 """
 
 import argparse
-import os
 import time
 
+from biped_sim.harness import GraphHarness, PDHoldNode
+from biped_sim.physics import BipedPhysics, SimConfig, standing_initial_state
+from biped_sim.sim_node import SimNode
 import numpy as np
-
-os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-os.environ.setdefault('ROS_DOMAIN_ID', '61')
-
-from biped_sim.harness import GraphHarness, PDHoldNode  # noqa: E402
-from biped_sim.physics import BipedPhysics, SimConfig, standing_initial_state  # noqa: E402
-from biped_sim.sim_node import SimNode  # noqa: E402
 
 KP = np.array([1500.0] * 14 + [200.0] * 4)
 KD = np.array([10.0] * 14 + [5.0] * 4)

@@ -1,0 +1,1 @@
+"""The controllers: dynamics, gait, tracking, ZMP estimation, GARIC and the torque mux."""

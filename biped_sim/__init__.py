@@ -1,0 +1,1 @@
+"""The simulator side: robot description, PyBullet core and the simulator node."""

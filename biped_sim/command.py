@@ -8,9 +8,8 @@ rejected with a reason and counted; accepted efforts are clipped to the URDF lim
 from dataclasses import dataclass, field
 from typing import Dict, Sequence, Tuple
 
-import numpy as np
-
 from biped_sim.description import JOINT_NAMES
+import numpy as np
 
 REJECT_REASONS: Tuple[str, ...] = (
     'length_mismatch', 'unknown_joint', 'duplicate_joint', 'missing_joint', 'non_finite', 'stale')

@@ -1,4 +1,4 @@
-"""Simulator demo, headless: the robot stands on the paper's 3/2 deg slope, then its controller dies.
+"""Simulator demo, headless: the robot stands on the 3/2 deg slope, then its controller dies.
 
 ``python -m biped_sim.demo`` (or ``make demo``). The simulator node and a joint-space PD test
 controller run in-process in lockstep; the demo prints what the sole sensors measure and what the
@@ -10,22 +10,22 @@ import sys
 import time
 from typing import List, Optional
 
-import numpy as np
-
 from biped_sim.harness import GraphHarness, PDHoldNode
 from biped_sim.physics import GRAVITY_M_S2
 from biped_sim.sim_node import SimNode
 from biped_sim.transforms import rotation_from_quat
+import numpy as np
 
 
 def measured_cop_world_m(sim: SimNode) -> np.ndarray:
-    """Combined CoP of both soles in world [m], from the simulated sole wrenches."""
+    """Return the combined CoP of both soles in world [m], from the simulated sole wrenches."""
     num, fz_sum = np.zeros(3), 0.0
     for w in sim.physics.state().sole_wrenches.values():
         fz = w.force_n[2]
         if fz > 5.0:
             cop = np.array([-w.torque_nm[1] / fz, w.torque_nm[0] / fz, 0.0])
-            num += fz * (w.sole_position_world_m + rotation_from_quat(w.sole_quat_world_xyzw) @ cop)
+            rot = rotation_from_quat(w.sole_quat_world_xyzw)
+            num += fz * (w.sole_position_world_m + rot @ cop)
             fz_sum += fz
     return num / fz_sum if fz_sum > 0 else np.full(3, np.nan)
 
@@ -60,8 +60,10 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f'standing {sim.t_ns * 1e-9:.2f} s on a {args.slope[0]:g}/{args.slope[1]:g} deg '
               f'slope in {wall:.2f} s wall ({sim.t_ns * 1e-9 / wall:.2f}x real time)')
         print('mean over the last second of standing:')
-        weight_normal = sim.physics.total_mass_kg * GRAVITY_M_S2 * sim.physics.ground_rotation[2, 2]
-        print(f'  sum of sole normal forces {fz:7.1f} N   (m g cos(slope) = {weight_normal:.1f} N)')
+        physics = sim.physics
+        weight_normal = physics.total_mass_kg * GRAVITY_M_S2 * physics.ground_rotation[2, 2]
+        print(f'  sum of sole normal forces {fz:7.1f} N   '
+              f'(m g cos(slope) = {weight_normal:.1f} N)')
         print(f'  CoP from sole wrenches  x {cop[0]:+.4f} m  y {cop[1]:+.4f} m')
         print(f'  CoM (ground truth)      x {com[0]:+.4f} m  y {com[1]:+.4f} m')
         print(f'  fallen: {state.fallen}')

@@ -7,6 +7,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Dict, List, Tuple
 
+import numpy as np
+
 LEG_JOINTS: Tuple[str, ...] = (
     'hip_yaw', 'hip_roll', 'hip_pitch', 'knee', 'ankle_pitch', 'ankle_roll')
 
@@ -65,7 +67,6 @@ STANDING_POSE_RAD: Dict[str, float] = {
 }
 
 
-def standing_pose() -> 'np.ndarray':
+def standing_pose() -> np.ndarray:
     """Return the standing pose as an (18,) array in `JOINT_NAMES` order [rad]."""
-    import numpy as np
     return np.array([STANDING_POSE_RAD.get(n, 0.0) for n in JOINT_NAMES])

@@ -13,11 +13,13 @@ Usable from pytest (see test/conftest.py) or any script::
 Before rclpy starts it makes DDS discovery stay on this machine unless the caller chose otherwise.
 """
 
+from collections import defaultdict
 import os
 import time
-from collections import defaultdict
 from typing import Any, Callable, Dict, List, Optional, Type
 
+from biped_sim import topics
+from biped_sim.description import JOINT_NAMES
 import numpy as np
 import rclpy
 from rclpy.context import Context
@@ -26,12 +28,9 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
-from biped_sim import topics
-from biped_sim.description import JOINT_NAMES
-
 
 def keep_dds_local() -> None:
-    """Default ROS 2 discovery to localhost and a private domain, unless already set."""
+    """Keep ROS 2 discovery on localhost in a private domain, unless the caller chose."""
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
 
@@ -79,7 +78,7 @@ class GraphHarness:
         return node
 
     def helper(self, name: str = 'harness_helper') -> Node:
-        """A plain node for a test's own publishers and subscriptions."""
+        """Create a plain node for a test's own publishers and subscriptions."""
         node = Node(name, context=self.context)
         self.nodes.append(node)
         self.executor.add_node(node)

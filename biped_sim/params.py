@@ -4,8 +4,8 @@ Each node declares its parameters from these specs (see `ros_params.py`); config
 the same defaults and a test keeps the two equal.
 """
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Any, Dict, Iterable, Optional, Tuple
 
 

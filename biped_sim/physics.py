@@ -8,14 +8,14 @@ z up); the ground plane passes through the world origin.
 from dataclasses import dataclass, field
 from typing import Dict, Optional, Sequence
 
-import numpy as np
-import pybullet
-from pybullet_utils.bullet_client import BulletClient
-
 from biped_sim import description as desc
 from biped_sim.robot_state import RobotState, SoleWrench
 from biped_sim.sole_wrench import contact_wrench_in_sole
-from biped_sim.transforms import pose_matrix, rotation_from_quat, slope_rotation, quat_from_rotation
+from biped_sim.transforms import (pose_matrix, quat_from_rotation, rotation_from_quat,
+                                  slope_rotation)
+import numpy as np
+import pybullet
+from pybullet_utils.bullet_client import BulletClient
 
 GRAVITY_M_S2 = 9.81
 
@@ -42,8 +42,9 @@ class SimConfig:
 class InitialState:
     """Joint state and base placement to start (or reset) from.
 
-    The base pose is derived so that the `anchor` sole ('left', 'right', or 'mid' for the midpoint of
-    both) lies flat on the slope at `anchor_xy_m` (plane coordinates), heading `yaw_rad`.
+    The base pose is derived so that the `anchor` sole ('left', 'right', or 'mid' for the
+    midpoint of both) lies flat on the slope at `anchor_xy_m` (plane coordinates), heading
+    `yaw_rad`.
     """
 
     q_rad: np.ndarray = field(default_factory=desc.standing_pose)
@@ -55,10 +56,11 @@ class InitialState:
 
 
 def standing_initial_state(config: SimConfig) -> InitialState:
-    """The standing pose with both soles flat on the slope and the body upright in the sagittal plane.
+    """Return the standing pose, both soles flat on the slope, body upright in the sagittal plane.
 
-    The ankles absorb the sagittal slope; the frontal slope is left to tilt the body (with both soles
-    flat, the legs cannot be both parallel and upright when the feet stand at different heights).
+    The ankles absorb the sagittal slope; the frontal slope is left to tilt the body (with both
+    soles flat, the legs cannot be both parallel and upright when the feet stand at different
+    heights).
     """
     q = desc.standing_pose()
     for name in ('l_ankle_pitch', 'r_ankle_pitch'):
@@ -122,7 +124,8 @@ class BipedPhysics:
         q = np.asarray(initial.q_rad, dtype=float)
         qd = np.asarray(initial.qd_rad_s, dtype=float)
         if q.shape != (desc.NUM_JOINTS,) or qd.shape != (desc.NUM_JOINTS,):
-            raise ValueError(f'initial state needs {desc.NUM_JOINTS} joint positions and velocities')
+            raise ValueError(
+                f'initial state needs {desc.NUM_JOINTS} joint positions and velocities')
         if initial.anchor not in ('left', 'right', 'mid'):
             raise ValueError(f"anchor must be 'left', 'right' or 'mid', not {initial.anchor!r}")
         c.resetBasePositionAndOrientation(r, [0, 0, 0], [0, 0, 0, 1])
@@ -243,7 +246,7 @@ class BipedPhysics:
                     or tilt_deg > self.config.fall_tilt_deg or other_contact)
 
     def state(self) -> RobotState:
-        """Read the current state (sensors and ground truth) at time `t_s`."""
+        """Return the current sensors and ground truth, at time `t_s`."""
         c, r = self.client, self.robot_id
         js = c.getJointStates(r, self.joint_ids)
         base_pos, base_quat = c.getBasePositionAndOrientation(r)

@@ -2,18 +2,17 @@
 
 from typing import Dict, List
 
-import numpy as np
-from builtin_interfaces.msg import Time
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import WrenchStamped
-from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu, JointState
-
 from biped_sim import topics
 from biped_sim.description import BASE_LINK, JOINT_NAMES, SOLE_FRAMES
 from biped_sim.robot_state import RobotState
 from biped_sim.transforms import rotation_from_quat
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
 
 
 def time_msg(t_ns: int) -> Time:
@@ -62,7 +61,7 @@ def wrench_msgs(state: RobotState, t_ns: int) -> Dict[str, WrenchStamped]:
 
 
 def imu_msg(state: RobotState, t_ns: int) -> Imu:
-    """/imu on the trunk: orientation in world, angular velocity and specific force in trunk axes."""
+    """/imu on the trunk: world orientation; angular velocity and specific force in trunk axes."""
     msg = Imu()
     msg.header.stamp = time_msg(t_ns)
     msg.header.frame_id = topics.IMU_FRAME
@@ -99,7 +98,7 @@ def odom_msg(state: RobotState, t_ns: int) -> Odometry:
 
 def diagnostics_msg(t_ns: int, name: str, counters: Dict[str, int], extra: Dict[str, str],
                     warnings: List[str]) -> DiagnosticArray:
-    """A DiagnosticArray with one status holding `counters` and `extra` as key/values."""
+    """Build a DiagnosticArray with one status holding `counters` and `extra` as key/values."""
     status = DiagnosticStatus(name=name, hardware_id='biped_sim')
     status.level = DiagnosticStatus.WARN if warnings else DiagnosticStatus.OK
     status.message = '; '.join(warnings) if warnings else 'ok'

@@ -2,11 +2,11 @@
 
 from typing import Any, Dict, Iterable
 
+from biped_sim.params import ParameterError, ParamSpec
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from biped_sim.params import ParameterError, ParamSpec
 
 def declare_validated(node: Node, specs: Iterable[ParamSpec]) -> Dict[str, Any]:
     """Declare every spec on `node`, read the values and validate them.

@@ -1,4 +1,4 @@
-"""The simulator node: publishes the robot's sensors each control period and applies torque commands.
+"""The simulator node: publishes the sensors each control period and applies torque commands.
 
 ``ros2 run biped_garic biped_sim`` (parameters: config/biped.yaml, section ``biped_sim``).
 """
@@ -7,20 +7,6 @@ import sys
 import time
 from typing import Optional
 
-import numpy as np
-import pybullet
-import rclpy
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import WrenchStamped
-from nav_msgs.msg import Odometry
-from pybullet_utils.bullet_client import BulletClient
-from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
-from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import Imu, JointState
-from std_srvs.srv import Trigger
-
 from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.command import CommandGate, CommandRejected
@@ -28,6 +14,19 @@ from biped_sim.params import ParameterError
 from biped_sim.physics import BipedPhysics, InitialState, SimConfig, standing_initial_state
 from biped_sim.ros_params import declare_validated
 from biped_sim.sim_params import SIM_PARAMS
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+import pybullet
+from pybullet_utils.bullet_client import BulletClient
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
 
 DIAGNOSTIC_NAME = 'biped_sim: safety'
 
@@ -107,8 +106,8 @@ class SimNode(Node):
         self._publish_state()
         self.get_logger().info(
             f"{self.p['stepping']} stepping, control period {config.control_period_s * 1e3:g} ms, "
-            f"physics {config.physics_dt_s * 1e3:g} ms, slope {config.slope_sagittal_deg:g} deg "
-            f"sagittal / {config.slope_frontal_deg:g} deg frontal")
+            f'physics {config.physics_dt_s * 1e3:g} ms, slope {config.slope_sagittal_deg:g} deg '
+            f'sagittal / {config.slope_frontal_deg:g} deg frontal')
 
     def _publish_state(self) -> None:
         state = self.physics.state()
@@ -195,8 +194,8 @@ class SimNode(Node):
                                       'missing_joint', 'non_finite'))
         if rejected:
             warnings.append(f'{rejected} malformed commands rejected')
-        extra = {'fallen': str(self.physics.fallen).lower(), 'sim_time_s': f'{self.t_ns * 1e-9:.3f}',
-                 'stepping': self.p['stepping']}
+        extra = {'fallen': str(self.physics.fallen).lower(),
+                 'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'stepping': self.p['stepping']}
         self.pub_diag.publish(rm.diagnostics_msg(self.t_ns, DIAGNOSTIC_NAME, c, extra, warnings))
 
     def destroy_node(self) -> None:

@@ -3,7 +3,7 @@
 from typing import Tuple
 
 from biped_sim.description import NUM_JOINTS
-from biped_sim.params import SHARED_PARAMS, ParamSpec
+from biped_sim.params import ParamSpec, SHARED_PARAMS
 
 SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
     ParamSpec('physics_dt_s', 0.001, 'float', 'Physics time step [s].', 1e-4, 0.01),
@@ -37,8 +37,8 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
               'Initial base twist in world, vx vy vz wx wy wz; empty: zero [m/s, rad/s].',
               length=(0, 6)),
     ParamSpec('initial_anchor', 'mid', 'str',
-              'Which sole lies flat on the slope at initial_anchor_xy_m (mid: both soles\' '
-              'midpoint).', choices=('mid', 'left', 'right')),
+              'Which sole lies flat on the slope at initial_anchor_xy_m (mid: the midpoint '
+              'of both soles).', choices=('mid', 'left', 'right')),
     ParamSpec('initial_anchor_xy_m', [0.0, 0.0], 'float_list',
               'Anchor position in ground-plane coordinates [m].', length=(2,)),
     ParamSpec('diagnostics_period_s', 1.0, 'float', 'Wall time between /diagnostics [s].',

@@ -44,7 +44,9 @@ def pose_matrix(position: Sequence[float], q_xyzw: Sequence[float]) -> np.ndarra
 
 
 def slope_rotation(sagittal_deg: float, frontal_deg: float) -> np.ndarray:
-    """Rotation world <- ground plane for a plane rising by `sagittal_deg` along +x and `frontal_deg` along +y.
+    """Return the rotation world <- ground plane of a plane rising along +x and +y.
+
+    The plane rises by `sagittal_deg` along +x and by `frontal_deg` along +y.
 
     R = R_y(-sagittal) R_x(frontal): the plane's x axis climbs in the sagittal (x-z) plane, and its
     y axis climbs in the frontal (y-z) plane.

@@ -1,19 +1,18 @@
 """Generate the humanoid's URDF from its parameter table (`model/segments.yaml`).
 
-Run ``python -m biped_sim.urdf_generator`` after editing the table; a test checks that the committed
-URDF equals the generated one. Frames follow REP 103: x forward, y left, z up.
+Run ``python -m biped_sim.urdf_generator`` after editing the table; a test checks that the
+committed URDF equals the generated one. Frames follow REP 103: x forward, y left, z up.
 """
 
 import argparse
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+import sys
 from typing import Dict, List, Optional, Sequence, Tuple
 from xml.sax.saxutils import quoteattr
 
-import yaml
-
 from biped_sim.description import segments_path, urdf_path
+import yaml
 
 Vec3 = Tuple[float, float, float]
 AXES: Dict[str, Vec3] = {'x': (1.0, 0.0, 0.0), 'y': (0.0, 1.0, 0.0), 'z': (0.0, 0.0, 1.0)}

@@ -2,16 +2,16 @@
 
 import os
 
+from biped_sim.harness import GraphHarness
+import pytest
+
+# Set at collection, before any test or fixture can start rclpy (importing it starts nothing).
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
-
-import pytest  # noqa: E402
-
-from biped_sim.harness import GraphHarness  # noqa: E402
 
 
 @pytest.fixture
 def harness():
-    """A fresh rclpy context and executor, torn down after the test."""
+    """Yield a fresh rclpy context and executor, torn down after the test."""
     with GraphHarness() as h:
         yield h

@@ -1,11 +1,11 @@
 """The package builds with colcon like on a Jazzy install, and lands where `ros2 run` looks."""
 
 import os
+from pathlib import Path
 import shutil
 import subprocess
 import sys
 import sysconfig
-from pathlib import Path
 
 import pytest
 import yaml
@@ -15,7 +15,7 @@ PACKAGE = 'biped_garic'
 
 
 def _executables():
-    """Executable names declared in setup.py (the EXECUTABLES table)."""
+    """Return the executable names declared in setup.py (its EXECUTABLES table)."""
     ns = {}
     text = (REPO / 'setup.py').read_text(encoding='utf-8')
     start = text.index('EXECUTABLES = {')

@@ -2,11 +2,10 @@
 
 import math
 
-import numpy as np
-import pytest
-
 from biped_sim.command import CommandGate, CommandRejected, order_efforts
 from biped_sim.description import JOINT_NAMES
+import numpy as np
+import pytest
 
 LIMITS = np.full(len(JOINT_NAMES), 100.0)
 

@@ -3,11 +3,10 @@
 import math
 from pathlib import Path
 
+from biped_sim.params import ParameterError, ParamSpec, SHARED_PARAMS, validate_all
+from biped_sim.sim_params import SIM_PARAMS
 import pytest
 import yaml
-
-from biped_sim.params import SHARED_PARAMS, ParameterError, ParamSpec, validate_all
-from biped_sim.sim_params import SIM_PARAMS
 
 CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'biped.yaml'
 

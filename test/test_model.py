@@ -1,16 +1,15 @@
-"""The URDF is the single source of truth: generated from its table, seen alike by PyBullet and Pinocchio."""
+"""The URDF is the single source of truth: generated from its table, alike in both engines."""
 
 import xml.etree.ElementTree as ET
-
-import numpy as np
-import pinocchio as pin
-import pybullet
-import pytest
-from pybullet_utils.bullet_client import BulletClient
 
 from biped_sim import description as desc
 from biped_sim.physics import BipedPhysics, SimConfig
 from biped_sim.urdf_generator import generate
+import numpy as np
+import pinocchio as pin
+import pybullet
+from pybullet_utils.bullet_client import BulletClient
+import pytest
 
 
 @pytest.fixture(scope='module')

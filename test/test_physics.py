@@ -1,12 +1,11 @@
-"""The simulation core without ROS: standing load, collapse, slope placement, determinism, brake."""
-
-import numpy as np
-import pytest
+"""The simulation core without ROS: standing, collapse, slope placement, determinism, brake."""
 
 from biped_sim import description as desc
-from biped_sim.physics import (GRAVITY_M_S2, BipedPhysics, InitialState, SimConfig,
+from biped_sim.physics import (BipedPhysics, GRAVITY_M_S2, InitialState, SimConfig,
                                standing_initial_state)
 from biped_sim.transforms import rotation_from_quat
+import numpy as np
+import pytest
 
 KP = np.array([1500.0] * 14 + [200.0] * 4)
 KD = np.array([10.0] * 14 + [5.0] * 4)
@@ -19,7 +18,7 @@ def pd(sim, q_ref):
 
 
 def world_zmp(state):
-    """Combined CoP of both feet, in world, from the sole wrenches."""
+    """Return the combined CoP of both feet, in world, from the sole wrenches."""
     num, fz_sum = np.zeros(3), 0.0
     for w in state.sole_wrenches.values():
         fz = w.force_n[2]

@@ -5,16 +5,6 @@ import os
 import subprocess
 import sys
 
-import numpy as np
-import pytest
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import WrenchStamped
-from nav_msgs.msg import Odometry
-from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu, JointState
-from std_srvs.srv import Trigger
-
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES, NUM_JOINTS
 from biped_sim.harness import PDHoldNode, TopicLog
@@ -22,12 +12,21 @@ from biped_sim.params import ParameterError
 from biped_sim.physics import GRAVITY_M_S2
 from biped_sim.ros_messages import diagnostic_values, stamp_ns
 from biped_sim.sim_node import DIAGNOSTIC_NAME, SimNode
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+import pytest
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
 
 SECOND_NS = 1_000_000_000
 
 
 class ScriptedCommander(Node):
-    """Answers the k-th state with row k of `efforts`; `names`/`mangle` let tests send bad input."""
+    """Answers the k-th state with row k of `efforts` (for the joints `names`)."""
 
     def __init__(self, efforts, names=JOINT_NAMES, **kwargs):
         super().__init__('scripted_commander', **kwargs)
@@ -57,22 +56,24 @@ ALL_TOPICS = {
 }
 
 
-def test_topics_types_frames_and_sim_time_stamps(harness):
-    sim = harness.add(SimNode, dict(diagnostics_period_s=0.1))
+@pytest.mark.parametrize('period_s', [0.002, 0.005])
+def test_topics_types_frames_and_sim_time_stamps(harness, period_s):
+    sim = harness.add(SimNode, {'diagnostics_period_s': 0.1, 'control_period_s': period_s})
     log = TopicLog(harness.helper(), ALL_TOPICS)
     harness.add(PDHoldNode)
     assert harness.spin_until(lambda: sim.t_ns >= 0.2 * SECOND_NS, 30)
     harness.spin_for(0.3)
     names_types = dict(harness.nodes[-1].get_topic_names_and_types())
     for name, msg_type in ALL_TOPICS.items():
-        assert names_types[name] == [f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"]
+        package = msg_type.__module__.split('.')[0]
+        assert names_types[name] == [f'{package}/msg/{msg_type.__name__}']
         assert log.messages[name], name
     js = log.messages[topics.JOINT_STATES]
     assert list(js[-1].name) == list(JOINT_NAMES)
     assert len(js[-1].position) == len(js[-1].velocity) == len(js[-1].effort) == NUM_JOINTS
-    # Sim-time stamps, one per control period (2 ms); the initial state may repeat while held.
+    # Sim-time stamps, one per control period; the initial state may repeat while held.
     stamps = sorted({stamp_ns(m.header.stamp) for m in js})
-    assert np.all(np.diff(stamps) == 2_000_000)
+    assert len(stamps) > 10 and np.all(np.diff(stamps) == round(period_s * 1e9))
     clock = sorted({stamp_ns(m.clock) for m in log.messages[topics.CLOCK]})
     assert clock == stamps
     assert log.messages[topics.FOOT_WRENCH['left']][-1].header.frame_id == 'l_sole'
@@ -110,7 +111,7 @@ def test_quiet_standing_through_the_node(harness):
 
 
 def test_zero_torque_falls_and_diagnostics_say_so(harness):
-    sim = harness.add(SimNode, dict(diagnostics_period_s=0.1))
+    sim = harness.add(SimNode, {'diagnostics_period_s': 0.1})
     log = TopicLog(harness.helper(), {topics.DIAGNOSTICS: DiagnosticArray})
     harness.add(ScriptedCommander, efforts=np.zeros((1500, NUM_JOINTS)))
     assert harness.spin_until(lambda: latest_diagnostics(log).get('fallen') == 'true', 60)
@@ -119,7 +120,7 @@ def test_zero_torque_falls_and_diagnostics_say_so(harness):
 
 def _joint_trajectory(harness_cls, efforts):
     with harness_cls() as h:
-        sim = h.add(SimNode, dict(slope_sagittal_deg=3.0, slope_frontal_deg=2.0))
+        sim = h.add(SimNode, {'slope_sagittal_deg': 3.0, 'slope_frontal_deg': 2.0})
         log = TopicLog(h.helper(), {topics.JOINT_STATES: JointState}, depth=1000)
         h.add(ScriptedCommander, efforts=efforts)
         h.spin_until(lambda: sim.t_ns >= len(efforts) * 2_000_000, 60)
@@ -161,7 +162,7 @@ def test_each_bad_command_is_rejected_counted_and_never_applied(harness):
     stale = JointState(name=list(JOINT_NAMES), effort=[0.0] * NUM_JOINTS)
     stale.header.stamp.sec = 7                # a state that was never published
     pub.publish(stale)
-    expected = {reason: '1' for reason in list(BAD_COMMANDS) + ['stale']}
+    expected = dict.fromkeys(list(BAD_COMMANDS) + ['stale'], '1')
     assert harness.spin_until(
         lambda: all(latest_diagnostics(log).get(k) == v for k, v in expected.items()), 10)
     assert sim.t_ns == 0                      # nothing was stepped
@@ -178,7 +179,7 @@ def test_efforts_are_clipped_to_the_urdf_limits(harness):
 
 
 def test_a_missing_command_brakes_the_joints_within_one_timeout(harness):
-    sim = harness.add(SimNode, dict(command_timeout_s=0.2))
+    sim = harness.add(SimNode, {'command_timeout_s': 0.2})
     pd = harness.add(PDHoldNode)
     log = TopicLog(harness.helper(), {topics.JOINT_STATES: JointState}, depth=1000)
     assert harness.spin_until(lambda: sim.t_ns >= 0.1 * SECOND_NS, 30)
@@ -194,7 +195,7 @@ def test_a_missing_command_brakes_the_joints_within_one_timeout(harness):
 
 
 def test_held_initial_state_waits_for_the_first_command(harness):
-    sim = harness.add(SimNode, dict(command_timeout_s=0.05))
+    sim = harness.add(SimNode, {'command_timeout_s': 0.05})
     harness.spin_for(0.3)
     assert sim.t_ns == 0 and sim.gate.counters['fallback_steps'] == 0
 
@@ -216,7 +217,7 @@ def test_reset_service_restores_the_initial_state_and_time_moves_on(harness):
 
 
 def test_realtime_mode_holds_the_command_and_brakes_when_it_goes_stale(harness):
-    sim = harness.add(SimNode, dict(stepping='realtime', command_timeout_s=0.05))
+    sim = harness.add(SimNode, {'stepping': 'realtime', 'command_timeout_s': 0.05})
     pd = harness.add(PDHoldNode)
     assert harness.spin_until(lambda: sim.t_ns >= 0.2 * SECOND_NS, 30)
     assert pd.answered > 0 and sim.gate.counters['accepted'] > 0

@@ -1,10 +1,9 @@
 """Sole wrench aggregation and CoP: known contact forces give the analytic wrench."""
 
-import numpy as np
-import pytest
-
 from biped_sim.sole_wrench import contact_wrench_in_sole, cop_in_sole
 from biped_sim.transforms import quat_from_rotation, rotation_from_quat, slope_rotation
+import numpy as np
+import pytest
 
 
 def test_four_equal_corner_forces_put_the_cop_at_the_centre():
