@@ -9,12 +9,9 @@ import argparse
 import time
 
 from biped_sim.harness import GraphHarness, PDHoldNode
+from biped_sim.pd_hold import pd_hold_torque
 from biped_sim.physics import BipedPhysics, SimConfig, standing_initial_state
 from biped_sim.sim_node import SimNode
-import numpy as np
-
-KP = np.array([1500.0] * 14 + [200.0] * 4)
-KD = np.array([10.0] * 14 + [5.0] * 4)
 
 
 def bench_core(sim_seconds: float) -> None:
@@ -27,7 +24,7 @@ def bench_core(sim_seconds: float) -> None:
     for _ in range(periods):
         s = sim.state()
         contacts += all(w.force_n[2] > 50 for w in s.sole_wrenches.values())
-        sim.step(KP * (q_ref - s.q_rad) - KD * s.qd_rad_s)
+        sim.step(pd_hold_torque(q_ref, s.q_rad, s.qd_rad_s))
     wall = time.perf_counter() - t0
     steps = periods * sim.config.substeps
     print(f'sim-only (state read + 2 x 1 ms physics per 2 ms period, 18 joints, both feet in '

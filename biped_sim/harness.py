@@ -20,6 +20,7 @@ from typing import Any, Callable, Dict, List, Optional, Type
 
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES
+from biped_sim.pd_hold import pd_hold_torque
 import numpy as np
 import rclpy
 from rclpy.context import Context
@@ -110,18 +111,12 @@ class TopicLog:
 
 
 class PDHoldNode(Node):
-    """Test controller: answers each /joint_states with joint-space PD torques about a pose.
-
-    tau = Kp (q_ref - q) - Kd qd, legs and waist Kp = 1500 N m/rad, Kd = 10 N m s/rad, arms
-    200 and 5. Not part of the walking stack: a known, simple load for simulator tests.
-    """
+    """Test controller: answers each /joint_states with `pd_hold_torque` about a pose."""
 
     def __init__(self, q_ref: Optional[np.ndarray] = None, **kwargs):
         """Hold `q_ref` [rad]; by default the joint positions of the first state received."""
         super().__init__('pd_hold', **kwargs)
         self.q_ref = None if q_ref is None else np.asarray(q_ref, dtype=float)
-        self.kp = np.array([1500.0] * 14 + [200.0] * 4)
-        self.kd = np.array([10.0] * 14 + [5.0] * 4)
         self.pub = self.create_publisher(JointState, topics.JOINT_TORQUE_CMD, 10)
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, 10)
         self.answered = 0
@@ -134,6 +129,6 @@ class PDHoldNode(Node):
         cmd = JointState()
         cmd.header.stamp = msg.header.stamp
         cmd.name = list(JOINT_NAMES)
-        cmd.effort = (self.kp * (self.q_ref - q) - self.kd * qd).tolist()
+        cmd.effort = pd_hold_torque(self.q_ref, q, qd).tolist()
         self.pub.publish(cmd)
         self.answered += 1

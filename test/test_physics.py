@@ -1,19 +1,17 @@
 """The simulation core without ROS: standing, collapse, slope placement, determinism, brake."""
 
 from biped_sim import description as desc
+from biped_sim.pd_hold import pd_hold_torque
 from biped_sim.physics import (BipedPhysics, GRAVITY_M_S2, InitialState, SimConfig,
                                standing_initial_state)
 from biped_sim.transforms import rotation_from_quat
 import numpy as np
 import pytest
 
-KP = np.array([1500.0] * 14 + [200.0] * 4)
-KD = np.array([10.0] * 14 + [5.0] * 4)
-
 
 def pd(sim, q_ref):
     s = sim.state()
-    return np.clip(KP * (q_ref - s.q_rad) - KD * s.qd_rad_s, -sim.effort_limit_nm,
+    return np.clip(pd_hold_torque(q_ref, s.q_rad, s.qd_rad_s), -sim.effort_limit_nm,
                    sim.effort_limit_nm)
 
 
