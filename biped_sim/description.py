@@ -49,6 +49,14 @@ def segments_path() -> Path:
     return Path(str(resources.files('biped_sim') / 'model' / 'segments.yaml'))
 
 
+def sole_size_m() -> Tuple[float, float]:
+    """Return the sole rectangle's (length along x, width along y) [m] from the parameter table."""
+    import yaml
+    with open(segments_path(), encoding='utf-8') as f:
+        sole = yaml.safe_load(f)['sole']
+    return float(sole['length_m']), float(sole['width_m'])
+
+
 def joint_index(names: List[str]) -> List[int]:
     """Map joint names to indices in `JOINT_NAMES`.
 

@@ -185,6 +185,21 @@ class BipedPhysics:
         self._advance(pybullet.VELOCITY_CONTROL,
                       {'targetVelocities': [0.0] * desc.NUM_JOINTS, 'forces': limit.tolist()})
 
+    def servo(self, q_ref_rad: np.ndarray, qd_ref_rad_s: np.ndarray, position_gain: float = 0.5,
+              velocity_gain: float = 1.0) -> None:
+        """Drive the joints along a reference with Bullet's own position servo, one period.
+
+        Bullet's POSITION_CONTROL motor (constraint based, torques capped at the URDF effort
+        limits). Used to check that a nominal gait is dynamically balanced independently of the
+        project's controllers; the walking stack itself only sends torques.
+        """
+        self._advance(pybullet.POSITION_CONTROL, {
+            'targetPositions': np.asarray(q_ref_rad, dtype=float).tolist(),
+            'targetVelocities': np.asarray(qd_ref_rad_s, dtype=float).tolist(),
+            'positionGains': [position_gain] * desc.NUM_JOINTS,
+            'velocityGains': [velocity_gain] * desc.NUM_JOINTS,
+            'forces': self.effort_limit_nm.tolist()})
+
     def _advance(self, mode: int, motor_args: dict) -> None:
         c, r = self.client, self.robot_id
         self._wrench_sum = {s: np.zeros(6) for s in self.sole_links}
@@ -193,12 +208,12 @@ class BipedPhysics:
             # Bullet forgets torque commands after every stepSimulation: re-apply each substep.
             c.setJointMotorControlArray(r, self.joint_ids, mode, **motor_args)
             c.stepSimulation()
-            if mode == pybullet.VELOCITY_CONTROL:
+            if mode != pybullet.TORQUE_CONTROL:
                 # The torque Bullet's motors applied (it reports zero under TORQUE_CONTROL).
                 applied += [js[3] for js in c.getJointStates(r, self.joint_ids)]
             for s in self.sole_links:
                 self._wrench_sum[s] += self._sole_wrench_now(s)
-        if mode == pybullet.VELOCITY_CONTROL:
+        if mode != pybullet.TORQUE_CONTROL:
             # Leave the motors released, as torque control expects.
             c.setJointMotorControlArray(r, self.joint_ids, pybullet.VELOCITY_CONTROL,
                                         forces=[0.0] * desc.NUM_JOINTS)

@@ -1,0 +1,136 @@
+"""Dynamics core against independent references: symmetry, RNEA, statics, finite differences."""
+
+from biped_control import dynamics as dyn
+from biped_sim import description as desc
+import numpy as np
+import pinocchio as pin
+import pytest
+
+RNG = np.random.default_rng(11)
+
+
+@pytest.fixture(scope='module')
+def rm():
+    return dyn.RobotModel()
+
+
+def random_state(rm, seed=0):
+    rng = np.random.default_rng(seed)
+    lo = rm.model.lowerPositionLimit[7:]
+    hi = rm.model.upperPositionLimit[7:]
+    quat = rng.normal(size=4)
+    quat /= np.linalg.norm(quat)
+    q = dyn.configuration(rng.normal(size=3), quat, rng.uniform(lo, hi))
+    v = rng.normal(size=rm.model.nv)
+    return q, v
+
+
+def standing_q(rm):
+    """Standing pose with the left sole at the world origin, flat."""
+    data = rm.new_data()
+    q = dyn.configuration([0, 0, 0], [0, 0, 0, 1], desc.standing_pose())
+    sole = dyn.sole_placement(rm, data, q, 'left')
+    q[:3] = -sole.translation
+    return q
+
+
+def test_mass_matrix_is_symmetric_positive_definite(rm):
+    data = rm.new_data()
+    for seed in range(5):
+        q, _ = random_state(rm, seed)
+        h = dyn.mass_matrix(rm, data, q)
+        assert np.allclose(h, h.T)
+        assert np.linalg.eigvalsh(h).min() > 0
+
+
+def test_rnea_at_rest_equals_gravity_torques(rm):
+    data = rm.new_data()
+    q, _ = random_state(rm, 3)
+    zero = np.zeros(rm.model.nv)
+    assert np.allclose(pin.rnea(rm.model, data, q, zero, zero), dyn.gravity_torques(rm, data, q))
+    assert np.allclose(dyn.nonlinear_effects(rm, data, q, zero), dyn.gravity_torques(rm, data, q))
+
+
+def test_mass_matrix_and_nonlinear_effects_reproduce_rnea(rm):
+    data = rm.new_data()
+    q, v = random_state(rm, 4)
+    a = RNG.normal(size=rm.model.nv)
+    lhs = dyn.mass_matrix(rm, data, q) @ a + dyn.nonlinear_effects(rm, data, q, v)
+    assert np.allclose(lhs, pin.rnea(rm.model, data, q, v, a))
+
+
+def test_static_stance_zmp_is_the_com_ground_projection(rm):
+    data = rm.new_data()
+    q = standing_q(rm)
+    zero_v = np.zeros(rm.model.nv)
+    res = dyn.stance_inverse_dynamics(rm, data, q, zero_v, np.zeros(18), 'left')
+    com = dyn.com_position(rm, data, q)
+    sole = dyn.sole_placement(rm, data, q, 'left').translation
+    assert res.force_sole_n[2] == pytest.approx(rm.total_mass_kg * 9.81)
+    assert res.zmp_sole_m == pytest.approx(com[:2] - sole[:2], abs=1e-9)
+    # The same from the total wrench, whatever the support, wherever the robot stands.
+    for shift in ([0.0, 0.0], [1.4, -0.3]):
+        q_s = q.copy()
+        q_s[:2] += shift
+        f, m = dyn.total_ground_wrench_world(rm, data, q_s, zero_v, zero_v)
+        assert dyn.zmp_on_plane(f, m)[:2] == pytest.approx(com[:2] + shift, abs=1e-9)
+
+
+def test_stance_sole_stays_unaccelerated(rm):
+    data = rm.new_data()
+    q = standing_q(rm)
+    qd = RNG.normal(size=18) * 0.5
+    # A velocity that keeps the left sole still: base twist from the sole constraint.
+    jac = pin.computeFrameJacobian(rm.model, data, q, rm.sole_frame['left'], dyn.LOCAL)
+    v = np.concatenate([-np.linalg.solve(jac[:, :6], jac[:, 6:] @ qd), qd])
+    qdd = RNG.normal(size=18)
+    res = dyn.stance_inverse_dynamics(rm, data, q, v, qdd, 'left')
+    a = np.concatenate([res.base_acceleration, qdd])
+    pin.forwardKinematics(rm.model, data, q, v, a)
+    acc = pin.getFrameAcceleration(rm.model, data, rm.sole_frame['left'], dyn.LOCAL).vector
+    assert np.allclose(acc, 0, atol=1e-9)
+    # Forward check: applying tau and the ground reaction reproduces the accelerations.
+    f_ext = jac.T @ np.concatenate([res.force_sole_n, res.torque_sole_nm])
+    tau_full = np.concatenate([np.zeros(6), res.tau_nm]) + f_ext
+    a_fwd = np.linalg.solve(dyn.mass_matrix(rm, data, q),
+                            tau_full - dyn.nonlinear_effects(rm, data, q, v))
+    assert np.allclose(a_fwd, a, atol=1e-8)
+
+
+def test_stance_mass_matrix_matches_inverse_dynamics(rm):
+    data = rm.new_data()
+    q = standing_q(rm)
+    qd = RNG.normal(size=18) * 0.3
+    jac = pin.computeFrameJacobian(rm.model, data, q, rm.sole_frame['right'], dyn.LOCAL)
+    v = np.concatenate([-np.linalg.solve(jac[:, :6], jac[:, 6:] @ qd), qd])
+    h_s, nle_s = dyn.stance_mass_matrix(rm, data, q, v, 'right')
+    assert np.allclose(h_s, h_s.T) and np.linalg.eigvalsh(h_s).min() > 0
+    qdd = RNG.normal(size=18)
+    tau = dyn.stance_inverse_dynamics(rm, data, q, v, qdd, 'right').tau_nm
+    assert np.allclose(h_s @ qdd + nle_s, tau, atol=1e-8)
+
+
+def test_tilted_gravity_moves_the_static_zmp(rm):
+    tilted = dyn.RobotModel(gravity_world_m_s2=9.81 * np.array([np.sin(0.05), 0, -np.cos(0.05)]))
+    data = tilted.new_data()
+    q = standing_q(tilted)
+    res = dyn.stance_inverse_dynamics(tilted, data, q, np.zeros(24), np.zeros(18), 'left')
+    com = dyn.com_position(tilted, data, q)
+    # Gravity pulling towards +x: the ZMP is where the gravity line through the CoM meets z = 0.
+    expected_x = com[0] + com[2] * np.tan(0.05)
+    assert res.zmp_sole_m[0] == pytest.approx(expected_x, abs=1e-9)
+
+
+def test_generalized_velocity_rotates_the_base_twist(rm):
+    quat = np.array([0.0, 0.0, np.sin(0.4), np.cos(0.4)])
+    v = dyn.generalized_velocity(quat, [1.0, 0, 0], [0, 0, 0.5], np.zeros(18))
+    assert v[:3] == pytest.approx([np.cos(0.8), -np.sin(0.8), 0])
+    assert v[3:6] == pytest.approx([0, 0, 0.5])
+
+
+def test_zmp_on_an_inclined_plane():
+    n = np.array([0.0, -np.sin(0.1), np.cos(0.1)])
+    p = np.array([0.3, 0.2, 0.2 * np.tan(0.1)])          # a point of the plane through 0
+    f = np.array([1.0, 2.0, 600.0])
+    m0 = np.cross(p, f) + 5.0 * n                        # pure normal moment at p
+    assert dyn.zmp_on_plane(f, m0, np.zeros(3), n) == pytest.approx(p)
