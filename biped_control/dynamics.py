@@ -129,6 +129,72 @@ def stance_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np
     return StanceDynamics(tau, force, torque, zmp, a_base)
 
 
+def split_ground_wrench(force_world_n: np.ndarray, zmp_world_m: np.ndarray,
+                        free_moment_z_nm: float, sole_left_m: np.ndarray,
+                        sole_right_m: np.ndarray) -> Tuple[float, np.ndarray, np.ndarray]:
+    """Share a double-support ground reaction between the feet by the ZMP's place between them.
+
+    The ZMP is projected on the segment right sole -> left sole; its parameter alpha is the left
+    foot's share. Each foot takes alpha (or 1 - alpha) of the force, applied at its sole centre
+    shifted by the ZMP's offset from the segment, and the same share of the free moment about the
+    normal. The two wrenches sum to the total; each CoP stays under its own foot.
+
+    Returns:
+        (alpha, cop_left_world_m, cop_right_world_m)
+    """
+    seg = sole_left_m[:2] - sole_right_m[:2]
+    alpha = float(np.clip((zmp_world_m[:2] - sole_right_m[:2]) @ seg / (seg @ seg), 0.0, 1.0))
+    proj = sole_right_m[:2] + alpha * seg
+    offset = np.append(zmp_world_m[:2] - proj, 0.0)
+    return alpha, sole_left_m + offset, sole_right_m + offset
+
+
+def double_support_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray,
+                                    v: np.ndarray, qdd_joints: np.ndarray,
+                                    zmp_share_world_m: Optional[np.ndarray] = None
+                                    ) -> Tuple[np.ndarray, dict]:
+    """Return (joint torques, per-foot sole wrenches) with both soles held fixed.
+
+    The base acceleration keeps both soles unaccelerated (least squares over the 12 constraint
+    rows, exact for a consistent motion). The total ground wrench from the RNEA is shared by
+    `split_ground_wrench` at the ZMP `zmp_share_world_m` (default: the model's own ZMP).
+
+    Returns:
+        (tau_nm (18,), {side: (force_sole_n, torque_sole_nm)} in each sole's frame)
+    """
+    model = rm.model
+    n = desc.NUM_JOINTS
+    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+    pin.updateFramePlacements(model, data)
+    jac = {s: pin.computeFrameJacobian(model, data, q, f, LOCAL) for s, f in rm.sole_frame.items()}
+    drift = np.concatenate([pin.getFrameAcceleration(model, data, rm.sole_frame[s], LOCAL).vector
+                            for s in ('left', 'right')])
+    j_all = np.vstack([jac['left'], jac['right']])
+    rhs = -(drift + j_all[:, BASE_DOF:] @ qdd_joints)
+    a_base = np.linalg.lstsq(j_all[:, :BASE_DOF], rhs, rcond=None)[0]
+    a = np.concatenate([a_base, qdd_joints])
+    force, moment = total_ground_wrench_world(rm, data, q, v, a)
+    tau_full = pin.rnea(model, data, q, v, a)
+    zmp = zmp_on_plane(force, moment) if zmp_share_world_m is None else np.append(
+        np.asarray(zmp_share_world_m, float)[:2], 0.0)
+    free_z = float(moment[2] - np.cross(zmp, force)[2])
+    pin.framesForwardKinematics(model, data, q)
+    soles = {s: data.oMf[rm.sole_frame[s]] for s in ('left', 'right')}
+    alpha, cop_l, cop_r = split_ground_wrench(force, zmp, free_z, soles['left'].translation,
+                                              soles['right'].translation)
+    tau = tau_full[BASE_DOF:].copy()
+    wrenches = {}
+    for side, share, cop in (('left', alpha, cop_l), ('right', 1.0 - alpha, cop_r)):
+        sole = soles[side]
+        f_w = share * force
+        m_w = np.cross(cop - sole.translation, f_w) + np.array([0.0, 0.0, share * free_z])
+        f_s, m_s = sole.rotation.T @ f_w, sole.rotation.T @ m_w
+        tau -= jac[side][:, BASE_DOF:].T @ np.concatenate([f_s, m_s])
+        wrenches[side] = (f_s, m_s)
+    assert tau.shape == (n,)
+    return tau, wrenches
+
+
 def stance_mass_matrix(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np.ndarray,
                        stance: str) -> Tuple[np.ndarray, np.ndarray]:
     """Return (H_s, h_s), 18x18 and 18, the joint-space dynamics with the stance sole as base.

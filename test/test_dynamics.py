@@ -134,3 +134,44 @@ def test_zmp_on_an_inclined_plane():
     f = np.array([1.0, 2.0, 600.0])
     m0 = np.cross(p, f) + 5.0 * n                        # pure normal moment at p
     assert dyn.zmp_on_plane(f, m0, np.zeros(3), n) == pytest.approx(p)
+
+
+def test_double_support_split_reproduces_the_motion(rm):
+    data = rm.new_data()
+    q = standing_q(rm)
+    # Velocity keeping the left sole still; the standing pose has both soles level, so joint
+    # rates that keep the right sole still too: take them in the null space of the relative motion.
+    jl = pin.computeFrameJacobian(rm.model, data, q, rm.sole_frame['left'], dyn.LOCAL)
+    jr = pin.computeFrameJacobian(rm.model, data, q, rm.sole_frame['right'], dyn.LOCAL)
+    j_all = np.vstack([jl, jr])
+    null = np.linalg.svd(j_all)[2][12:].T            # 24 x 12 basis of velocities keeping both
+    v = null @ RNG.normal(size=12) * 0.2
+    # Accelerations compatible with the closed chain: J a = -drift, plus any null-space part.
+    pin.forwardKinematics(rm.model, data, q, v, np.zeros(24))
+    drift = np.concatenate([pin.getFrameAcceleration(rm.model, data, rm.sole_frame[s],
+                                                     dyn.LOCAL).vector for s in ('left', 'right')])
+    a_chain = -np.linalg.pinv(j_all) @ drift + null @ RNG.normal(size=12)
+    tau, wrenches = dyn.double_support_inverse_dynamics(rm, data, q, v, a_chain[6:])
+    # Forward dynamics with both wrenches must give accelerations that keep the soles still.
+    f_ext = sum(j.T @ np.concatenate(wrenches[s]) for s, j in (('left', jl), ('right', jr)))
+    a = np.linalg.solve(dyn.mass_matrix(rm, data, q),
+                        np.concatenate([np.zeros(6), tau]) + f_ext
+                        - dyn.nonlinear_effects(rm, data, q, v))
+    pin.forwardKinematics(rm.model, data, q, v, a)
+    for side in ('left', 'right'):
+        acc = pin.getFrameAcceleration(rm.model, data, rm.sole_frame[side], dyn.LOCAL).vector
+        assert np.allclose(acc, 0, atol=1e-6)
+    # Standing still and symmetric: each foot carries half the weight, CoP under its own sole.
+    for force, torque in wrenches.values():
+        assert force[2] > 0
+        cop = np.array([-torque[1], torque[0]]) / force[2]
+        assert np.all(np.abs(cop) < [0.11, 0.06])
+
+
+def test_split_ground_wrench_shares_by_the_zmp_position():
+    left, right = np.array([0.4, 0.09, 0.0]), np.array([0.0, -0.09, 0.0])
+    zmp = 0.25 * left + 0.75 * right + np.array([0.0, 0.0, 0.0])
+    alpha, cop_l, cop_r = dyn.split_ground_wrench(np.array([0, 0, 700.0]), zmp, 0.0, left, right)
+    assert alpha == pytest.approx(0.25)
+    # The shares' CoPs recombine into the ZMP.
+    assert alpha * cop_l + (1 - alpha) * cop_r == pytest.approx(zmp)
