@@ -110,17 +110,24 @@ def _constrained_base_acceleration(rm: RobotModel, data: pin.Data, q: np.ndarray
 
 
 def stance_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np.ndarray,
-                            qdd_joints: np.ndarray, stance: str) -> StanceDynamics:
+                            qdd_joints: np.ndarray, stance: str,
+                            other_sole_wrench: Optional[np.ndarray] = None) -> StanceDynamics:
     """Return joint torques and the stance sole's ground reaction for joint accelerations `qdd`.
 
     The stance sole is held fixed (its spatial acceleration is zero); the base acceleration
     follows. RNEA gives the generalized forces; the six base rows can only come from the ground
     reaction f at the sole, tau_base = J_b^T f, and the joints carry the rest, tau = tau_j - J_j^T f.
+    In double support, `other_sole_wrench` (6: force, torque in the other sole's frame) is a known
+    ground reaction on the other foot; the stance sole takes the rest.
     """
     frame = rm.sole_frame[stance]
     a_base, jac = _constrained_base_acceleration(rm, data, q, v, qdd_joints, frame)
     a = np.concatenate([a_base, qdd_joints])
     tau_full = pin.rnea(rm.model, data, q, v, a)
+    if other_sole_wrench is not None:
+        other = rm.sole_frame['right' if stance == 'left' else 'left']
+        j_other = pin.computeFrameJacobian(rm.model, data, q, other, LOCAL)
+        tau_full = tau_full - j_other.T @ np.asarray(other_sole_wrench, dtype=float)
     wrench = np.linalg.solve(jac[:, :BASE_DOF].T, tau_full[:BASE_DOF])
     tau = tau_full[BASE_DOF:] - jac[:, BASE_DOF:].T @ wrench
     force, torque = wrench[:3], wrench[3:]
@@ -129,35 +136,41 @@ def stance_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np
     return StanceDynamics(tau, force, torque, zmp, a_base)
 
 
-def split_ground_wrench(force_world_n: np.ndarray, zmp_world_m: np.ndarray,
-                        free_moment_z_nm: float, sole_left_m: np.ndarray,
-                        sole_right_m: np.ndarray) -> Tuple[float, np.ndarray, np.ndarray]:
-    """Share a double-support ground reaction between the feet by the ZMP's place between them.
+def split_ground_wrench(zmp_world_m: np.ndarray, sole_left_m: np.ndarray,
+                        sole_right_m: np.ndarray, share_point_m: Optional[np.ndarray] = None
+                        ) -> Tuple[float, np.ndarray, np.ndarray]:
+    """Share a double-support ground reaction between the feet.
 
-    The ZMP is projected on the segment right sole -> left sole; its parameter alpha is the left
-    foot's share. Each foot takes alpha (or 1 - alpha) of the force, applied at its sole centre
-    shifted by the ZMP's offset from the segment, and the same share of the free moment about the
-    normal. The two wrenches sum to the total; each CoP stays under its own foot.
+    The left foot's share alpha is the parameter of `share_point_m` (default: the ZMP itself)
+    projected on the segment right sole -> left sole. Each foot takes its share of the force at
+    its sole centre shifted by a common offset d, chosen so that the shares recombine exactly
+    into the ZMP: alpha p_L + (1 - alpha) p_R = zmp. With the default share point, d is the ZMP's
+    offset from the segment and each CoP stays under its own foot.
 
     Returns:
         (alpha, cop_left_world_m, cop_right_world_m)
     """
+    share = zmp_world_m if share_point_m is None else np.asarray(share_point_m, dtype=float)
     seg = sole_left_m[:2] - sole_right_m[:2]
-    alpha = float(np.clip((zmp_world_m[:2] - sole_right_m[:2]) @ seg / (seg @ seg), 0.0, 1.0))
-    proj = sole_right_m[:2] + alpha * seg
-    offset = np.append(zmp_world_m[:2] - proj, 0.0)
-    return alpha, sole_left_m + offset, sole_right_m + offset
+    alpha = float(np.clip((share[:2] - sole_right_m[:2]) @ seg / (seg @ seg), 0.0, 1.0))
+    d = np.append(zmp_world_m[:2] - (alpha * sole_left_m[:2] + (1 - alpha) * sole_right_m[:2]),
+                  0.0)
+    return alpha, sole_left_m + d, sole_right_m + d
 
 
 def double_support_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray,
                                     v: np.ndarray, qdd_joints: np.ndarray,
-                                    zmp_share_world_m: Optional[np.ndarray] = None
+                                    share_point_world_m: Optional[np.ndarray] = None,
+                                    base_from: Optional[str] = None
                                     ) -> Tuple[np.ndarray, dict]:
     """Return (joint torques, per-foot sole wrenches) with both soles held fixed.
 
     The base acceleration keeps both soles unaccelerated (least squares over the 12 constraint
-    rows, exact for a consistent motion). The total ground wrench from the RNEA is shared by
-    `split_ground_wrench` at the ZMP `zmp_share_world_m` (default: the model's own ZMP).
+    rows, exact for a consistent motion; with `base_from` = 'left' or 'right' only that sole's
+    rows, which keeps a feedback law's accelerations from fighting the closed chain). The total
+    ground wrench the motion needs (RNEA) is
+    shared by `split_ground_wrench`, the shares set by `share_point_world_m` (e.g. the nominal
+    ZMP; default: the wrench's own ZMP).
 
     Returns:
         (tau_nm (18,), {side: (force_sole_n, torque_sole_nm)} in each sole's frame)
@@ -169,19 +182,19 @@ def double_support_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarra
     jac = {s: pin.computeFrameJacobian(model, data, q, f, LOCAL) for s, f in rm.sole_frame.items()}
     drift = np.concatenate([pin.getFrameAcceleration(model, data, rm.sole_frame[s], LOCAL).vector
                             for s in ('left', 'right')])
-    j_all = np.vstack([jac['left'], jac['right']])
-    rhs = -(drift + j_all[:, BASE_DOF:] @ qdd_joints)
+    rows = {'left': slice(0, 6), 'right': slice(6, 12), None: slice(0, 12)}[base_from]
+    j_all = np.vstack([jac['left'], jac['right']])[rows]
+    rhs = -(drift[rows] + j_all[:, BASE_DOF:] @ qdd_joints)
     a_base = np.linalg.lstsq(j_all[:, :BASE_DOF], rhs, rcond=None)[0]
     a = np.concatenate([a_base, qdd_joints])
     force, moment = total_ground_wrench_world(rm, data, q, v, a)
     tau_full = pin.rnea(model, data, q, v, a)
-    zmp = zmp_on_plane(force, moment) if zmp_share_world_m is None else np.append(
-        np.asarray(zmp_share_world_m, float)[:2], 0.0)
+    zmp = zmp_on_plane(force, moment)
     free_z = float(moment[2] - np.cross(zmp, force)[2])
     pin.framesForwardKinematics(model, data, q)
     soles = {s: data.oMf[rm.sole_frame[s]] for s in ('left', 'right')}
-    alpha, cop_l, cop_r = split_ground_wrench(force, zmp, free_z, soles['left'].translation,
-                                              soles['right'].translation)
+    alpha, cop_l, cop_r = split_ground_wrench(zmp, soles['left'].translation,
+                                              soles['right'].translation, share_point_world_m)
     tau = tau_full[BASE_DOF:].copy()
     wrenches = {}
     for side, share, cop in (('left', alpha, cop_l), ('right', 1.0 - alpha, cop_r)):

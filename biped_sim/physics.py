@@ -31,6 +31,7 @@ class SimConfig:
     friction: float = 1.0             # Coulomb coefficient, feet and ground
     fall_height_m: float = 0.55       # pelvis closer to the ground plane than this: fallen
     fall_tilt_deg: float = 45.0       # trunk tilted further from the plane normal: fallen
+    settle_steps: int = 20            # physics steps that let a static start load its soles
 
     @property
     def substeps(self) -> int:
@@ -155,6 +156,8 @@ class BipedPhysics:
         # Bullet's default velocity motors would fight the torques: release them.
         c.setJointMotorControlArray(r, self.joint_ids, pybullet.VELOCITY_CONTROL,
                                     forces=[0.0] * desc.NUM_JOINTS)
+        if not np.any(qd) and not np.any(twist):
+            self._settle()
         if t_s is not None:
             self.t_s = float(t_s)
         self.applied_tau_nm = np.zeros(desc.NUM_JOINTS)
@@ -163,6 +166,21 @@ class BipedPhysics:
         self._trunk_acc = np.zeros(3)
         self._wrench_sum = {s: self._sole_wrench_now(s) for s in self.sole_links}
         self._n_wrench = 1
+
+    def _settle(self) -> None:
+        """Let a static start sink into contact with braked joints; the clock does not move.
+
+        Bullet builds contact forces over a few steps; without this, a controller's first torques
+        would act on soles that do not yet carry the weight.
+        """
+        c, r = self.client, self.robot_id
+        for _ in range(self.config.settle_steps):
+            c.setJointMotorControlArray(r, self.joint_ids, pybullet.VELOCITY_CONTROL,
+                                        targetVelocities=[0.0] * desc.NUM_JOINTS,
+                                        forces=self.effort_limit_nm.tolist())
+            c.stepSimulation()
+        c.setJointMotorControlArray(r, self.joint_ids, pybullet.VELOCITY_CONTROL,
+                                    forces=[0.0] * desc.NUM_JOINTS)
 
     def step(self, tau_nm: np.ndarray) -> None:
         """Apply joint torques `tau_nm` (18, `JOINT_NAMES` order) for one control period.

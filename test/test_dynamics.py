@@ -170,8 +170,10 @@ def test_double_support_split_reproduces_the_motion(rm):
 
 def test_split_ground_wrench_shares_by_the_zmp_position():
     left, right = np.array([0.4, 0.09, 0.0]), np.array([0.0, -0.09, 0.0])
-    zmp = 0.25 * left + 0.75 * right + np.array([0.0, 0.0, 0.0])
-    alpha, cop_l, cop_r = dyn.split_ground_wrench(np.array([0, 0, 700.0]), zmp, 0.0, left, right)
-    assert alpha == pytest.approx(0.25)
-    # The shares' CoPs recombine into the ZMP.
+    zmp = 0.25 * left + 0.75 * right + np.array([0.01, -0.02, 0.0])
+    alpha, cop_l, cop_r = dyn.split_ground_wrench(zmp, left, right)
+    assert alpha == pytest.approx(0.25, abs=0.03)
+    # The shares' CoPs recombine into the ZMP, whatever share is imposed.
     assert alpha * cop_l + (1 - alpha) * cop_r == pytest.approx(zmp)
+    alpha, cop_l, cop_r = dyn.split_ground_wrench(zmp, left, right, share_point_m=left)
+    assert alpha == 1.0 and cop_l == pytest.approx(zmp)

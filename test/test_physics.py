@@ -37,9 +37,9 @@ def test_initial_state_puts_both_soles_flat_on_the_slope(slope):
         for w in state.sole_wrenches.values():
             rot = rotation_from_quat(w.sole_quat_world_xyzw)
             assert rot[:, 2] @ sim.ground_rotation[:, 2] == pytest.approx(1.0, abs=1e-6)
-            # On the plane: no offset along its normal.
+            # On the plane (the start settles the soles into contact by a few hundredths of a mm).
             assert w.sole_position_world_m @ sim.ground_rotation[:, 2] == pytest.approx(
-                0.0, abs=1e-6)
+                0.0, abs=1e-4)
     finally:
         sim.close()
 
@@ -49,7 +49,7 @@ def test_anchor_left_places_the_left_sole_at_the_given_point():
     try:
         sim.reset(InitialState(anchor='left', anchor_xy_m=(0.4, 0.1)))
         pos = sim.state().sole_wrenches['left'].sole_position_world_m
-        assert pos == pytest.approx(sim.ground_rotation @ [0.4, 0.1, 0.0], abs=1e-6)
+        assert pos == pytest.approx(sim.ground_rotation @ [0.4, 0.1, 0.0], abs=1e-4)
     finally:
         sim.close()
 
@@ -70,6 +70,17 @@ def test_quiet_standing_carries_the_weight_with_the_cop_under_the_com():
         assert np.mean(fz) == pytest.approx(70.0 * GRAVITY_M_S2, rel=0.01)
         offset = np.mean(zmp, axis=0)[:2] - np.mean(com, axis=0)[:2]
         assert np.linalg.norm(offset) < 0.005
+    finally:
+        sim.close()
+
+
+def test_a_static_start_carries_the_weight_from_the_first_step():
+    sim = BipedPhysics(SimConfig())
+    try:
+        sim.step(pd(sim, sim.state().q_rad))
+        fz = sum(w.force_n[2] for w in sim.state().sole_wrenches.values())
+        assert fz == pytest.approx(70.0 * GRAVITY_M_S2, rel=0.05)
+        assert sim.t_s == pytest.approx(0.002)
     finally:
         sim.close()
 

@@ -1,0 +1,89 @@
+"""The named scenarios: the nominal gait each node follows and the simulator's initial state.
+
+- ``walk``: a standing start, `steps` steps, a stop in double support; starts at t = 0 at rest.
+- ``paper_half_step``: the paper's experiment, one half-step (0.40 m in 0.75 s) from the start of a
+  single-support phase: the third step of a 5-step walk, starting at its liftoff in the nominal
+  state, optionally with initial joint deviations and on the inclined ground.
+
+Pure numpy; every node that needs the nominal builds the same scenario from the shared
+parameters, so the graph stays consistent.
+"""
+
+from dataclasses import dataclass
+from typing import Optional
+
+from biped_control import footsteps as fs
+from biped_control.gait import load_or_generate, NominalGait
+from biped_sim.transforms import slope_rotation
+import numpy as np
+
+SCENARIOS = ('walk', 'paper_half_step')
+HALF_STEP_WALK_STEPS = 5
+HALF_STEP_INDEX = 2
+
+
+@dataclass
+class InitialCondition:
+    """Where the simulator starts: joints, base twist, and which sole lies flat where."""
+
+    q_rad: np.ndarray
+    qd_rad_s: np.ndarray
+    base_twist_world: np.ndarray     # (6,) v [m/s], w [rad/s], world axes (slope included)
+    anchor: str                      # 'left', 'right' or 'mid'
+    anchor_xy_m: np.ndarray          # in ground-plane coordinates
+
+
+@dataclass
+class Scenario:
+    """A scenario: its nominal gait, the evaluated time window and the initial condition."""
+
+    name: str
+    gait: NominalGait
+    t_start_s: float
+    t_end_s: float
+    initial: InitialCondition
+
+    def start_index(self) -> int:
+        """Return the gait sample at `t_start_s`."""
+        return int(np.argmin(np.abs(self.gait.t - self.t_start_s)))
+
+
+def gait_params(name: str, steps: int, base: Optional[fs.GaitParams] = None) -> fs.GaitParams:
+    """Return the gait parameters of a scenario (`base` gives the other settings)."""
+    base = base or fs.GaitParams()
+    if name == 'walk':
+        return fs.GaitParams(**{**base.__dict__, 'steps': int(steps)})
+    if name == 'paper_half_step':
+        return fs.GaitParams(**{**base.__dict__, 'steps': HALF_STEP_WALK_STEPS})
+    raise ValueError(f'unknown scenario {name!r}: expected one of {SCENARIOS}')
+
+
+def initial_deviation_rad(deviation_max_deg: float, seed: int, n: int = 18) -> np.ndarray:
+    """Return joint deviations drawn uniformly in +/- `deviation_max_deg` (seeded) [rad]."""
+    rng = np.random.default_rng(seed)
+    return np.radians(rng.uniform(-deviation_max_deg, deviation_max_deg, size=n))
+
+
+def build(name: str, steps: int = 10, seed: int = 0, deviation_max_deg: float = 0.0,
+          slope_sagittal_deg: float = 0.0, slope_frontal_deg: float = 0.0,
+          base: Optional[fs.GaitParams] = None) -> Scenario:
+    """Build a scenario: load (or generate) its gait and derive the initial condition."""
+    p = gait_params(name, steps, base)
+    gait = load_or_generate(p)
+    if name == 'walk':
+        t0, t1, k = 0.0, float(gait.t[-1]), 0
+        anchor, xy = 'mid', np.zeros(2)
+    else:
+        step = fs.plan_steps(p)[HALF_STEP_INDEX]
+        t0, t1 = step.liftoff_s, step.liftoff_s + p.step_time_s
+        k = int(np.argmin(np.abs(gait.t - t0)))
+        anchor = fs.OTHER[step.side]
+        xy = (gait.sole_left if anchor == 'left' else gait.sole_right)[k, :2]
+    rot = slope_rotation(slope_sagittal_deg, slope_frontal_deg)
+    twist = gait.base_twist[k]
+    initial = InitialCondition(
+        q_rad=gait.q[k] + initial_deviation_rad(deviation_max_deg, seed),
+        qd_rad_s=gait.qd[k].copy(),
+        base_twist_world=np.concatenate([rot @ twist[:3], rot @ twist[3:]]),
+        anchor=anchor, anchor_xy_m=np.asarray(xy, dtype=float))
+    return Scenario(name, gait, t0, t1, initial)
