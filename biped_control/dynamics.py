@@ -1,8 +1,9 @@
-"""Rigid-body dynamics of the humanoid with Pinocchio: mass matrix, nonlinear effects, stance dynamics.
+"""Rigid-body dynamics of the humanoid (Pinocchio): mass matrix, nonlinear effects, stance.
 
 The model is loaded from the project's URDF with a free-flyer base (the pelvis). Pinocchio's
-conventions hold throughout: configuration q = [base position (world), base quaternion (x, y, z, w),
-18 joints]; velocity v = [base linear, base angular (both in the base frame), 18 joint rates].
+conventions hold throughout: configuration q = [base position (world), base quaternion
+(x, y, z, w), 18 joints]; velocity v = [base linear, base angular (both in the base frame),
+18 joint rates].
 The model object is kept apart from the data it fills: each function takes both.
 
 With a stance sole held fixed (the paper's supporting foot as the basic link), the base
@@ -116,7 +117,8 @@ def stance_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np
 
     The stance sole is held fixed (its spatial acceleration is zero); the base acceleration
     follows. RNEA gives the generalized forces; the six base rows can only come from the ground
-    reaction f at the sole, tau_base = J_b^T f, and the joints carry the rest, tau = tau_j - J_j^T f.
+    reaction f at the sole, tau_base = J_b^T f, and the joints carry the rest,
+    tau = tau_j - J_j^T f.
     In double support, `other_sole_wrench` (6: force, torque in the other sole's frame) is a known
     ground reaction on the other foot; the stance sole takes the rest.
     """

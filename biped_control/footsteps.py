@@ -77,7 +77,7 @@ def foot_y(p: GaitParams, side: str) -> float:
 
 
 def smoothstep(s: np.ndarray) -> np.ndarray:
-    """Return the quintic 10s^3 - 15s^4 + 6s^5 clipped to [0, 1] (zero rate and curvature at ends)."""
+    """Return the quintic 10s^3 - 15s^4 + 6s^5 of s clipped to [0, 1] (flat at both ends)."""
     s = np.clip(s, 0.0, 1.0)
     return s**3 * (10 - 15 * s + 6 * s**2)
 
@@ -92,7 +92,7 @@ def stance_codes(t: np.ndarray, steps: List[Step]) -> np.ndarray:
 
 
 def zmp_reference(t: np.ndarray, steps: List[Step], p: GaitParams) -> np.ndarray:
-    """Return the planned ZMP (K, 2) [m]: on the stance sole centre, moving across in double support.
+    """Return the planned ZMP (K, 2) [m]: at the stance sole centre, crossing in double support.
 
     It rests between the feet for the first 30 % of the start, moves onto the first stance foot by
     the first liftoff, shifts to each new stance foot during the double support after touchdown,

@@ -1,4 +1,4 @@
-"""The off-line, dynamically balanced nominal gait: preview-controlled CoM, whole-body IK, full-model ZMP.
+"""The off-line, dynamically balanced nominal gait: preview-control CoM, whole-body IK, model ZMP.
 
 Generation (Kajita et al. 2003, with their second-stage ZMP correction):
 1. footstep plan, ZMP reference and swing-foot trajectories (`footsteps.py`);

@@ -1,9 +1,9 @@
 """ZMP preview control on the cart-table model (Kajita et al., ICRA 2003).
 
-The CoM moves at constant height z_c; per horizontal axis the state is x = (c, c', c''), the input is
-the jerk, and the cart-table ZMP is p = c - (z_c / g) c''. An optimal servo with integral action
-(Katayama et al. 1985, as used by Kajita 2003) tracks a ZMP reference known `horizon` ahead; in
-its incremental form, with e = p - p_ref,
+The CoM moves at constant height z_c; per horizontal axis the state is x = (c, c', c''), the
+input is the jerk, and the cart-table ZMP is p = c - (z_c / g) c''. An optimal servo with
+integral action (Katayama et al. 1985, as used by Kajita 2003) tracks a ZMP reference known
+`horizon` ahead; in its incremental form, with e = p - p_ref,
 
     du_k = -G_i e_k - G_x (x_k - x_{k-1}) - sum_{l=1..N} G_p(l) (p_ref_{k+l} - p_ref_{k+l-1})
 

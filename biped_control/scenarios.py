@@ -64,6 +64,14 @@ def initial_deviation_rad(deviation_max_deg: float, seed: int, n: int = 18) -> n
     return np.radians(rng.uniform(-deviation_max_deg, deviation_max_deg, size=n))
 
 
+def from_params(p: dict) -> Scenario:
+    """Build the scenario named by validated shared parameters (see `biped_sim.params`)."""
+    from biped_control.gait import params_from_mapping
+    base = params_from_mapping({k: v for k, v in p.items() if k != 'steps'})
+    return build(p['scenario'], p['steps'], p['seed'], p['deviation_max_deg'],
+                 p['slope_sagittal_deg'], p['slope_frontal_deg'], base)
+
+
 def build(name: str, steps: int = 10, seed: int = 0, deviation_max_deg: float = 0.0,
           slope_sagittal_deg: float = 0.0, slope_frontal_deg: float = 0.0,
           base: Optional[fs.GaitParams] = None) -> Scenario:

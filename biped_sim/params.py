@@ -96,4 +96,14 @@ SHARED_PARAMS: Tuple[ParamSpec, ...] = (
               -10.0, 10.0),
     ParamSpec('slope_frontal_deg', 0.0, 'float', 'Ground slope, rising along +y [deg].',
               -10.0, 10.0),
+    # The nominal gait (biped_control.footsteps.GaitParams): every node must see the same one.
+    ParamSpec('step_length_m', 0.40, 'float', 'Step length, the half-step of the paper [m].',
+              0.05, 0.6),
+    ParamSpec('step_time_s', 0.75, 'float', 'Duration of one step [s].', 0.3, 3.0),
+    ParamSpec('double_support_fraction', 0.2, 'float',
+              'Share of each step spent in double support after touchdown.', 0.05, 0.6),
+    ParamSpec('swing_clearance_m', 0.05, 'float', 'Swing-foot apex height [m].', 0.0, 0.2),
+    ParamSpec('com_height_m', 0.88, 'float',
+              'Constant CoM height of the cart-table model [m] (above ~0.89 m the legs cannot '
+              'reach 0.40 m steps).', 0.6, 0.95),
 )

@@ -50,7 +50,16 @@ def config_from_params(p: dict) -> SimConfig:
 
 def initial_state_from_params(p: dict, config: SimConfig) -> InitialState:
     """Build the initial state from validated parameters (empty lists take the defaults)."""
+    if p['initial_state'] == 'scenario':
+        # Imported here: the simulator needs the controllers' gait only to start where they do.
+        from biped_control.scenarios import from_params
+        ic = from_params(p).initial
+        return InitialState(q_rad=ic.q_rad, qd_rad_s=ic.qd_rad_s, anchor=ic.anchor,
+                            anchor_xy_m=tuple(ic.anchor_xy_m),
+                            base_twist_world=ic.base_twist_world)
     init = standing_initial_state(config)
+    if p['initial_state'] == 'standing':
+        return init
     if p['initial_joint_positions_rad']:
         init.q_rad = np.array(p['initial_joint_positions_rad'])
     if p['initial_joint_velocities_rad_s']:

@@ -28,9 +28,13 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
     ParamSpec('fall_tilt_deg', 45.0, 'float',
               'Fallen when the trunk tilts further than this from the ground normal [deg].',
               0.0, 180.0),
+    ParamSpec('initial_state', 'scenario', 'str',
+              'scenario: the nominal state where the scenario starts (with its deviations); '
+              'standing: the standing pose; custom: the initial_* parameters below.',
+              choices=('scenario', 'standing', 'custom')),
     ParamSpec('initial_joint_positions_rad', [], 'float_list',
-              'Initial joint positions in joint_names order; empty: the standing pose [rad].',
-              length=(0, NUM_JOINTS)),
+              'custom: initial joint positions in joint_names order; empty: the standing pose '
+              '[rad].', length=(0, NUM_JOINTS)),
     ParamSpec('initial_joint_velocities_rad_s', [], 'float_list',
               'Initial joint velocities; empty: zero [rad/s].', length=(0, NUM_JOINTS)),
     ParamSpec('initial_base_twist', [], 'float_list',

@@ -9,6 +9,12 @@
     deviation_max_deg: 0.0      # initial joint deviations, uniform in +/- this [deg]
     slope_sagittal_deg: 0.0     # ground rising along +x [deg]
     slope_frontal_deg: 0.0      # ground rising along +y [deg]
+    # The nominal gait (cached under ~/.cache/biped_garic, keyed by these values)
+    step_length_m: 0.40         # the paper's half-step
+    step_time_s: 0.75
+    double_support_fraction: 0.2
+    swing_clearance_m: 0.05
+    com_height_m: 0.88
 
 biped_sim:
   ros__parameters:
@@ -21,6 +27,7 @@ biped_sim:
     friction: 1.0
     fall_height_m: 0.55
     fall_tilt_deg: 45.0
+    initial_state: scenario            # scenario | standing | custom (the initial_* below)
     # Unset by default (ROS params files cannot hold empty lists):
     # initial_joint_positions_rad: [18 values, joint_names order]  # unset: standing pose [rad]
     # initial_joint_velocities_rad_s: [18 values]                  # unset: zero [rad/s]

@@ -86,7 +86,7 @@ def test_topics_types_frames_and_sim_time_stamps(harness, period_s):
 
 
 def test_quiet_standing_through_the_node(harness):
-    sim = harness.add(SimNode)
+    sim = harness.add(SimNode, {'initial_state': 'standing'})
     log = TopicLog(harness.helper(), {topics.FOOT_WRENCH['left']: WrenchStamped,
                                       topics.FOOT_WRENCH['right']: WrenchStamped}, depth=3000)
     harness.add(PDHoldNode)
@@ -211,7 +211,7 @@ def test_reset_service_restores_the_initial_state_and_time_moves_on(harness):
     assert harness.spin_until(future.done, 5) and future.result().success
     assert sim.t_ns == 101 * 2_000_000
     q_after = sim.physics.state().q_rad
-    assert np.allclose(q_after, sim.initial.q_rad, atol=1e-6)
+    assert np.allclose(q_after, sim.initial.q_rad, atol=1e-3)     # settled into contact
     assert not np.allclose(q_before, q_after, atol=1e-3)
     assert not sim.physics.fallen
 
