@@ -9,6 +9,7 @@ PACKAGE = 'biped_garic'
 # One executable per node or tool; later issues add to this table.
 EXECUTABLES = {
     'biped_sim': 'biped_sim.sim_node:main',
+    'biped_gait': 'biped_control.gait_cli:main',
 }
 
 setup(

@@ -1,6 +1,7 @@
 """Test configuration: DDS stays on loopback in a private domain before anything starts rclpy."""
 
 import os
+import tempfile
 
 from biped_sim.harness import GraphHarness
 import pytest
@@ -8,6 +9,8 @@ import pytest
 # Set at collection, before any test or fixture can start rclpy (importing it starts nothing).
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
+# Nominal gaits are generated once per test session into a private cache.
+os.environ.setdefault('BIPED_GARIC_CACHE', tempfile.mkdtemp(prefix='biped_garic_test_'))
 
 
 @pytest.fixture

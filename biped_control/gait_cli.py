@@ -1,0 +1,102 @@
+"""``biped_gait``: generate the nominal gait, print its summary, write the .npz and a figure.
+
+    biped_gait [--scenario walk|paper_half_step] [--steps N] [--out FILE.npz] [--plot FILE.png]
+               [--check-pybullet]
+"""
+
+import argparse
+import sys
+from typing import List, Optional
+
+from biped_control import footsteps as fs
+from biped_control.gait import generate, NominalGait
+from biped_control.scenarios import gait_params
+from biped_sim.description import JOINT_NAMES
+import numpy as np
+
+
+def zmp_margins_m(gait: NominalGait) -> np.ndarray:
+    """Return, per sample, the full-model ZMP's margin to the support polygon [m]."""
+    return np.array([fs.support_margin(gait.zmp_nominal[k], gait.stance[k],
+                                       gait.sole_left[k, :2], gait.sole_right[k, :2])
+                     for k in range(gait.t.size)])
+
+
+def summary(gait: NominalGait, p: fs.GaitParams) -> str:
+    """Return the printed summary: steps, distance, speed, ZMP margin, IK residual."""
+    walking_s = p.steps * p.step_time_s
+    distance = float(np.mean([gait.sole_left[-1, 0], gait.sole_right[-1, 0]]))
+    margins = zmp_margins_m(gait)
+    err = np.abs(gait.zmp_nominal - gait.zmp_reference).max(axis=0)
+    return '\n'.join([
+        f'steps                 {p.steps} x {p.step_length_m:.2f} m in {p.step_time_s:.2f} s '
+        f'(double support {p.double_support_fraction:.0%})',
+        f'distance              {distance:.2f} m (feet midpoint at the stop)',
+        f'speed                 {p.steps * p.step_length_m / walking_s:.3f} m/s while stepping',
+        f'min ZMP margin        {margins.min() * 100:.1f} cm (full model, at t = '
+        f'{gait.t[int(np.argmin(margins))]:.3f} s)',
+        f'|ZMP model - planned| {err[0] * 100:.2f} cm in x, {err[1] * 100:.2f} cm in y (max)',
+        f'IK residual           {gait.ik_residual.max():.2e} (max task error norm)',
+        f'samples               {gait.t.size} at {p.dt_s * 1e3:g} ms'])
+
+
+def plot(gait: NominalGait, path: str) -> None:
+    """Write a PNG: ZMP planned vs full model vs CoM (x and y), and the leg joint angles."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(3, 1, figsize=(10, 10), sharex=True)
+    for ax, i, name in ((axes[0], 0, 'x'), (axes[1], 1, 'y')):
+        ax.plot(gait.t, gait.zmp_reference[:, i], label='ZMP planned')
+        ax.plot(gait.t, gait.zmp_nominal[:, i], '--', label='ZMP full model')
+        ax.plot(gait.t, gait.com[:, i], label='CoM')
+        ax.set_ylabel(f'{name} [m]')
+        ax.legend(loc='best')
+        ax.grid(True)
+    for j in range(6):
+        axes[2].plot(gait.t, np.degrees(gait.q[:, j]), label=JOINT_NAMES[j])
+    axes[2].set_ylabel('left leg [deg]')
+    axes[2].set_xlabel('t [s]')
+    axes[2].legend(loc='best', ncol=3, fontsize='small')
+    axes[2].grid(True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Entry point of ``biped_gait``."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--scenario', choices=('walk', 'paper_half_step'), default='walk')
+    ap.add_argument('--steps', type=int, default=10, help='steps of the walk scenario')
+    ap.add_argument('--out', help='write the gait to this .npz')
+    ap.add_argument('--plot', help='write a PNG of the ZMP, CoM and joint angles')
+    ap.add_argument('--check-pybullet', action='store_true',
+                    help='play the gait back open loop with Bullet\'s position servo')
+    args = ap.parse_args(argv)
+    if args.steps < 1:
+        ap.error('--steps must be at least 1')
+    p = gait_params(args.scenario, args.steps)
+    try:
+        gait = generate(p)
+    except ValueError as err:
+        print(f'biped_gait: {err}', file=sys.stderr)
+        return 1
+    print(summary(gait, p))
+    if args.out:
+        gait.save(args.out)
+        print(f'wrote {args.out}')
+    if args.plot:
+        plot(gait, args.plot)
+        print(f'wrote {args.plot}')
+    if args.check_pybullet:
+        from biped_control.playback import play_back
+        res = play_back(gait)
+        outcome = 'did not fall' if res.fell_at_s is None else f'fell at t = {res.fell_at_s:.2f} s'
+        print(f'PyBullet position-servo playback: {outcome}, {res.steps_completed} of {p.steps} '
+              f'steps, {res.distance_m:.2f} m, ZMP RMS error {res.rms_zmp_error_m * 100:.1f} cm')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,64 @@
+"""Open-loop playback of a nominal gait in PyBullet with Bullet's own joint position servo.
+
+A check of the nominal that involves none of the project's controllers: the joints are driven
+along q0(t), q0_dot(t) by Bullet's POSITION_CONTROL motors (torques capped at the URDF limits) and
+the base is free. It reports how far the robot walks and how the ZMP measured from the sole
+wrenches compares with the nominal (full-model) ZMP.
+"""
+
+from dataclasses import dataclass
+from typing import Optional
+
+from biped_control.gait import NominalGait
+from biped_sim.physics import BipedPhysics, InitialState, SimConfig
+from biped_sim.robot_state import RobotState
+from biped_sim.transforms import rotation_from_quat
+import numpy as np
+
+
+def measured_zmp_world_m(state: RobotState, min_fz_n: float = 20.0) -> np.ndarray:
+    """Return the ZMP (x, y) in world from both sole wrenches, NaN when no sole is loaded."""
+    num, fz_sum = np.zeros(3), 0.0
+    for w in state.sole_wrenches.values():
+        fz = w.force_n[2]
+        if fz > min_fz_n:
+            cop = np.array([-w.torque_nm[1] / fz, w.torque_nm[0] / fz, 0.0])
+            num += fz * (w.sole_position_world_m + rotation_from_quat(w.sole_quat_world_xyzw) @ cop)
+            fz_sum += fz
+    return num[:2] / fz_sum if fz_sum > 0 else np.full(2, np.nan)
+
+
+@dataclass
+class PlaybackResult:
+    """Outcome of a playback: fall time (None if it did not fall), distance, ZMP error."""
+
+    fell_at_s: Optional[float]
+    steps_completed: int
+    distance_m: float
+    rms_zmp_error_m: float
+    zmp_measured: np.ndarray
+
+
+def play_back(gait: NominalGait, position_gain: float = 0.05, velocity_gain: float = 1.0,
+              config: Optional[SimConfig] = None) -> PlaybackResult:
+    """Drive a fresh simulation along `gait` with Bullet's position servo; see the module doc."""
+    sim = BipedPhysics(config or SimConfig())
+    try:
+        sim.reset(InitialState(q_rad=gait.q[0], qd_rad_s=gait.qd[0], anchor='mid'), t_s=0.0)
+        zmp, fell = [], None
+        start = sim.state().base_position_world_m.copy()
+        for k in range(1, gait.t.size):
+            sim.servo(gait.q[k], gait.qd[k], position_gain, velocity_gain)
+            state = sim.state()
+            zmp.append(measured_zmp_world_m(state))
+            if state.fallen:
+                fell = float(gait.t[k])
+                break
+        zmp = np.array(zmp)
+        err = zmp - gait.zmp_nominal[1:len(zmp) + 1]
+        touchdowns = np.flatnonzero((gait.stance[1:] == 0) & (gait.stance[:-1] != 0)) + 1
+        done = int(np.sum(gait.t[touchdowns] <= gait.t[len(zmp)]))
+        return PlaybackResult(fell, done, float(state.base_position_world_m[0] - start[0]),
+                              float(np.sqrt(np.nanmean(np.sum(err**2, axis=1)))), zmp)
+    finally:
+        sim.close()
