@@ -162,15 +162,35 @@ def sole_corners(center_xy: np.ndarray) -> np.ndarray:
     return np.asarray(center_xy, dtype=float) + half
 
 
-def convex_margin(point_xy: np.ndarray, corners_xy: np.ndarray) -> float:
-    """Return the signed distance [m] from a point to the boundary of the convex hull of corners.
+def convex_hull(points_xy: np.ndarray) -> np.ndarray:
+    """Return the convex hull's vertices, counter-clockwise (Andrew's monotone chain)."""
+    pts = sorted(map(tuple, np.asarray(points_xy, dtype=float)))
 
-    Positive inside. Works for the 4 corners of one sole or the 8 of both.
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    lower, upper = [], []
+    for pt in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], pt) <= 0:
+            lower.pop()
+        lower.append(pt)
+    for pt in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], pt) <= 0:
+            upper.pop()
+        upper.append(pt)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def convex_margin(point_xy: np.ndarray, corners_xy: np.ndarray) -> float:
+    """Return the signed distance [m] from a point to the convex hull's edges, positive inside.
+
+    Inside, it is the distance to the nearest edge; outside, minus the largest distance beyond
+    an edge's line (a lower bound of the true distance, enough to flag a ZMP outside).
     """
-    from scipy.spatial import ConvexHull
-    hull = ConvexHull(corners_xy)
-    # hull.equations: n . x + d <= 0 inside, with unit normals n.
-    return float(-np.max(hull.equations[:, :2] @ point_xy + hull.equations[:, 2]))
+    hull = convex_hull(corners_xy)
+    edges = np.roll(hull, -1, axis=0) - hull
+    normals = np.column_stack([edges[:, 1], -edges[:, 0]])       # outward for CCW order
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return float(-np.max(np.einsum('ij,ij->i', normals, np.asarray(point_xy) - hull)))
 
 
 def support_margin(zmp_xy: np.ndarray, code: int, left_xy: np.ndarray,

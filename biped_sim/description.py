@@ -3,6 +3,7 @@
 Everything that needs a joint list, a sole frame or the URDF path imports it from here.
 """
 
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Dict, List, Tuple
@@ -49,6 +50,7 @@ def segments_path() -> Path:
     return Path(str(resources.files('biped_sim') / 'model' / 'segments.yaml'))
 
 
+@lru_cache(maxsize=1)
 def sole_size_m() -> Tuple[float, float]:
     """Return the sole rectangle's (length along x, width along y) [m] from the parameter table."""
     import yaml

@@ -123,3 +123,12 @@ def test_cache_is_keyed_by_the_parameters(tmp_path, monkeypatch, capsys):
 def test_unreachable_gait_fails_loudly():
     with pytest.raises(ValueError, match='IK failed'):
         gait_mod.generate(fs.GaitParams(steps=1, com_height_m=0.95), corrections=0)
+
+
+def test_support_margin_of_known_points():
+    left, right = np.array([0.0, 0.09]), np.array([0.0, -0.09])
+    assert fs.support_margin(left, fs.LEFT, left, right) == pytest.approx(0.06)
+    assert fs.support_margin(left + [0.1, 0.0], fs.LEFT, left, right) == pytest.approx(0.01)
+    assert fs.support_margin(left + [0.0, -0.1], fs.LEFT, left, right) == pytest.approx(-0.04)
+    # Double support: the hull of both soles; its centre is 0.11 m from the front and back.
+    assert fs.support_margin(np.zeros(2), fs.DSP, left, right) == pytest.approx(0.11)
