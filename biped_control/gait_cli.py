@@ -1,7 +1,7 @@
 """``biped_gait``: generate the nominal gait, print its summary, write the .npz and a figure.
 
-    biped_gait [--scenario walk|paper_half_step] [--steps N] [--out FILE.npz] [--plot FILE.png]
-               [--check-pybullet]
+Usage: ``biped_gait [--scenario walk|paper_half_step] [--steps N] [--out FILE.npz]
+[--plot FILE.png] [--check-pybullet]``.
 """
 
 import argparse
@@ -72,7 +72,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--out', help='write the gait to this .npz')
     ap.add_argument('--plot', help='write a PNG of the ZMP, CoM and joint angles')
     ap.add_argument('--check-pybullet', action='store_true',
-                    help='play the gait back open loop with Bullet\'s position servo')
+                    help="play the gait back open loop with Bullet's position servo")
     args = ap.parse_args(argv)
     if args.steps < 1:
         ap.error('--steps must be at least 1')

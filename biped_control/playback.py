@@ -23,7 +23,8 @@ def measured_zmp_world_m(state: RobotState, min_fz_n: float = 20.0) -> np.ndarra
         fz = w.force_n[2]
         if fz > min_fz_n:
             cop = np.array([-w.torque_nm[1] / fz, w.torque_nm[0] / fz, 0.0])
-            num += fz * (w.sole_position_world_m + rotation_from_quat(w.sole_quat_world_xyzw) @ cop)
+            rot = rotation_from_quat(w.sole_quat_world_xyzw)
+            num += fz * (w.sole_position_world_m + rot @ cop)
             fz_sum += fz
     return num[:2] / fz_sum if fz_sum > 0 else np.full(2, np.nan)
 

@@ -11,7 +11,8 @@ def sim_at(sc, slope=(0.0, 0.0)):
     ic = sc.initial
     sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1]))
     sim.reset(InitialState(q_rad=ic.q_rad, qd_rad_s=ic.qd_rad_s, anchor=ic.anchor,
-                           anchor_xy_m=tuple(ic.anchor_xy_m), base_twist_world=ic.base_twist_world))
+                           anchor_xy_m=tuple(ic.anchor_xy_m),
+                           base_twist_world=ic.base_twist_world))
     return sim
 
 
