@@ -191,10 +191,16 @@ def double_support_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarra
     a = np.concatenate([a_base, qdd_joints])
     force, moment = total_ground_wrench_world(rm, data, q, v, a)
     tau_full = pin.rnea(model, data, q, v, a)
-    zmp = zmp_on_plane(force, moment)
-    free_z = float(moment[2] - np.cross(zmp, force)[2])
     pin.framesForwardKinematics(model, data, q)
     soles = {s: data.oMf[rm.sole_frame[s]] for s in ('left', 'right')}
+    ground = soles[base_from or 'left']
+    normal = ground.rotation[:, 2]
+    zmp = zmp_on_plane(force, moment, ground.translation, normal)
+    if not np.all(np.isfinite(zmp)):
+        # The motion asks the ground to pull (no ZMP exists): share at the share point.
+        zmp = ground.translation if share_point_world_m is None else np.asarray(
+            share_point_world_m, dtype=float)
+    free_z = float((moment - np.cross(zmp, force)) @ normal)
     alpha, cop_l, cop_r = split_ground_wrench(zmp, soles['left'].translation,
                                               soles['right'].translation, share_point_world_m)
     tau = tau_full[BASE_DOF:].copy()
@@ -202,7 +208,7 @@ def double_support_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarra
     for side, share, cop in (('left', alpha, cop_l), ('right', 1.0 - alpha, cop_r)):
         sole = soles[side]
         f_w = share * force
-        m_w = np.cross(cop - sole.translation, f_w) + np.array([0.0, 0.0, share * free_z])
+        m_w = np.cross(cop - sole.translation, f_w) + share * free_z * normal
         f_s, m_s = sole.rotation.T @ f_w, sole.rotation.T @ m_w
         tau -= jac[side][:, BASE_DOF:].T @ np.concatenate([f_s, m_s])
         wrenches[side] = (f_s, m_s)

@@ -59,6 +59,16 @@ def sole_size_m() -> Tuple[float, float]:
     return float(sole['length_m']), float(sole['width_m'])
 
 
+@lru_cache(maxsize=1)
+def effort_limits_nm() -> Tuple[float, ...]:
+    """Return the URDF effort limit [N m] of each joint, in `JOINT_NAMES` order."""
+    import xml.etree.ElementTree as ET
+    root = ET.parse(urdf_path()).getroot()
+    limits = {j.get('name'): float(j.find('limit').get('effort'))
+              for j in root.iter('joint') if j.get('type') == 'revolute'}
+    return tuple(limits[n] for n in JOINT_NAMES)
+
+
 def joint_index(names: List[str]) -> List[int]:
     """Map joint names to indices in `JOINT_NAMES`.
 

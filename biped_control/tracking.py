@@ -1,0 +1,147 @@
+"""Trajectory tracking by computed torque in joint space (the paper's P1, its eq. 2).
+
+    P1 = H(q) [q0_ddot + Kp (q0 - q) + Kv (q0_dot - q_dot)] + h(q, q_dot)
+
+with H and h those of the stance-foot model (`dynamics.stance_inverse_dynamics`): the stance sole
+is the base link. The error sign is the one that makes each decoupled joint
+e_ddot + Kv e_dot + Kp e = 0 stable (the paper writes it with q - q0 inside negative gains).
+
+State as on a real robot: joint angles and rates from the encoders, the base orientation from the
+trunk IMU through the waist joints, the base twist from the stance-sole constraint (the stance foot
+does not move). The base position does not enter the dynamics.
+
+Support: the nominal schedule says which foot stands. A stance foot that is not loaded (a late
+touchdown, or a foot lifted early) hands over to the loaded one. In double support the ground
+reaction is shared between the feet by the nominal ZMP's place between them
+(`dynamics.double_support_inverse_dynamics`).
+"""
+
+from dataclasses import dataclass
+from typing import Dict, Optional
+
+from biped_control import dynamics as dyn
+from biped_control import footsteps as fs
+from biped_control.gait import NominalGait
+from biped_sim import description as desc
+import numpy as np
+import pinocchio as pin
+
+
+@dataclass(frozen=True)
+class TrackingGains:
+    """Diagonal Kp = wn^2, Kv = 2 zeta wn, the same for every joint (decoupled second order)."""
+
+    natural_frequency_rad_s: float = 20.0
+    damping_ratio: float = 1.0
+
+    @property
+    def kp(self) -> float:
+        """Position gain [1/s^2]."""
+        return self.natural_frequency_rad_s ** 2
+
+    @property
+    def kv(self) -> float:
+        """Velocity gain [1/s]."""
+        return 2.0 * self.damping_ratio * self.natural_frequency_rad_s
+
+
+@dataclass
+class Reference:
+    """The nominal at one instant."""
+
+    index: int
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    stance_code: int
+    left_share: float
+    zmp_nominal_m: np.ndarray
+
+
+@dataclass
+class TrackingOutput:
+    """Torques and what they were computed with."""
+
+    tau_nm: np.ndarray
+    support: str                 # 'left', 'right' or 'double'
+    reference: Reference
+
+
+def reference_at(gait: NominalGait, t_s: float) -> Reference:
+    """Return the nominal sample at time `t_s` (held at rest after the gait's end)."""
+    dt = gait.t[1] - gait.t[0]
+    k = int(np.clip(round((t_s - gait.t[0]) / dt), 0, gait.t.size - 1))
+    after_end = t_s > gait.t[-1] + 1e-9
+    zero = np.zeros(desc.NUM_JOINTS)
+    return Reference(k, gait.q[k], zero if after_end else gait.qd[k],
+                     zero if after_end else gait.qdd[k], int(gait.stance[k]),
+                     float(gait.left_load_fraction[k]), gait.zmp_nominal[k])
+
+
+class TrackingController:
+    """Computed-torque tracking of a nominal gait; pure math on arrays (no ROS)."""
+
+    def __init__(self, gait: NominalGait, gains: TrackingGains = TrackingGains()):
+        """Keep the nominal and build the Pinocchio model."""
+        self.gait = gait
+        self.gains = gains
+        self.rm = dyn.RobotModel()
+        self.data = self.rm.new_data()
+        self.trunk_frame = self.rm.model.getFrameId(desc.TRUNK_LINK)
+
+    def base_state(self, q_joints: np.ndarray, qd_joints: np.ndarray,
+                   trunk_quat_world_xyzw: np.ndarray, stance: str):
+        """Return Pinocchio (q, v): base orientation from the trunk IMU, twist from the stance."""
+        model, data = self.rm.model, self.data
+        q = dyn.configuration(np.zeros(3), [0.0, 0.0, 0.0, 1.0], q_joints)
+        pin.framesForwardKinematics(model, data, q)
+        rot_trunk_in_base = data.oMf[self.trunk_frame].rotation
+        rot_trunk = pin.Quaternion(np.asarray(trunk_quat_world_xyzw, float)).toRotationMatrix()
+        q[3:7] = pin.Quaternion(rot_trunk @ rot_trunk_in_base.T).coeffs()
+        jac = pin.computeFrameJacobian(model, data, q, self.rm.sole_frame[stance], dyn.LOCAL)
+        v = np.concatenate([-np.linalg.solve(jac[:, :6], jac[:, 6:] @ qd_joints), qd_joints])
+        return q, v
+
+    def torque(self, t_s: float, q_joints: np.ndarray, qd_joints: np.ndarray,
+               trunk_quat_world_xyzw: np.ndarray,
+               in_contact: Optional[Dict[str, bool]] = None) -> TrackingOutput:
+        """Return P1 at trial time `t_s` for the measured state.
+
+        Args:
+            t_s: time on the nominal's clock [s].
+            q_joints, qd_joints: measured joint angles [rad] and rates [rad/s] (18).
+            trunk_quat_world_xyzw: trunk orientation from the IMU.
+            in_contact: per side, whether the sole is loaded (None: trust the schedule).
+        """
+        ref = reference_at(self.gait, t_s)
+        support, stance = self._support(ref, in_contact)
+        q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance)
+        g = self.gains
+        qdd = ref.qdd + g.kp * (ref.q - q_joints) + g.kv * (ref.qd - qd_joints)
+        if support == 'double':
+            pin.framesForwardKinematics(self.rm.model, self.data, q)
+            soles = {s: self.data.oMf[f].translation for s, f in self.rm.sole_frame.items()}
+            share = ref.left_share * soles['left'] + (1.0 - ref.left_share) * soles['right']
+            tau, _ = dyn.double_support_inverse_dynamics(self.rm, self.data, q, v, qdd, share,
+                                                         base_from=stance)
+        else:
+            tau = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd, support).tau_nm
+        return TrackingOutput(tau, support, ref)
+
+
+    @staticmethod
+    def _support(ref: Reference, in_contact: Optional[Dict[str, bool]]):
+        """Return (support, model stance foot): support is 'left', 'right' or 'double'.
+
+        In planned double support the reaction stays shared even if a foot has not touched down
+        yet (its share presses it onto the ground); the model's base foot is then the loaded one.
+        A planned stance foot that carries nothing while the other does hands over to it.
+        """
+        planned = {fs.LEFT: 'left', fs.RIGHT: 'right'}.get(ref.stance_code, 'double')
+        by_share = 'left' if ref.left_share >= 0.5 else 'right'
+        loaded = [s for s in ('left', 'right') if in_contact is None or in_contact.get(s)]
+        if planned == 'double':
+            return 'double', (loaded[0] if len(loaded) == 1 else by_share)
+        if in_contact is not None and planned not in loaded and loaded:
+            return loaded[0], loaded[0]
+        return planned, planned
