@@ -109,7 +109,8 @@ class TrackingController:
 
         Args:
             t_s: time on the nominal's clock [s].
-            q_joints, qd_joints: measured joint angles [rad] and rates [rad/s] (18).
+            q_joints: measured joint angles [rad] (18).
+            qd_joints: measured joint rates [rad/s] (18).
             trunk_quat_world_xyzw: trunk orientation from the IMU.
             in_contact: per side, whether the sole is loaded (None: trust the schedule).
         """
@@ -127,7 +128,6 @@ class TrackingController:
         else:
             tau = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd, support).tau_nm
         return TrackingOutput(tau, support, ref)
-
 
     @staticmethod
     def _support(ref: Reference, in_contact: Optional[Dict[str, bool]]):

@@ -1,4 +1,4 @@
-"""ZMP from the sole force/torque sensors (Kajita et al., Introduction to Humanoid Robotics, ch. 3).
+"""ZMP from the sole force/torque sensors (Kajita et al., Introduction to Humanoid Robotics, 3).
 
 Each sole's wrench (ground on foot, at the sole centre, sole axes) gives its CoP; in double
 support the ZMP is the normal-force weighted mean of both CoPs, expressed in a common frame.
