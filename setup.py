@@ -9,6 +9,9 @@ PACKAGE = 'biped_garic'
 # One executable per node or tool; later issues add to this table.
 EXECUTABLES = {
     'biped_sim': 'biped_sim.sim_node:main',
+    'zmp_estimator': 'biped_control.zmp_node:main',
+    'tracking_controller': 'biped_control.tracking_node:main',
+    'torque_mux': 'biped_control.mux_node:main',
     'biped_gait': 'biped_control.gait_cli:main',
 }
 

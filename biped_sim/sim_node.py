@@ -12,18 +12,19 @@ from biped_sim import topics
 from biped_sim.command import CommandGate, CommandRejected
 from biped_sim.params import ParameterError
 from biped_sim.physics import BipedPhysics, InitialState, SimConfig, standing_initial_state
+from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
 from biped_sim.sim_params import SIM_PARAMS
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
@@ -95,6 +96,9 @@ class SimNode(Node):
         self.pub_imu = self.create_publisher(Imu, topics.IMU, 10)
         self.pub_odom = self.create_publisher(Odometry, topics.GROUND_TRUTH_ODOM, 10)
         self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                             reliability=ReliabilityPolicy.RELIABLE)
+        self.pub_episode = self.create_publisher(Time, topics.EPISODE_START, latched)
         self.create_subscription(JointState, topics.JOINT_TORQUE_CMD, self._on_command, 10)
         self.create_service(Trigger, '~/reset', self._on_reset)
 
@@ -112,6 +116,7 @@ class SimNode(Node):
         self.held_tau: Optional[np.ndarray] = None
         self.held_stamp_ns = -1
         self.physics.reset(self.initial, t_s=0.0)
+        self.pub_episode.publish(rm.time_msg(self.t_ns))
         self._publish_state()
         self.get_logger().info(
             f"{self.p['stepping']} stepping, control period {config.control_period_s * 1e3:g} ms, "
@@ -122,11 +127,12 @@ class SimNode(Node):
         state = self.physics.state()
         t = self.t_ns
         self.pub_clock.publish(rm.clock_msg(t))
-        self.pub_joints.publish(rm.joint_state_msg(state, t))
         for side, msg in rm.wrench_msgs(state, t).items():
             self.pub_wrench[side].publish(msg)
         self.pub_imu.publish(rm.imu_msg(state, t))
         self.pub_odom.publish(rm.odom_msg(state, t))
+        # Last: controllers act on /joint_states, the rest of this instant is already out.
+        self.pub_joints.publish(rm.joint_state_msg(state, t))
         self.published_wall_s = time.monotonic()
         if state.fallen and not self.reported_fall:
             self.reported_fall = True
@@ -185,6 +191,7 @@ class SimNode(Node):
         self.physics.reset(self.initial, t_s=self.t_ns * 1e-9)
         self.reported_fall = False
         self.held_tau, self.any_command = None, False
+        self.pub_episode.publish(rm.time_msg(self.t_ns))
         self._publish_state()
         response.success = True
         response.message = f'reset to the initial state at t = {self.t_ns * 1e-9:.3f} s'
@@ -215,21 +222,7 @@ class SimNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run biped_garic biped_sim``."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SimNode()
-        rclpy.spin(node)
-    except ParameterError as err:
-        print(f'biped_sim: {err}', file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(SimNode, 'biped_sim', args)
 
 
 if __name__ == '__main__':

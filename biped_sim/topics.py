@@ -8,10 +8,15 @@ GROUND_TRUTH_ODOM = '/ground_truth/odom'
 JOINT_TORQUE_CMD = '/joint_torque_cmd'
 DIAGNOSTICS = '/diagnostics'
 SIM_RESET = '/biped_sim/reset'
+EPISODE_START = '/biped_sim/episode_start'
 
 TRACKING_TORQUE = '/tracking/torque'
+TRACKING_REFERENCE = '/tracking/reference'
+TRACKING_SUPPORT = '/tracking/support'
+ZMP_NOMINAL = '/zmp/nominal'
 GARIC_TORQUE = '/garic/torque'
 ZMP = '/zmp'
+ZMP_STANCE = '/zmp/stance'
 
 #: Frame ids used in headers.
 WORLD_FRAME = 'world'

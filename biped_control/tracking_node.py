@@ -1,0 +1,105 @@
+"""The trajectory-tracking node: publishes P1 for every state of the simulator.
+
+``ros2 run biped_garic tracking_controller`` (parameters: config/biped.yaml, section
+``tracking_controller`` and the shared keys).
+"""
+
+import sys
+
+from biped_control.scenarios import from_params
+from biped_control.stamp_sync import StampSync
+from biped_control.tracking import TrackingController, TrackingGains
+from biped_sim import ros_messages as rm
+from biped_sim import topics
+from biped_sim.description import JOINT_NAMES
+from biped_sim.params import ParamSpec, SHARED_PARAMS
+from biped_sim.ros_main import run_node
+from biped_sim.ros_params import declare_validated
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PointStamped, WrenchStamped
+import numpy as np
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import String
+
+TRACKING_PARAMS = SHARED_PARAMS + (
+    ParamSpec('natural_frequency_rad_s', 20.0, 'float',
+              'Kp = wn^2, Kv = 2 zeta wn on every joint [rad/s].', 1.0, 60.0),
+    ParamSpec('damping_ratio', 1.0, 'float', 'zeta of the joint error dynamics.', 0.1, 3.0),
+    ParamSpec('contact_threshold_n', 30.0, 'float',
+              'A sole counts as loaded above this normal force [N].', 0.0, 500.0),
+)
+
+
+class TrackingNode(Node):
+    """Thin ROS wrapper around `TrackingController`."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters, build the scenario's nominal and wire the topics."""
+        super().__init__('tracking_controller', **kwargs)
+        self.p = declare_validated(self, TRACKING_PARAMS)
+        self.scenario = from_params(self.p)
+        self.controller = TrackingController(self.scenario.gait, TrackingGains(
+            self.p['natural_frequency_rad_s'], self.p['damping_ratio']))
+        self.sync = StampSync(('joints', 'imu', 'left', 'right'))
+        self.episode_start_ns = None
+        self.pub_torque = self.create_publisher(JointState, topics.TRACKING_TORQUE, 10)
+        self.pub_ref = self.create_publisher(JointState, topics.TRACKING_REFERENCE, 10)
+        self.pub_zmp = self.create_publisher(PointStamped, topics.ZMP_NOMINAL, 10)
+        self.pub_support = self.create_publisher(String, topics.TRACKING_SUPPORT, 10)
+        self.create_subscription(JointState, topics.JOINT_STATES,
+                                 lambda m: self._on('joints', m), 10)
+        self.create_subscription(Imu, topics.IMU, lambda m: self._on('imu', m), 10)
+        for side, name in topics.FOOT_WRENCH.items():
+            self.create_subscription(WrenchStamped, name,
+                                     lambda m, s=side: self._on(s, m), 10)
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                             reliability=ReliabilityPolicy.RELIABLE)
+        self.create_subscription(Time, topics.EPISODE_START, self._on_episode, latched)
+        self.get_logger().info(f"tracking the {self.p['scenario']} nominal "
+                               f'({self.scenario.gait.t.size} samples) from '
+                               f't = {self.scenario.t_start_s:.3f} s')
+
+    def _on_episode(self, msg: Time) -> None:
+        self.episode_start_ns = rm.stamp_ns(msg)
+
+    def _on(self, key: str, msg) -> None:
+        stamp = rm.stamp_ns(msg.header.stamp)
+        full = self.sync.add(stamp, key, msg)
+        if full is None:
+            return
+        if self.episode_start_ns is None:
+            self.episode_start_ns = stamp
+        js, imu = full['joints'], full['imu']
+        q, qd = np.asarray(js.position), np.asarray(js.velocity)
+        if list(js.name) != list(JOINT_NAMES) or not (np.all(np.isfinite(q))
+                                                      and np.all(np.isfinite(qd))):
+            self.get_logger().error('malformed /joint_states: no torque for this state',
+                                    throttle_duration_sec=1.0)
+            return
+        o = imu.orientation
+        contact = {s: full[s].wrench.force.z > self.p['contact_threshold_n']
+                   for s in ('left', 'right')}
+        t_s = self.scenario.t_start_s + (stamp - self.episode_start_ns) * 1e-9
+        out = self.controller.torque(t_s, q, qd, np.array([o.x, o.y, o.z, o.w]), contact)
+        header = js.header
+        self.pub_torque.publish(JointState(header=header, name=list(JOINT_NAMES),
+                                           effort=out.tau_nm.tolist()))
+        ref = out.reference
+        self.pub_ref.publish(JointState(header=header, name=list(JOINT_NAMES),
+                                        position=ref.q.tolist(), velocity=ref.qd.tolist()))
+        zmp = PointStamped()
+        zmp.header.stamp, zmp.header.frame_id = header.stamp, topics.WORLD_FRAME
+        zmp.point.x, zmp.point.y = (float(v) for v in ref.zmp_nominal_m)
+        self.pub_zmp.publish(zmp)
+        self.pub_support.publish(String(data=out.support))
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run biped_garic tracking_controller``."""
+    return run_node(TrackingNode, 'tracking_controller', args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

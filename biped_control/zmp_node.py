@@ -1,0 +1,105 @@
+"""The ZMP estimator node: the ZMP from the sole force/torque sensors.
+
+``ros2 run biped_garic zmp_estimator``. Publishes /zmp (PointStamped, world) and /zmp/stance
+(PointStamped in the frame of the more loaded sole, l_sole or r_sole). The sole poses come from the
+joint angles (Pinocchio kinematics) and, for the world frame only, the base pose of
+/ground_truth/odom (a real robot would use its kinematic odometry there). No loaded sole: nothing
+is published for that instant, and /diagnostics counts it.
+"""
+
+import sys
+
+from biped_control import dynamics as dyn
+from biped_control.stamp_sync import StampSync
+from biped_control.zmp import estimate_zmp
+from biped_sim import ros_messages as rm
+from biped_sim import topics
+from biped_sim.description import JOINT_NAMES, SOLE_FRAMES
+from biped_sim.params import ParamSpec, SHARED_PARAMS
+from biped_sim.ros_main import run_node
+from biped_sim.ros_params import declare_validated
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+ZMP_PARAMS = SHARED_PARAMS + (
+    ParamSpec('min_normal_force_n', 10.0, 'float',
+              'A sole counts for the ZMP above this normal force [N].', 0.0, 500.0),
+)
+
+
+class ZmpEstimatorNode(Node):
+    """Thin ROS wrapper around `estimate_zmp`."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters and wire the topics."""
+        super().__init__('zmp_estimator', **kwargs)
+        self.p = declare_validated(self, ZMP_PARAMS)
+        self.rm = dyn.RobotModel()
+        self.data = self.rm.new_data()
+        self.sync = StampSync(('joints', 'odom', 'left', 'right'))
+        self.counters = {'published': 0, 'no_contact': 0, 'malformed': 0}
+        self.pub_zmp = self.create_publisher(PointStamped, topics.ZMP, 10)
+        self.pub_stance = self.create_publisher(PointStamped, topics.ZMP_STANCE, 10)
+        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
+        self.create_subscription(JointState, topics.JOINT_STATES,
+                                 lambda m: self._on('joints', m), 10)
+        self.create_subscription(Odometry, topics.GROUND_TRUTH_ODOM,
+                                 lambda m: self._on('odom', m), 10)
+        for side, name in topics.FOOT_WRENCH.items():
+            self.create_subscription(WrenchStamped, name,
+                                     lambda m, s=side: self._on(s, m), 10)
+        self.create_timer(1.0, self._publish_diagnostics)
+
+    def _on(self, key: str, msg) -> None:
+        stamp = rm.stamp_ns(msg.header.stamp)
+        full = self.sync.add(stamp, key, msg)
+        if full is None:
+            return
+        js, pose = full['joints'], full['odom'].pose.pose
+        if list(js.name) != list(JOINT_NAMES) or not np.all(np.isfinite(js.position)):
+            self.counters['malformed'] += 1
+            self.get_logger().error('malformed /joint_states: no ZMP', throttle_duration_sec=1.0)
+            return
+        q = dyn.configuration([pose.position.x, pose.position.y, pose.position.z],
+                              [pose.orientation.x, pose.orientation.y, pose.orientation.z,
+                               pose.orientation.w], js.position)
+        poses = {}
+        for side in ('left', 'right'):
+            sole = dyn.sole_placement(self.rm, self.data, q, side)
+            poses[side] = (sole.translation, sole.rotation)
+        wrenches = {s: (np.array([full[s].wrench.force.x, full[s].wrench.force.y,
+                                  full[s].wrench.force.z]),
+                        np.array([full[s].wrench.torque.x, full[s].wrench.torque.y,
+                                  full[s].wrench.torque.z])) for s in ('left', 'right')}
+        est = estimate_zmp(wrenches, poses, self.p['min_normal_force_n'])
+        if est.zmp_m is None:
+            self.counters['no_contact'] += 1
+            self.get_logger().warning('no sole loaded: no ZMP', throttle_duration_sec=1.0)
+            return
+        world = PointStamped()
+        world.header.stamp, world.header.frame_id = js.header.stamp, topics.WORLD_FRAME
+        world.point.x, world.point.y, world.point.z = (float(v) for v in est.zmp_m)
+        stance = PointStamped()
+        stance.header.stamp, stance.header.frame_id = js.header.stamp, SOLE_FRAMES[est.stance]
+        stance.point.x, stance.point.y = (float(v) for v in est.zmp_stance_m)
+        self.pub_zmp.publish(world)
+        self.pub_stance.publish(stance)
+        self.counters['published'] += 1
+
+    def _publish_diagnostics(self) -> None:
+        warnings = ['no loaded sole'] if self.counters['no_contact'] else []
+        self.pub_diag.publish(rm.diagnostics_msg(0, 'zmp_estimator', self.counters, {},
+                                                 warnings))
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run biped_garic zmp_estimator``."""
+    return run_node(ZmpEstimatorNode, 'zmp_estimator', args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

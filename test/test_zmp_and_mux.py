@@ -1,0 +1,86 @@
+"""ZMP from sole wrenches (property-based) and the torque sum."""
+
+from biped_control.torque_mux import MuxInputError, TorqueMux
+from biped_control.zmp import estimate_zmp, foot_cop_m
+from biped_sim.description import effort_limits_nm, JOINT_NAMES
+from hypothesis import given, settings
+from hypothesis import strategies as st
+import numpy as np
+import pytest
+
+finite = st.floats(-200.0, 200.0, allow_nan=False)
+IDENTITY = np.eye(3)
+
+
+def flat_poses(dx=0.3, dy=0.18):
+    return {'left': (np.array([dx, dy / 2, 0.0]), IDENTITY),
+            'right': (np.array([0.0, -dy / 2, 0.0]), IDENTITY)}
+
+
+@settings(max_examples=200, deadline=None)
+@given(fl=st.floats(20.0, 1000.0), fr=st.floats(20.0, 1000.0), tl=st.tuples(finite, finite),
+       tr=st.tuples(finite, finite))
+def test_zmp_lies_between_the_two_cops(fl, fr, tl, tr):
+    wrenches = {'left': (np.array([0, 0, fl]), np.array([tl[0], tl[1], 0.0])),
+                'right': (np.array([0, 0, fr]), np.array([tr[0], tr[1], 0.0]))}
+    poses = flat_poses()
+    est = estimate_zmp(wrenches, poses)
+    cops = {s: poses[s][0][:2] + foot_cop_m(*wrenches[s], 10.0) for s in wrenches}
+    # On the segment between the CoPs: the convex hull of two points.
+    a, b = cops['right'], cops['left']
+    s = (est.zmp_m[:2] - a) @ (b - a) / ((b - a) @ (b - a))
+    assert -1e-9 <= s <= 1 + 1e-9
+    assert np.allclose(a + s * (b - a), est.zmp_m[:2], atol=1e-9)
+    assert est.stance == ('left' if fl >= fr else 'right')
+
+
+@given(fz=st.floats(-1000.0, 10.0), t=st.tuples(finite, finite))
+def test_unloaded_feet_never_divide(fz, t):
+    assert foot_cop_m(np.array([0, 0, fz]), np.array([t[0], t[1], 0.0]), 10.0) is None
+    est = estimate_zmp({'left': (np.array([0, 0, fz]), np.zeros(3)),
+                        'right': (np.array([0, 0, 0.0]), np.zeros(3))}, flat_poses())
+    assert est.zmp_m is None and not any(est.in_contact.values())
+
+
+def test_known_wrenches_give_the_analytic_zmp():
+    # 400 N at 2 cm ahead of the left sole centre, 200 N at the right sole centre.
+    wrenches = {'left': (np.array([0, 0, 400.0]), np.array([0.0, -8.0, 0.0])),
+                'right': (np.array([0, 0, 200.0]), np.zeros(3))}
+    est = estimate_zmp(wrenches, flat_poses())
+    expected = (400 * np.array([0.32, 0.09]) + 200 * np.array([0.0, -0.09])) / 600
+    assert est.zmp_m[:2] == pytest.approx(expected)
+    assert est.zmp_stance_m == pytest.approx(expected - [0.3, 0.09])
+
+
+def test_mux_sums_by_name_and_clips():
+    mux = TorqueMux()
+    p1 = list(np.arange(18.0))
+    mux.add_p2(5, ['l_ankle_roll', 'waist_roll'], [1.0, -2.0])
+    out = mux.combine(5, list(JOINT_NAMES), p1)
+    assert out[JOINT_NAMES.index('l_ankle_roll')] == p1[5] + 1.0
+    assert out[JOINT_NAMES.index('waist_roll')] == p1[13] - 2.0
+    assert mux.combine(6, list(JOINT_NAMES), p1)[5] == p1[5]    # no P2 of that stamp
+    assert mux.counters['sent_p1_only'] == 1
+    big = mux.combine(7, list(JOINT_NAMES), [1e5] * 18)
+    assert np.allclose(big, effort_limits_nm()) and mux.counters['clipped'] == 1
+
+
+@pytest.mark.parametrize('names, efforts, match', [
+    (list(JOINT_NAMES), [0.0] * 17, 'names but'),
+    (list(JOINT_NAMES[:-1]), [0.0] * 17, 'missing'),
+    (list(JOINT_NAMES), [np.nan] + [0.0] * 17, 'non-finite'),
+])
+def test_mux_refuses_bad_p1(names, efforts, match):
+    mux = TorqueMux()
+    with pytest.raises(MuxInputError, match=match):
+        mux.combine(1, names, efforts)
+    assert mux.counters['rejected_p1'] == 1 and mux.counters['sent'] == 0
+
+
+def test_mux_refuses_bad_p2():
+    mux = TorqueMux()
+    with pytest.raises(MuxInputError, match='unknown'):
+        mux.add_p2(1, ['tail'], [1.0])
+    with pytest.raises(MuxInputError, match='non-finite'):
+        mux.add_p2(1, ['waist_roll'], [np.inf])
+    assert mux.counters['rejected_p2'] == 2 and not mux.has_p2(1)
