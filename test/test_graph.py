@@ -1,0 +1,143 @@
+"""The base control loop as a ROS graph: simulator, ZMP estimator, tracking, mux."""
+
+import os
+import subprocess
+import sys
+import time
+
+from biped_control.mux_node import TorqueMuxNode
+from biped_control.tracking_node import TrackingNode
+from biped_control.zmp_node import ZmpEstimatorNode
+from biped_sim import topics
+from biped_sim.description import JOINT_NAMES
+from biped_sim.harness import GraphHarness, TopicLog
+from biped_sim.ros_messages import stamp_ns
+from biped_sim.sim_node import SimNode
+from geometry_msgs.msg import PointStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+import pytest
+from sensor_msgs.msg import JointState
+
+WALK_END_S = 9.5          # 1 s start + 10 x 0.75 s + 1.5 s end - 0.5 s
+
+
+def zmp_rms_m(log):
+    """Return the RMS of /zmp - /zmp/nominal over the stamps both have, per axis."""
+    nominal = {stamp_ns(m.header.stamp): (m.point.x, m.point.y)
+               for m in log.messages[topics.ZMP_NOMINAL]}
+    pairs = [(np.array([m.point.x, m.point.y]), np.array(nominal[stamp_ns(m.header.stamp)]))
+             for m in log.messages[topics.ZMP] if stamp_ns(m.header.stamp) in nominal]
+    err = np.array([a - b for a, b in pairs])
+    return np.sqrt(np.mean(err**2, axis=0)), len(pairs)
+
+
+def test_the_graph_walks_ten_steps_on_p1_alone(harness):
+    sim = harness.add(SimNode)
+    log = TopicLog(harness.helper(), {topics.ZMP: PointStamped,
+                                      topics.ZMP_NOMINAL: PointStamped,
+                                      topics.GROUND_TRUTH_ODOM: Odometry}, depth=10000)
+    harness.add(ZmpEstimatorNode)
+    harness.add(TrackingNode)
+    mux = harness.add(TorqueMuxNode)
+    assert harness.spin_until(lambda: sim.t_ns >= WALK_END_S * 1e9 or sim.physics.fallen, 600)
+    harness.spin_for(0.2)
+    assert not sim.physics.fallen
+    odom = {stamp_ns(m.header.stamp): m.pose.pose.position.x
+            for m in log.messages[topics.GROUND_TRUTH_ODOM]}
+    x0 = odom[min(odom)]
+    assert odom[max(odom)] - x0 >= 3.6
+    # Steady stepping, steps 2 to 9 (6 s): 0.40 m per 0.75 s within 10 %.
+    speed = (odom[7_750_000_000] - odom[1_750_000_000]) / 6.0
+    assert speed == pytest.approx(0.40 / 0.75, rel=0.10)
+    rms, n = zmp_rms_m(log)
+    print(f'RMS ZMP error vs nominal over {n} states: x {rms[0] * 100:.2f} cm, '
+          f'y {rms[1] * 100:.2f} cm')
+    assert n > 4000 and np.all(rms < 0.03)
+    assert mux.mux.counters['sent_p1_only'] == mux.mux.counters['sent'] > 4000
+    assert sim.gate.counters['missed_deadlines'] == 0
+
+
+def test_the_mux_adds_p2_by_name_and_falls_back_when_it_stops(harness):
+    mux = harness.add(TorqueMuxNode, {'garic_stale_s': 0.004})
+    helper = harness.helper()
+    log = TopicLog(helper, {topics.JOINT_TORQUE_CMD: JointState})
+    p1_pub = helper.create_publisher(JointState, topics.TRACKING_TORQUE, 10)
+    p2_pub = helper.create_publisher(JointState, topics.GARIC_TORQUE, 10)
+    harness.spin_until(lambda: p1_pub.get_subscription_count() and p2_pub.get_subscription_count(),
+                       5)
+
+    def msg(stamp, names, efforts):
+        m = JointState(name=names, effort=efforts)
+        m.header.stamp.nanosec = stamp
+        return m
+    p1 = [1.0] * 18
+    p2_names = ['l_ankle_roll', 'l_hip_roll', 'waist_roll']
+    p2_pub.publish(msg(2_000_000, p2_names, [0.5, 0.5, 0.5]))
+    harness.spin_for(0.1)
+    p1_pub.publish(msg(2_000_000, list(JOINT_NAMES), p1))
+    assert harness.spin_until(lambda: log.messages[topics.JOINT_TORQUE_CMD], 5)
+    out = dict(zip(JOINT_NAMES, log.messages[topics.JOINT_TORQUE_CMD][-1].effort))
+    assert out['l_ankle_roll'] == 1.5 and out['waist_roll'] == 1.5 and out['r_knee'] == 1.0
+    # GARIC goes silent: later P1 goes out alone once P2 is stale.
+    p1_pub.publish(msg(20_000_000, list(JOINT_NAMES), p1))
+    assert harness.spin_until(lambda: len(log.messages[topics.JOINT_TORQUE_CMD]) == 2, 5)
+    assert list(log.messages[topics.JOINT_TORQUE_CMD][-1].effort) == p1
+    # A malformed P1 sends nothing and is counted.
+    p1_pub.publish(msg(22_000_000, list(JOINT_NAMES), [float('nan')] * 18))
+    harness.spin_for(0.2)
+    assert len(log.messages[topics.JOINT_TORQUE_CMD]) == 2
+    assert mux.mux.counters['rejected_p1'] == 1
+
+
+def test_zmp_estimator_publishes_nothing_without_contact(harness):
+    zmp = harness.add(ZmpEstimatorNode)
+    helper = harness.helper()
+    log = TopicLog(helper, {topics.ZMP: PointStamped})
+    pubs = {'joints': helper.create_publisher(JointState, topics.JOINT_STATES, 10),
+            'odom': helper.create_publisher(Odometry, topics.GROUND_TRUTH_ODOM, 10),
+            'left': helper.create_publisher(WrenchStamped, topics.FOOT_WRENCH['left'], 10),
+            'right': helper.create_publisher(WrenchStamped, topics.FOOT_WRENCH['right'], 10)}
+    harness.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 5)
+    for fz, stamp in ((0.0, 1), (350.0, 2)):
+        js = JointState(name=list(JOINT_NAMES), position=[0.0] * 18, velocity=[0.0] * 18)
+        od = Odometry()
+        od.pose.pose.position.z, od.pose.pose.orientation.w = 0.9, 1.0
+        msgs = {'joints': js, 'odom': od, 'left': WrenchStamped(), 'right': WrenchStamped()}
+        msgs['left'].wrench.force.z = msgs['right'].wrench.force.z = fz
+        for key, m in msgs.items():
+            m.header.stamp.sec = stamp
+            pubs[key].publish(m)
+        harness.spin_for(0.2)
+    assert zmp.counters['no_contact'] == 1
+    assert [m.header.stamp.sec for m in log.messages[topics.ZMP]] == [2]
+    # Both soles equally loaded at their centres: the ZMP lies midway between them.
+    assert abs(log.messages[topics.ZMP][0].point.y) < 1e-9
+
+
+def test_the_graph_walks_as_separate_processes():
+    env = dict(os.environ)
+    exe = os.path.dirname(sys.executable)
+    names = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'torque_mux')
+    procs = [subprocess.Popen([os.path.join(exe, n)], env=env, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.PIPE, text=True) for n in names]
+    try:
+        with GraphHarness() as h:
+            log = TopicLog(h.helper('observer'), {topics.GROUND_TRUTH_ODOM: Odometry},
+                           depth=20000)
+            last = log.messages[topics.GROUND_TRUTH_ODOM]
+            done = h.spin_until(lambda: last and stamp_ns(last[-1].header.stamp)
+                                >= WALK_END_S * 1e9, 600)
+            assert done, 'the separate processes did not walk to the end in time'
+            odom = {stamp_ns(m.header.stamp): m.pose.pose.position for m in last}
+            end = odom[max(odom)]
+            assert end.x >= 3.6 and end.z > 0.7          # walked, still upright
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+        time.sleep(0.1)
