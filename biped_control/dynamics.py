@@ -138,6 +138,21 @@ def stance_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np
     return StanceDynamics(tau, force, torque, zmp, a_base)
 
 
+def floating_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np.ndarray,
+                              qdd_joints: np.ndarray) -> np.ndarray:
+    """Return the joint torques for `qdd_joints` with no contact at all (the base floats).
+
+    With no external wrench the base rows of the dynamics vanish: a_b = -H_bb^-1 (H_bj qdd + h_b),
+    and tau = H_jb a_b + H_jj qdd + h_j (the base reacts to the joints).
+    """
+    h_full = mass_matrix(rm, data, q)
+    nle = nonlinear_effects(rm, data, q, v)
+    b = slice(0, BASE_DOF)
+    j = slice(BASE_DOF, None)
+    a_base = -np.linalg.solve(h_full[b, b], h_full[b, j] @ qdd_joints + nle[b])
+    return h_full[j, b] @ a_base + h_full[j, j] @ qdd_joints + nle[j]
+
+
 def split_ground_wrench(zmp_world_m: np.ndarray, sole_left_m: np.ndarray,
                         sole_right_m: np.ndarray, share_point_m: Optional[np.ndarray] = None
                         ) -> Tuple[float, np.ndarray, np.ndarray]:

@@ -2,8 +2,8 @@
 
 - ``walk``: a standing start, `steps` steps, a stop in double support; starts at t = 0 at rest.
 - ``paper_half_step``: the paper's experiment, one half-step (0.40 m in 0.75 s) from the start of a
-  single-support phase: the third step of a 5-step walk, starting at its liftoff in the nominal
-  state, optionally with initial joint deviations and on the inclined ground.
+  single-support phase: the third step of a 5-step walk; at its liftoff the joints are displaced
+  by the initial deviations (seeded), optionally on the inclined ground.
 
 Pure numpy; every node that needs the nominal builds the same scenario from the shared
 parameters, so the graph stays consistent.
@@ -35,13 +35,28 @@ class InitialCondition:
 
 @dataclass
 class Scenario:
-    """A scenario: its nominal gait, the evaluated time window and the initial condition."""
+    """A scenario: its nominal, the simulator's start and the evaluated window.
+
+    The simulator always starts at rest on the nominal's clock at `t_start_s`; `paper_half_step`
+    walks two steps in, then at `perturb_at_s` (the third liftoff) the joints are displaced by
+    `deviation_rad`, and the half-step that follows is the window the paper analyses. (Bullet
+    cannot start a moving robot with its contact forces already built; walking in gives them.)
+    """
 
     name: str
     gait: NominalGait
     t_start_s: float
-    t_end_s: float
+    window_s: tuple
     initial: InitialCondition
+    perturb_at_s: Optional[float]
+    deviation_rad: np.ndarray
+
+    def stance_at_perturbation(self) -> Optional[str]:
+        """Return the stance foot ('left'/'right') when the deviation is applied, or None."""
+        if self.perturb_at_s is None:
+            return None
+        k = int(np.argmin(np.abs(self.gait.t - self.perturb_at_s)))
+        return {fs.LEFT: 'left', fs.RIGHT: 'right'}.get(int(self.gait.stance[k]))
 
     def start_index(self) -> int:
         """Return the gait sample at `t_start_s`."""
@@ -78,20 +93,16 @@ def build(name: str, steps: int = 10, seed: int = 0, deviation_max_deg: float = 
     """Build a scenario: load (or generate) its gait and derive the initial condition."""
     p = gait_params(name, steps, base)
     gait = load_or_generate(p)
-    if name == 'walk':
-        t0, t1, k = 0.0, float(gait.t[-1]), 0
-        anchor, xy = 'mid', np.zeros(2)
-    else:
-        step = fs.plan_steps(p)[HALF_STEP_INDEX]
-        t0, t1 = step.liftoff_s, step.liftoff_s + p.step_time_s
-        k = int(np.argmin(np.abs(gait.t - t0)))
-        anchor = fs.OTHER[step.side]
-        xy = (gait.sole_left if anchor == 'left' else gait.sole_right)[k, :2]
+    dev = initial_deviation_rad(deviation_max_deg, seed)
     rot = slope_rotation(slope_sagittal_deg, slope_frontal_deg)
-    twist = gait.base_twist[k]
+    twist = gait.base_twist[0]
     initial = InitialCondition(
-        q_rad=gait.q[k] + initial_deviation_rad(deviation_max_deg, seed),
-        qd_rad_s=gait.qd[k].copy(),
+        q_rad=gait.q[0].copy(), qd_rad_s=gait.qd[0].copy(),
         base_twist_world=np.concatenate([rot @ twist[:3], rot @ twist[3:]]),
-        anchor=anchor, anchor_xy_m=np.asarray(xy, dtype=float))
-    return Scenario(name, gait, t0, t1, initial)
+        anchor='mid', anchor_xy_m=np.zeros(2))
+    if name == 'walk':
+        initial.q_rad = initial.q_rad + dev
+        return Scenario(name, gait, 0.0, (0.0, float(gait.t[-1])), initial, None, dev)
+    step = fs.plan_steps(p)[HALF_STEP_INDEX]
+    window = (step.liftoff_s, step.liftoff_s + p.step_time_s)
+    return Scenario(name, gait, 0.0, window, initial, step.liftoff_s, dev)

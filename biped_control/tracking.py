@@ -63,7 +63,7 @@ class TrackingOutput:
     """Torques and what they were computed with."""
 
     tau_nm: np.ndarray
-    support: str                 # 'left', 'right' or 'double'
+    support: str                 # 'left', 'right', 'double' or 'none'
     reference: Reference
 
 
@@ -119,7 +119,9 @@ class TrackingController:
         q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance)
         g = self.gains
         qdd = ref.qdd + g.kp * (ref.q - q_joints) + g.kv * (ref.qd - qd_joints)
-        if support == 'double':
+        if support == 'none':
+            tau = dyn.floating_inverse_dynamics(self.rm, self.data, q, v, qdd)
+        elif support == 'double':
             pin.framesForwardKinematics(self.rm.model, self.data, q)
             soles = {s: self.data.oMf[f].translation for s, f in self.rm.sole_frame.items()}
             share = ref.left_share * soles['left'] + (1.0 - ref.left_share) * soles['right']
@@ -135,11 +137,14 @@ class TrackingController:
 
         In planned double support the reaction stays shared even if a foot has not touched down
         yet (its share presses it onto the ground); the model's base foot is then the loaded one.
-        A planned stance foot that carries nothing while the other does hands over to it.
+        A planned stance foot that carries nothing while the other does hands over to it. No
+        loaded foot at all (a bounce, a fall): 'none', the floating-base dynamics.
         """
         planned = {fs.LEFT: 'left', fs.RIGHT: 'right'}.get(ref.stance_code, 'double')
         by_share = 'left' if ref.left_share >= 0.5 else 'right'
         loaded = [s for s in ('left', 'right') if in_contact is None or in_contact.get(s)]
+        if not loaded:
+            return 'none', by_share if planned == 'double' else planned
         if planned == 'double':
             return 'double', (loaded[0] if len(loaded) == 1 else by_share)
         if in_contact is not None and planned not in loaded and loaded:

@@ -167,6 +167,32 @@ class BipedPhysics:
         self._wrench_sum = {s: self._sole_wrench_now(s) for s in self.sole_links}
         self._n_wrench = 1
 
+    def perturb_joints(self, dq_rad: np.ndarray, keep_sole: Optional[str] = None) -> None:
+        """Displace the joint angles by `dq_rad` now, keeping every velocity (a deviation).
+
+        With `keep_sole` ('left' or 'right') that sole keeps its pose on the ground and the rest
+        of the body moves (the stance foot as the base link, as in the paper); otherwise the
+        pelvis keeps its pose.
+        """
+        c, r = self.client, self.robot_id
+        sole_before = None
+        if keep_sole is not None:
+            sole_before = pose_matrix(*c.getLinkState(r, self.sole_links[keep_sole],
+                                                      computeForwardKinematics=1)[4:6])
+        for j, dq in zip(self.joint_ids, np.asarray(dq_rad, dtype=float)):
+            q, qd = c.getJointState(r, j)[:2]
+            c.resetJointState(r, j, q + dq, qd)
+        if sole_before is None:
+            return
+        base = pose_matrix(*c.getBasePositionAndOrientation(r))
+        sole_after = pose_matrix(*c.getLinkState(r, self.sole_links[keep_sole],
+                                                 computeForwardKinematics=1)[4:6])
+        new_base = sole_before @ np.linalg.inv(sole_after) @ base
+        v, w = c.getBaseVelocity(r)
+        c.resetBasePositionAndOrientation(r, new_base[:3, 3],
+                                          quat_from_rotation(new_base[:3, :3]))
+        c.resetBaseVelocity(r, v, w)
+
     def _settle(self) -> None:
         """Let a static start sink into contact with braked joints; the clock does not move.
 

@@ -177,3 +177,13 @@ def test_split_ground_wrench_shares_by_the_zmp_position():
     assert alpha * cop_l + (1 - alpha) * cop_r == pytest.approx(zmp)
     alpha, cop_l, cop_r = dyn.split_ground_wrench(zmp, left, right, share_point_m=left)
     assert alpha == 1.0 and cop_l == pytest.approx(zmp)
+
+
+def test_floating_inverse_dynamics_needs_no_external_force(rm):
+    data = rm.new_data()
+    q, v = random_state(rm, 7)
+    qdd = RNG.normal(size=18)
+    tau = dyn.floating_inverse_dynamics(rm, data, q, v, qdd)
+    a = np.linalg.solve(dyn.mass_matrix(rm, data, q),
+                        np.concatenate([np.zeros(6), tau]) - dyn.nonlinear_effects(rm, data, q, v))
+    assert np.allclose(a[6:], qdd, atol=1e-8)

@@ -29,20 +29,20 @@ def test_walk_starts_at_rest_where_the_nominal_starts():
         sim.close()
 
 
-def test_paper_half_step_starts_at_a_liftoff_in_motion():
-    sc = scenarios.build('paper_half_step')
-    k = sc.start_index()
-    assert sc.t_end_s - sc.t_start_s == pytest.approx(0.75)
+def test_paper_half_step_perturbs_at_a_liftoff():
+    sc = scenarios.build('paper_half_step', seed=1, deviation_max_deg=10.0)
+    t0, t1 = sc.window_s
+    assert t1 - t0 == pytest.approx(0.75) and sc.perturb_at_s == t0
+    k = int(round(t0 / (sc.gait.t[1] - sc.gait.t[0])))
     assert sc.gait.stance[k] in (fs.LEFT, fs.RIGHT)
     assert sc.gait.stance[k - 1] == fs.DSP                   # single support just begins
-    assert sc.initial.anchor == {fs.LEFT: 'left', fs.RIGHT: 'right'}[int(sc.gait.stance[k])]
-    assert np.linalg.norm(sc.initial.base_twist_world[:3]) > 0.3   # walking speed
+    assert not np.any(sc.initial.qd_rad_s) and sc.t_start_s == 0.0   # the walk-in starts at rest
+    assert np.abs(sc.deviation_rad).max() <= np.radians(10.0)
     sim = sim_at(sc, (3.0, 2.0))
     try:
-        w = sim.state().sole_wrenches[sc.initial.anchor]
-        normal = sim.ground_rotation[:, 2]
-        assert w.sole_position_world_m @ normal == pytest.approx(0.0, abs=1e-6)
-        assert np.allclose(sim.state().qd_rad_s, sc.initial.qd_rad_s, atol=1e-6)
+        before = sim.state().q_rad
+        sim.perturb_joints(sc.deviation_rad)
+        assert np.allclose(sim.state().q_rad - before, sc.deviation_rad, atol=1e-9)
     finally:
         sim.close()
 
@@ -54,8 +54,7 @@ def test_initial_deviations_are_bounded_and_seeded():
     assert np.array_equal(a, b) and not np.array_equal(a, c)
     assert np.abs(a).max() <= np.radians(10.0)
     sc = scenarios.build('paper_half_step', seed=3, deviation_max_deg=10.0)
-    k = sc.start_index()
-    assert np.allclose(sc.initial.q_rad - sc.gait.q[k], a)
+    assert np.allclose(sc.deviation_rad, a)
 
 
 def test_unknown_scenario_is_refused():

@@ -1,0 +1,72 @@
+"""One trial of a scenario, closed in-process around the simulation core (no ROS, lockstep).
+
+The same loop the ROS graph runs, without the transport: states go to the controller, torques
+come back, the scheduled deviation is applied, falls end the trial. Used by the tests, and by the
+studies that need many trials quickly.
+"""
+
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+from biped_control.playback import measured_zmp_world_m
+from biped_control.scenarios import Scenario
+from biped_control.tracking import reference_at, TrackingController, TrackingGains
+from biped_sim.physics import BipedPhysics, InitialState, SimConfig
+import numpy as np
+
+
+@dataclass
+class TrialLog:
+    """Per control period: nominal time, ZMP error (x, y) [m], max joint error [rad], etc."""
+
+    t_s: np.ndarray
+    zmp_error_m: np.ndarray
+    joint_error_rad: np.ndarray       # (K, 18) q0 - q
+    base_position_m: np.ndarray       # (K, 3)
+    fell_at_s: Optional[float]
+
+    def in_window(self, window) -> np.ndarray:
+        """Return the mask of samples within [window[0], window[1]]."""
+        return (self.t_s >= window[0] - 1e-9) & (self.t_s <= window[1] + 1e-9)
+
+
+def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] = None,
+              gains: TrackingGains = TrackingGains(), contact_threshold_n: float = 30.0,
+              extra_torque: Optional[Callable] = None) -> TrialLog:
+    """Run `scenario` under tracking (P1, plus `extra_torque(t, state, out)` if given)."""
+    ctl = TrackingController(scenario.gait, gains)
+    ic = scenario.initial
+    sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1]))
+    try:
+        sim.reset(InitialState(q_rad=ic.q_rad, qd_rad_s=ic.qd_rad_s, anchor=ic.anchor,
+                               anchor_xy_m=tuple(ic.anchor_xy_m),
+                               base_twist_world=ic.base_twist_world), t_s=0.0)
+        end = scenario.window_s[1] if duration_s is None else scenario.t_start_s + duration_s
+        periods = int(round((end - scenario.t_start_s) / sim.config.control_period_s))
+        t_log, zmp_log, q_log, base_log, fell = [], [], [], [], None
+        perturbed = scenario.perturb_at_s is None
+        for _ in range(periods):
+            t = scenario.t_start_s + sim.t_s
+            if not perturbed and t >= scenario.perturb_at_s - 1e-9:
+                sim.perturb_joints(scenario.deviation_rad, scenario.stance_at_perturbation())
+                perturbed = True
+            s = sim.state()
+            contact = {side: w.force_n[2] > contact_threshold_n
+                       for side, w in s.sole_wrenches.items()}
+            out = ctl.torque(t, s.q_rad, s.qd_rad_s, s.trunk_quat_world_xyzw, contact)
+            tau = out.tau_nm if extra_torque is None else out.tau_nm + extra_torque(t, s, out)
+            t_log.append(t)
+            q_log.append(out.reference.q - s.q_rad)
+            sim.step(np.clip(tau, -sim.effort_limit_nm, sim.effort_limit_nm))
+            s = sim.state()
+            zmp_log.append(measured_zmp_world_m(s)
+                           - reference_at(scenario.gait, t + sim.config.control_period_s
+                                          ).zmp_nominal_m)
+            base_log.append(s.base_position_world_m)
+            if s.fallen:
+                fell = scenario.t_start_s + sim.t_s
+                break
+        return TrialLog(np.array(t_log), np.array(zmp_log), np.array(q_log),
+                        np.array(base_log), fell)
+    finally:
+        sim.close()
