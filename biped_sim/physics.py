@@ -188,10 +188,16 @@ class BipedPhysics:
         sole_after = pose_matrix(*c.getLinkState(r, self.sole_links[keep_sole],
                                                  computeForwardKinematics=1)[4:6])
         new_base = sole_before @ np.linalg.inv(sole_after) @ base
-        v, w = c.getBaseVelocity(r)
         c.resetBasePositionAndOrientation(r, new_base[:3, 3],
                                           quat_from_rotation(new_base[:3, :3]))
-        c.resetBaseVelocity(r, v, w)
+        # The same joint rates on the new geometry move the sole: change the base twist by the
+        # rigid motion that brings the sole back to rest (omega_s -> 0, v_s -> 0).
+        v, w = (np.array(x) for x in c.getBaseVelocity(r))
+        st = c.getLinkState(r, self.sole_links[keep_sole], computeLinkVelocity=1,
+                            computeForwardKinematics=1)
+        v_s, w_s = np.array(st[6]), np.array(st[7])
+        lever = np.array(st[4]) - new_base[:3, 3]
+        c.resetBaseVelocity(r, v - v_s + np.cross(w_s, lever), w - w_s)
 
     def _settle(self) -> None:
         """Let a static start sink into contact with braked joints; the clock does not move.

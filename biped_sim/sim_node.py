@@ -5,7 +5,7 @@
 
 import sys
 import time
-from typing import Optional, Tuple
+from typing import Optional
 
 from biped_sim import ros_messages as rm
 from biped_sim import topics
@@ -49,23 +49,18 @@ def config_from_params(p: dict) -> SimConfig:
         friction=p['friction'], fall_height_m=p['fall_height_m'], fall_tilt_deg=p['fall_tilt_deg'])
 
 
-def initial_state_from_params(p: dict, config: SimConfig
-                              ) -> Tuple[InitialState, Optional[Tuple[float, np.ndarray]]]:
-    """Return the initial state and the scheduled joint perturbation (time [s], dq [rad])."""
+def initial_state_from_params(p: dict, config: SimConfig) -> InitialState:
+    """Build the initial state from validated parameters (empty lists take the defaults)."""
     if p['initial_state'] == 'scenario':
         # Imported here: the simulator needs the controllers' gait only to start where they do.
         from biped_control.scenarios import from_params
-        sc = from_params(p)
-        ic = sc.initial
-        perturbation = None
-        if sc.perturb_at_s is not None:
-            perturbation = (sc.perturb_at_s - sc.t_start_s, sc.deviation_rad)
+        ic = from_params(p).initial
         return InitialState(q_rad=ic.q_rad, qd_rad_s=ic.qd_rad_s, anchor=ic.anchor,
                             anchor_xy_m=tuple(ic.anchor_xy_m),
-                            base_twist_world=ic.base_twist_world), perturbation
+                            base_twist_world=ic.base_twist_world)
     init = standing_initial_state(config)
     if p['initial_state'] == 'standing':
-        return init, None
+        return init
     if p['initial_joint_positions_rad']:
         init.q_rad = np.array(p['initial_joint_positions_rad'])
     if p['initial_joint_velocities_rad_s']:
@@ -74,7 +69,7 @@ def initial_state_from_params(p: dict, config: SimConfig
         init.base_twist_world = np.array(p['initial_base_twist'])
     init.anchor = p['initial_anchor']
     init.anchor_xy_m = tuple(p['initial_anchor_xy_m'])
-    return init, None
+    return init
 
 
 class SimNode(Node):
@@ -85,7 +80,7 @@ class SimNode(Node):
         super().__init__('biped_sim', **kwargs)
         self.p = declare_validated(self, SIM_PARAMS)
         config = config_from_params(self.p)
-        self.initial, self.perturbation = initial_state_from_params(self.p, config)
+        self.initial = initial_state_from_params(self.p, config)
         mode = pybullet.GUI if self.p['gui'] else pybullet.DIRECT
         self.physics = BipedPhysics(config, BulletClient(mode))
         self.gate = CommandGate(self.physics.effort_limit_nm)
@@ -116,8 +111,6 @@ class SimNode(Node):
         self.create_timer(self.p['diagnostics_period_s'], self.publish_diagnostics, clock=steady)
 
         self.t_ns = 0
-        self.episode_start_ns = 0
-        self.perturbed = False
         self.any_command = False
         self.reported_fall = False
         self.held_tau: Optional[np.ndarray] = None
@@ -154,13 +147,6 @@ class SimNode(Node):
         else:
             self.physics.step(tau)
         self.t_ns += self.period_ns
-        if self.perturbation is not None and not self.perturbed and (
-                self.t_ns - self.episode_start_ns >= rm.seconds_to_ns(self.perturbation[0])):
-            self.perturbed = True
-            self.physics.perturb_joints(self.perturbation[1])
-            self.get_logger().info(
-                f'scenario deviation applied at t = {self.t_ns * 1e-9:.3f} s (max '
-                f'{np.degrees(np.abs(self.perturbation[1]).max()):.2f} deg)')
         self._publish_state()
 
     def _on_command(self, msg: JointState) -> None:
@@ -203,7 +189,6 @@ class SimNode(Node):
         # Sim time keeps increasing across resets so /clock never jumps backwards.
         self.t_ns += self.period_ns
         self.physics.reset(self.initial, t_s=self.t_ns * 1e-9)
-        self.episode_start_ns, self.perturbed = self.t_ns, False
         self.reported_fall = False
         self.held_tau, self.any_command = None, False
         self.pub_episode.publish(rm.time_msg(self.t_ns))
