@@ -36,3 +36,18 @@ biped_sim:
     initial_anchor_xy_m: [0.0, 0.0]
     diagnostics_period_s: 1.0
     gui: false
+
+zmp_estimator:
+  ros__parameters:
+    min_normal_force_n: 10.0     # a sole counts for the ZMP above this normal force
+
+tracking_controller:
+  ros__parameters:
+    natural_frequency_rad_s: 20.0  # Kp = wn^2, Kv = 2 zeta wn, every joint
+    damping_ratio: 1.0
+    contact_threshold_n: 30.0      # a sole counts as loaded above this normal force
+
+torque_mux:
+  ros__parameters:
+    garic_wait_s: 0.05           # wall time P1 waits for its P2 while GARIC is alive
+    garic_stale_s: 0.1           # sim time after which GARIC counts as absent

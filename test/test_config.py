@@ -3,6 +3,9 @@
 import math
 from pathlib import Path
 
+from biped_control.mux_node import MUX_PARAMS
+from biped_control.tracking_node import TRACKING_PARAMS
+from biped_control.zmp_node import ZMP_PARAMS
 from biped_sim.params import ParameterError, ParamSpec, SHARED_PARAMS, validate_all
 from biped_sim.sim_params import SIM_PARAMS
 import pytest
@@ -20,9 +23,14 @@ def test_shared_keys_live_under_the_wildcard_section():
     assert shared == {s.name: s.default for s in SHARED_PARAMS}
 
 
-def test_sim_section_matches_the_spec_defaults():
-    section = load()['biped_sim']['ros__parameters']
-    own = [s for s in SIM_PARAMS if s not in SHARED_PARAMS]
+NODES = {'biped_sim': SIM_PARAMS, 'zmp_estimator': ZMP_PARAMS,
+         'tracking_controller': TRACKING_PARAMS, 'torque_mux': MUX_PARAMS}
+
+
+@pytest.mark.parametrize('node', sorted(NODES))
+def test_node_sections_match_the_spec_defaults(node):
+    section = load()[node]['ros__parameters']
+    own = [s for s in NODES[node] if s not in SHARED_PARAMS]
     # Empty lists cannot be written in a ROS params file: those stay unset (commented) there.
     expected = {s.name: s.default for s in own if s.default != []}
     assert section == expected
@@ -32,10 +40,16 @@ def test_sim_section_matches_the_spec_defaults():
             assert f'# {s.name}:' in text, s.name
 
 
-def test_yaml_values_validate():
+@pytest.mark.parametrize('node', sorted(NODES))
+def test_yaml_values_validate(node):
     cfg = load()
-    values = {**cfg['/**']['ros__parameters'], **cfg['biped_sim']['ros__parameters']}
-    validate_all(SIM_PARAMS, values)
+    values = {**cfg['/**']['ros__parameters'], **cfg[node]['ros__parameters']}
+    validate_all(NODES[node], values)
+
+
+def test_every_node_reads_the_shared_keys():
+    for specs in NODES.values():
+        assert all(s in specs for s in SHARED_PARAMS)
 
 
 @pytest.mark.parametrize('spec, value, ok', [
