@@ -28,3 +28,5 @@ test: venv
 
 bench: venv
 	$(PY) bench/bench_sim.py
+	$(PY) bench/bench_graph.py
+	$(PY) bench/tracking_baseline.py

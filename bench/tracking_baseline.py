@@ -1,0 +1,51 @@
+"""Case (i) of the paper, tracking alone (P1): walks and the half-step, flat and on the slope.
+
+    .venv/bin/python bench/tracking_baseline.py [--seeds 10]
+
+Runs the in-process trial loop (biped_control.trials, no ROS) and prints a Markdown table.
+"""
+
+import argparse
+
+from biped_control.scenarios import build
+from biped_control.trials import run_trial
+import numpy as np
+
+SLOPE = (3.0, 2.0)
+
+
+def window_stats(sc, log):
+    """Return (RMS ZMP x, y [m], max |ZMP error| [m]) over the scenario window."""
+    win = log.in_window(sc.window_s)
+    err = log.zmp_error_m[win]
+    return np.sqrt(np.nanmean(err**2, axis=0)), np.nanmax(np.linalg.norm(err, axis=1))
+
+
+def main() -> None:
+    """Print the table."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--seeds', type=int, default=10)
+    args = ap.parse_args()
+    print('| case | ground | falls | distance [m] | RMS ZMP err x / y [cm] | max [cm] |')
+    print('| --- | --- | --- | --- | --- | --- |')
+    for name, slope in (('walk', (0.0, 0.0)), ('walk', SLOPE), ('paper_half_step', (0.0, 0.0)),
+                        ('paper_half_step', SLOPE)):
+        sc = build(name, slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
+        log = run_trial(sc, slope)
+        rms, worst = window_stats(sc, log)
+        dist = log.base_position_m[-1, 0] - log.base_position_m[0, 0]
+        ground = 'flat' if slope == (0.0, 0.0) else f'{slope[0]:g}/{slope[1]:g} deg'
+        print(f'| {name} | {ground} | {int(log.fell_at_s is not None)}/1 | {dist:.2f} | '
+              f'{rms[0] * 100:.2f} / {rms[1] * 100:.2f} | {worst * 100:.1f} |')
+    for dev in (0.5, 2.0, 10.0):
+        falls = 0
+        for seed in range(args.seeds):
+            sc = build('paper_half_step', seed=seed, deviation_max_deg=dev,
+                       slope_sagittal_deg=SLOPE[0], slope_frontal_deg=SLOPE[1])
+            falls += run_trial(sc, SLOPE).fell_at_s is not None
+        print(f'| paper_half_step, deviations <= {dev:g} deg | 3/2 deg | {falls}/{args.seeds} '
+              '| | | |')
+
+
+if __name__ == '__main__':
+    main()
