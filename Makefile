@@ -1,5 +1,5 @@
 # Fresh-machine entry points. Each target creates the virtual environment on first use.
-#   make demo    the main job (for now: the simulator demo, headless)
+#   make demo    the main job (for now: the four-node graph walks 10 steps on P1, headless)
 #   make test    the test suite
 #   make bench   the benchmarks (figures go to bench/RESULTS.md by hand)
 PYTHON ?= python3
@@ -9,7 +9,7 @@ PY := $(VENV)/bin/python
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 
-.PHONY: demo test bench venv
+.PHONY: demo stand test bench venv
 venv: $(VENV)/.installed
 
 $(VENV)/.installed: requirements.txt setup.py
@@ -21,6 +21,9 @@ $(VENV)/.installed: requirements.txt setup.py
 	touch $@
 
 demo: venv
+	$(PY) -m biped_control.walk_demo
+
+stand: venv
 	$(PY) -m biped_sim.demo
 
 test: venv
