@@ -8,10 +8,10 @@ studies that need many trials quickly.
 from dataclasses import dataclass
 from typing import Callable, Optional
 
-from biped_control.playback import measured_zmp_world_m
 from biped_control.scenarios import Scenario
 from biped_control.tracking import reference_at, TrackingController, TrackingGains
 from biped_sim.physics import BipedPhysics, InitialState, SimConfig
+from biped_sim.sole_wrench import measured_zmp_world_m
 import numpy as np
 
 

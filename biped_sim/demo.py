@@ -13,21 +13,8 @@ from typing import List, Optional
 from biped_sim.harness import GraphHarness, PDHoldNode
 from biped_sim.physics import GRAVITY_M_S2
 from biped_sim.sim_node import SimNode
-from biped_sim.transforms import rotation_from_quat
+from biped_sim.sole_wrench import measured_zmp_world_m
 import numpy as np
-
-
-def measured_cop_world_m(sim: SimNode) -> np.ndarray:
-    """Return the combined CoP of both soles in world [m], from the simulated sole wrenches."""
-    num, fz_sum = np.zeros(3), 0.0
-    for w in sim.physics.state().sole_wrenches.values():
-        fz = w.force_n[2]
-        if fz > 5.0:
-            cop = np.array([-w.torque_nm[1] / fz, w.torque_nm[0] / fz, 0.0])
-            rot = rotation_from_quat(w.sole_quat_world_xyzw)
-            num += fz * (w.sole_position_world_m + rot @ cop)
-            fz_sum += fz
-    return num / fz_sum if fz_sum > 0 else np.full(3, np.nan)
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -39,7 +26,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = ap.parse_args(argv)
     with GraphHarness() as h:
         sim = h.add(SimNode, {'slope_sagittal_deg': args.slope[0],
-                              'slope_frontal_deg': args.slope[1], 'command_timeout_s': 0.01})
+                              'slope_frontal_deg': args.slope[1], 'command_timeout_s': 0.01,
+                              'initial_state': 'standing'})
         pd = h.add(PDHoldNode)
         samples = []
 
@@ -47,7 +35,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             if sim.t_ns >= (args.stand_s - 1.0) * 1e9:
                 state = sim.physics.state()
                 samples.append((sum(w.force_n[2] for w in state.sole_wrenches.values()),
-                                measured_cop_world_m(sim), sim.physics.com_world_m()))
+                                measured_zmp_world_m(state), sim.physics.com_world_m()))
             return sim.t_ns >= args.stand_s * 1e9
 
         wall0 = time.monotonic()

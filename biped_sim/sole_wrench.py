@@ -7,6 +7,8 @@ sole), torque taken about the sole origin. On flat ground under a standing robot
 
 from typing import Tuple
 
+from biped_sim.robot_state import RobotState
+from biped_sim.transforms import rotation_from_quat
 import numpy as np
 
 
@@ -50,3 +52,16 @@ def cop_in_sole(force_sole_n: np.ndarray, torque_sole_nm: np.ndarray,
     if not fz > min_normal_force_n:
         return np.array([np.nan, np.nan])
     return np.array([-torque_sole_nm[1] / fz, torque_sole_nm[0] / fz])
+
+
+def measured_zmp_world_m(state: RobotState, min_fz_n: float = 20.0) -> np.ndarray:
+    """Return the ZMP (x, y) in world from both sole wrenches, NaN when no sole is loaded."""
+    num, fz_sum = np.zeros(3), 0.0
+    for w in state.sole_wrenches.values():
+        fz = w.force_n[2]
+        if fz > min_fz_n:
+            cop = np.array([-w.torque_nm[1] / fz, w.torque_nm[0] / fz, 0.0])
+            rot = rotation_from_quat(w.sole_quat_world_xyzw)
+            num += fz * (w.sole_position_world_m + rot @ cop)
+            fz_sum += fz
+    return num[:2] / fz_sum if fz_sum > 0 else np.full(2, np.nan)

@@ -4,6 +4,7 @@ from biped_sim import description as desc
 from biped_sim.pd_hold import pd_hold_torque
 from biped_sim.physics import (BipedPhysics, GRAVITY_M_S2, InitialState, SimConfig,
                                standing_initial_state)
+from biped_sim.sole_wrench import measured_zmp_world_m
 from biped_sim.transforms import rotation_from_quat
 import numpy as np
 import pytest
@@ -13,20 +14,6 @@ def pd(sim, q_ref):
     s = sim.state()
     return np.clip(pd_hold_torque(q_ref, s.q_rad, s.qd_rad_s), -sim.effort_limit_nm,
                    sim.effort_limit_nm)
-
-
-def world_zmp(state):
-    """Return the combined CoP of both feet, in world, from the sole wrenches."""
-    num, fz_sum = np.zeros(3), 0.0
-    for w in state.sole_wrenches.values():
-        fz = w.force_n[2]
-        if fz < 5.0:
-            continue
-        cop_sole = np.array([-w.torque_nm[1] / fz, w.torque_nm[0] / fz, 0.0])
-        rot = rotation_from_quat(w.sole_quat_world_xyzw)
-        num += fz * (w.sole_position_world_m + rot @ cop_sole)
-        fz_sum += fz
-    return num / fz_sum
 
 
 @pytest.mark.parametrize('slope', [(0.0, 0.0), (3.0, 2.0)])
@@ -64,7 +51,7 @@ def test_quiet_standing_carries_the_weight_with_the_cop_under_the_com():
             if k >= 2000:              # the last second
                 s = sim.state()
                 fz.append(sum(w.force_n[2] for w in s.sole_wrenches.values()))
-                zmp.append(world_zmp(s))
+                zmp.append(measured_zmp_world_m(s, min_fz_n=5.0))
                 com.append(sim.com_world_m())
         assert not sim.state().fallen
         assert np.mean(fz) == pytest.approx(70.0 * GRAVITY_M_S2, rel=0.01)

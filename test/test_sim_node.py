@@ -75,7 +75,8 @@ def test_topics_types_frames_and_sim_time_stamps(harness, period_s):
     stamps = sorted({stamp_ns(m.header.stamp) for m in js})
     assert len(stamps) > 10 and np.all(np.diff(stamps) == round(period_s * 1e9))
     clock = sorted({stamp_ns(m.clock) for m in log.messages[topics.CLOCK]})
-    assert clock == stamps
+    # /joint_states goes out last for each instant: the newest /clock may be ahead by one.
+    assert [c for c in clock if c <= stamps[-1]] == stamps
     assert log.messages[topics.FOOT_WRENCH['left']][-1].header.frame_id == 'l_sole'
     assert log.messages[topics.FOOT_WRENCH['right']][-1].header.frame_id == 'r_sole'
     assert log.messages[topics.IMU][-1].header.frame_id == 'trunk'

@@ -1,9 +1,9 @@
 """Computed-torque tracking (P1 alone) against the PyBullet simulation, without ROS."""
 
-from biped_control.playback import measured_zmp_world_m
 from biped_control.scenarios import build
 from biped_control.tracking import reference_at, TrackingController, TrackingGains
 from biped_sim.physics import BipedPhysics, InitialState, SimConfig
+from biped_sim.sole_wrench import measured_zmp_world_m
 import numpy as np
 import pytest
 
