@@ -1,0 +1,40 @@
+# GARIC's cart-pole rule base (after Berenji & Khedkar 1992: 13 rules on the pole angle and rate,
+# the cart position and velocity). Units are ours (SI): rad, rad/s, m, m/s, N. Labels are
+# [centre, left spread, right spread]; a null spread is an open side (a shoulder).
+# The paper's label values are not reproduced; these were chosen so that the initial controller
+# is roughly F = 25 theta + 2.5 theta_dot + small cart terms near the upright.
+rates: {beta: 0.3, beta_h: 0.3, eta: 0.03, eta_antecedent_factor: 0.01, gamma: 0.9,
+        softmin_k: 10.0, hidden: 5,
+        sigma_scale: 1.0}
+# `weak` multiplies every consequent centre and spread by this (a controller too weak to
+# balance without learning).
+weak_scale: 0.1
+inputs:
+  - name: theta
+    labels: {PO1: [0.2, 0.2, null], ZE1: [0.0, 0.2, 0.2], NE1: [-0.2, null, 0.2],
+             VS1: [0.0, 0.03, 0.03]}
+  - name: theta_dot
+    labels: {PO2: [0.8, 0.8, null], ZE2: [0.0, 0.8, 0.8], NE2: [-0.8, null, 0.8],
+             VS2: [0.0, 0.1, 0.1]}
+  - name: x
+    labels: {PO3: [1.0, 1.0, null], NE3: [-1.0, null, 1.0]}
+  - name: x_dot
+    labels: {PO4: [1.0, 1.0, null], PS4: [0.3, 0.3, 0.3], NE4: [-1.0, null, 1.0],
+             NS4: [-0.3, 0.3, 0.3]}
+outputs: {PL: [10.0, 2.0, 2.0], PM: [5.0, 2.0, 2.0], PS: [2.0, 1.0, 1.0], PVS: [0.5, 0.3, 0.3],
+          ZE: [0.0, 0.5, 0.5], NVS: [-0.5, 0.3, 0.3], NS: [-2.0, 1.0, 1.0],
+          NM: [-5.0, 2.0, 2.0], NL: [-10.0, 2.0, 2.0]}
+rules:
+  - {if: {theta: PO1, theta_dot: PO2}, then: PL}
+  - {if: {theta: PO1, theta_dot: ZE2}, then: PM}
+  - {if: {theta: PO1, theta_dot: NE2}, then: ZE}
+  - {if: {theta: ZE1, theta_dot: PO2}, then: PS}
+  - {if: {theta: ZE1, theta_dot: ZE2}, then: ZE}
+  - {if: {theta: ZE1, theta_dot: NE2}, then: NS}
+  - {if: {theta: NE1, theta_dot: PO2}, then: ZE}
+  - {if: {theta: NE1, theta_dot: ZE2}, then: NM}
+  - {if: {theta: NE1, theta_dot: NE2}, then: NL}
+  - {if: {theta: VS1, theta_dot: VS2, x: PO3, x_dot: PS4}, then: PVS}
+  - {if: {theta: VS1, theta_dot: VS2, x: NE3, x_dot: NS4}, then: NVS}
+  - {if: {theta: VS1, theta_dot: VS2, x_dot: PO4}, then: PS}
+  - {if: {theta: VS1, theta_dot: VS2, x_dot: NE4}, then: NS}

@@ -1,0 +1,101 @@
+"""GARIC's core against finite differences, and the cart-pole it is to be verified on."""
+
+from pathlib import Path
+
+from biped_control import cartpole
+from biped_control.garic import AEN, ASN, Garic, Rates, RuleBase, softmin, triangular
+import numpy as np
+import pytest
+import yaml
+
+CONFIG = yaml.safe_load((Path(__file__).resolve().parents[1] / 'config' / 'garic_cartpole.yaml')
+                        .read_text(encoding='utf-8'))
+
+
+def test_triangular_labels_and_shoulders():
+    assert triangular(0.0, 0.0, 0.2, 0.2) == 1.0
+    assert triangular(0.1, 0.0, 0.2, 0.2) == pytest.approx(0.5)
+    assert triangular(-0.3, 0.0, 0.2, 0.2) == 0.0
+    assert triangular(5.0, 0.2, 0.2, 1e9) == 1.0          # open right shoulder
+    assert triangular(0.1, 0.2, 0.2, 1e9) == pytest.approx(0.5)
+
+
+def test_softmin_tends_to_min_and_its_derivative():
+    mu = np.array([0.3, 0.8, 0.6])
+    w, dw = softmin(mu, 50.0)
+    assert w == pytest.approx(0.3, abs=0.01)
+    eps = 1e-6
+    for j in range(3):
+        d = np.zeros(3)
+        d[j] = eps
+        num = (softmin(mu + d, 10.0)[0] - softmin(mu - d, 10.0)[0]) / (2 * eps)
+        assert softmin(mu, 10.0)[1][j] == pytest.approx(num, rel=1e-5, abs=1e-8)
+
+
+def test_asn_gradients_match_finite_differences():
+    asn = ASN(RuleBase.from_dict(CONFIG), softmin_k=10.0)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        x = np.array([rng.uniform(-0.15, 0.15), rng.uniform(-0.6, 0.6),
+                      rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5)])
+        asn.forward(x)
+        g_in, g_out = asn.gradients()
+        eps = 1e-7
+        for arr, grad in [(asn.out_labels, g_out)] + list(zip(asn.in_labels, g_in)):
+            for idx in np.ndindex(arr.shape):
+                if arr[idx] >= 1e8:
+                    continue                                   # an open side: not a parameter
+                old = arr[idx]
+                arr[idx] = old + eps
+                f_plus = asn.forward(x)
+                arr[idx] = old - eps
+                f_minus = asn.forward(x)
+                arr[idx] = old
+                assert grad[idx] == pytest.approx((f_plus - f_minus) / (2 * eps),
+                                                  rel=1e-4, abs=1e-6), idx
+        asn.forward(x)
+
+
+def test_aen_updates_move_the_value_with_the_reinforcement():
+    aen = AEN(4, 5, np.random.default_rng(1))
+    x = np.array([0.1, -0.2, 0.3, 0.05])
+    v0, y = aen.value(x)
+    aen.learn(+1.0, x, y, beta=0.1, beta_h=0.1)
+    assert aen.value(x)[0] > v0
+    v1, y = aen.value(x)
+    aen.learn(-1.0, x, y, beta=0.1, beta_h=0.1)
+    assert aen.value(x)[0] < v1
+
+
+def test_internal_reinforcement_is_the_td_error():
+    agent = Garic(RuleBase.from_dict(CONFIG), 4, Rates(), seed=0, learning=False)
+    x0, x1 = np.zeros(4), np.full(4, 0.1)
+    agent.step(x0, x0, 0.0)
+    assert agent.r_hat == 0.0                         # the first step of a trial
+    v0 = agent.prev['v']
+    agent.step(x1, x1, 0.0)
+    assert agent.r_hat == pytest.approx(0.9 * agent.aen.value(x1)[0] - v0)
+    v1 = agent.prev['v']
+    agent.step(x0, x0, -1.0, failed=True)
+    assert agent.r_hat == pytest.approx(-1.0 - v1)
+
+
+def test_cartpole_dynamics_fall_the_right_way():
+    s = cartpole.step(np.array([0.0, 0.0, 0.05, 0.0]), 0.0)
+    assert s[3] > 0                                    # gravity tips the pole further
+    s = cartpole.step(np.zeros(4), 10.0)
+    assert s[1] > 0 and s[3] < 0                       # pushing +x turns the pole to -theta
+    assert cartpole.failed(np.array([2.5, 0, 0, 0])) and cartpole.failed(
+        np.array([0, 0, np.radians(12.5), 0]))
+
+
+def test_the_rule_base_balances_without_learning():
+    res = cartpole.run_seed(CONFIG, 'paper', seed=0, max_trials=0, learning=False,
+                            success_steps=20_000)
+    assert res.trials_to_balance == 0
+
+
+def test_the_weak_rule_base_cannot_balance_without_learning():
+    res = cartpole.run_seed(CONFIG, 'weak', seed=0, max_trials=2, learning=False,
+                            success_steps=20_000)
+    assert res.trials_to_balance is None
