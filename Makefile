@@ -33,3 +33,4 @@ bench: venv
 	$(PY) bench/bench_sim.py
 	$(PY) bench/bench_graph.py
 	$(PY) bench/tracking_baseline.py
+	$(PY) bench/deviation_study.py
