@@ -17,7 +17,7 @@ from biped_sim.sim_node import SimNode
 def bench_core(sim_seconds: float) -> None:
     """Physics steps per wall second, standing on both feet under a PD hold."""
     sim = BipedPhysics(SimConfig())
-    q_ref = standing_initial_state(sim.config).q_rad
+    q_ref = standing_initial_state(sim.config.slope_sagittal_deg).q_rad
     periods = int(sim_seconds / sim.config.control_period_s)
     contacts = 0
     t0 = time.perf_counter()

@@ -5,10 +5,11 @@ client, so several simulations can live in one process. World frame: REP 103 (x 
 z up); the ground plane passes through the world origin.
 """
 
-from dataclasses import dataclass, field
-from typing import Dict, Optional, Sequence
+from dataclasses import dataclass
+from typing import Dict, Optional
 
 from biped_sim import description as desc
+from biped_sim.initial_state import InitialState, standing_initial_state
 from biped_sim.robot_state import RobotState, SoleWrench
 from biped_sim.sole_wrench import contact_wrench_in_sole
 from biped_sim.transforms import (pose_matrix, quat_from_rotation, rotation_from_quat,
@@ -37,36 +38,6 @@ class SimConfig:
     def substeps(self) -> int:
         """Physics steps per control period."""
         return max(1, int(round(self.control_period_s / self.physics_dt_s)))
-
-
-@dataclass
-class InitialState:
-    """Joint state and base placement to start (or reset) from.
-
-    The base pose is derived so that the `anchor` sole ('left', 'right', or 'mid' for the
-    midpoint of both) lies flat on the slope at `anchor_xy_m` (plane coordinates), heading
-    `yaw_rad`.
-    """
-
-    q_rad: np.ndarray = field(default_factory=desc.standing_pose)
-    qd_rad_s: np.ndarray = field(default_factory=lambda: np.zeros(desc.NUM_JOINTS))
-    anchor: str = 'mid'
-    anchor_xy_m: Sequence[float] = (0.0, 0.0)
-    yaw_rad: float = 0.0
-    base_twist_world: np.ndarray = field(default_factory=lambda: np.zeros(6))  # v [m/s], w [rad/s]
-
-
-def standing_initial_state(config: SimConfig) -> InitialState:
-    """Return the standing pose, both soles flat on the slope, body upright in the sagittal plane.
-
-    The ankles absorb the sagittal slope; the frontal slope is left to tilt the body (with both
-    soles flat, the legs cannot be both parallel and upright when the feet stand at different
-    heights).
-    """
-    q = desc.standing_pose()
-    for name in ('l_ankle_pitch', 'r_ankle_pitch'):
-        q[desc.JOINT_NAMES.index(name)] -= np.radians(config.slope_sagittal_deg)
-    return InitialState(q_rad=q)
 
 
 class BipedPhysics:
@@ -111,7 +82,7 @@ class BipedPhysics:
         self._prev_trunk_vel = np.zeros(3)
         self._trunk_acc = np.zeros(3)
         self._wrench_sum: Dict[str, np.ndarray] = {}
-        self.reset(standing_initial_state(config))
+        self.reset(standing_initial_state(config.slope_sagittal_deg))
 
     @property
     def total_mass_kg(self) -> float:

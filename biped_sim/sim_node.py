@@ -58,7 +58,7 @@ def initial_state_from_params(p: dict, config: SimConfig) -> InitialState:
         return InitialState(q_rad=ic.q_rad, qd_rad_s=ic.qd_rad_s, anchor=ic.anchor,
                             anchor_xy_m=tuple(ic.anchor_xy_m),
                             base_twist_world=ic.base_twist_world)
-    init = standing_initial_state(config)
+    init = standing_initial_state(config.slope_sagittal_deg)
     if p['initial_state'] == 'standing':
         return init
     if p['initial_joint_positions_rad']:

@@ -44,7 +44,7 @@ def test_anchor_left_places_the_left_sole_at_the_given_point():
 def test_quiet_standing_carries_the_weight_with_the_cop_under_the_com():
     sim = BipedPhysics(SimConfig())
     try:
-        q_ref = standing_initial_state(sim.config).q_rad
+        q_ref = standing_initial_state(sim.config.slope_sagittal_deg).q_rad
         fz, zmp, com = [], [], []
         for k in range(2500):          # 5 s at 2 ms
             sim.step(pd(sim, q_ref))
@@ -129,7 +129,7 @@ def test_step_refuses_non_finite_torques():
 def test_imu_reads_gravity_when_standing_still():
     sim = BipedPhysics(SimConfig())
     try:
-        q_ref = standing_initial_state(sim.config).q_rad
+        q_ref = standing_initial_state(sim.config.slope_sagittal_deg).q_rad
         for _ in range(500):
             sim.step(pd(sim, q_ref))
         s = sim.state()
