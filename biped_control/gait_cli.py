@@ -1,7 +1,8 @@
 """``biped_gait``: generate the nominal gait, print its summary, write the .npz and a figure.
 
-Usage: ``biped_gait [--scenario walk|paper_half_step] [--steps N] [--out FILE.npz]
-[--plot FILE.png] [--check-pybullet]``.
+Usage: ``biped_gait [--scenario walk|paper_half_step] [--steps N] [--com-height M]
+[--step-length M] [--step-time S] [--double-support F] [--out FILE.npz] [--plot FILE.png]
+[--check-pybullet]``.
 """
 
 import argparse
@@ -69,6 +70,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--scenario', choices=('walk', 'paper_half_step'), default='walk')
     ap.add_argument('--steps', type=int, default=10, help='steps of the walk scenario')
+    defaults = fs.GaitParams()
+    ap.add_argument('--com-height', type=float, default=defaults.com_height_m, metavar='M')
+    ap.add_argument('--step-length', type=float, default=defaults.step_length_m, metavar='M')
+    ap.add_argument('--step-time', type=float, default=defaults.step_time_s, metavar='S')
+    ap.add_argument('--double-support', type=float, default=defaults.double_support_fraction,
+                    metavar='F', help='share of each step in double support')
     ap.add_argument('--out', help='write the gait to this .npz')
     ap.add_argument('--plot', help='write a PNG of the ZMP, CoM and joint angles')
     ap.add_argument('--check-pybullet', action='store_true',
@@ -76,7 +83,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = ap.parse_args(argv)
     if args.steps < 1:
         ap.error('--steps must be at least 1')
-    p = gait_params(args.scenario, args.steps)
+    p = gait_params(args.scenario, args.steps, fs.GaitParams(
+        com_height_m=args.com_height, step_length_m=args.step_length,
+        step_time_s=args.step_time, double_support_fraction=args.double_support))
     try:
         gait = generate(p)
     except ValueError as err:
