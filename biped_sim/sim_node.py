@@ -111,6 +111,7 @@ class SimNode(Node):
         self.create_timer(self.p['diagnostics_period_s'], self.publish_diagnostics, clock=steady)
 
         self.t_ns = 0
+        self.state_deferred = False
         self.any_command = False
         self.reported_fall = False
         self.held_tau: Optional[np.ndarray] = None
@@ -166,6 +167,10 @@ class SimNode(Node):
             self.held_tau, self.held_stamp_ns = tau, stamp
 
     def _watchdog(self) -> None:
+        if self.state_deferred:
+            self.state_deferred = False
+            self._publish_state()
+            return
         if time.monotonic() - self.published_wall_s < self.timeout_s:
             return
         if not self.any_command and self.p['hold_until_first_command']:
@@ -178,6 +183,7 @@ class SimNode(Node):
         self._advance(None)
 
     def _realtime_tick(self) -> None:
+        self.state_deferred = False
         fresh = (self.held_tau is not None
                  and self.t_ns - self.held_stamp_ns <= rm.seconds_to_ns(self.timeout_s))
         if not fresh and self.any_command:
@@ -192,7 +198,9 @@ class SimNode(Node):
         self.reported_fall = False
         self.held_tau, self.any_command = None, False
         self.pub_episode.publish(rm.time_msg(self.t_ns))
-        self._publish_state()
+        # The reset state goes out on the next watchdog tick, so that controllers have seen the
+        # new episode start before they answer it (topics are not ordered across each other).
+        self.state_deferred = True
         response.success = True
         response.message = f'reset to the initial state at t = {self.t_ns * 1e-9:.3f} s'
         self.get_logger().info(response.message)

@@ -141,3 +141,27 @@ def test_the_graph_walks_as_separate_processes():
             except subprocess.TimeoutExpired:
                 p.kill()
         time.sleep(0.1)
+
+
+def test_after_a_reset_the_tracking_restarts_the_nominal(harness):
+    sim = harness.add(SimNode)
+    tracking = harness.add(TrackingNode)
+    harness.add(TorqueMuxNode)
+    helper = harness.helper('reset_client')
+    log = TopicLog(helper, {topics.TRACKING_REFERENCE: JointState}, depth=5000)
+    assert harness.spin_until(lambda: sim.t_ns >= 1.2e9, 120)
+    from std_srvs.srv import Trigger
+    client = helper.create_client(Trigger, '/biped_sim/reset')
+    assert client.wait_for_service(timeout_sec=5)
+    future = client.call_async(Trigger.Request())
+    assert harness.spin_until(future.done, 10) and future.result().success
+    reset_at = sim.t_ns
+    assert harness.spin_until(lambda: sim.t_ns >= reset_at + 0.2e9, 60)
+    assert tracking.episode_start_ns == reset_at
+    gait = tracking.scenario.gait
+    after = [m for m in log.messages[topics.TRACKING_REFERENCE]
+             if stamp_ns(m.header.stamp) == reset_at + 100_000_000]
+    assert after, 'no reference 0.1 s after the reset'
+    # 0.1 s into the new episode the reference is the nominal's sample at t = 0.1 s again.
+    assert np.allclose(after[0].position, gait.q[50])
+    assert not sim.physics.fallen
