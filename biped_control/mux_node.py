@@ -15,6 +15,7 @@ from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES
 from biped_sim.params import ParamSpec, SHARED_PARAMS
+from biped_sim.ros_io import make_publisher, make_subscription
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
 from diagnostic_msgs.msg import DiagnosticArray
@@ -41,10 +42,10 @@ class TorqueMuxNode(Node):
         self.mux = TorqueMux()
         self.pending = None          # (stamp, msg, wall time) of a P1 waiting for its P2
         self.said_p1_only = False
-        self.pub = self.create_publisher(JointState, topics.JOINT_TORQUE_CMD, 10)
-        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
-        self.create_subscription(JointState, topics.TRACKING_TORQUE, self._on_p1, 10)
-        self.create_subscription(JointState, topics.GARIC_TORQUE, self._on_p2, 10)
+        self.pub = make_publisher(self, JointState, topics.JOINT_TORQUE_CMD, 10)
+        self.pub_diag = make_publisher(self, DiagnosticArray, topics.DIAGNOSTICS, 10)
+        make_subscription(self, JointState, topics.TRACKING_TORQUE, self._on_p1, 10)
+        make_subscription(self, JointState, topics.GARIC_TORQUE, self._on_p2, 10)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.005, self._flush_late, clock=steady)
         self.create_timer(1.0, self._publish_diagnostics, clock=steady)

@@ -13,6 +13,7 @@ from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES
 from biped_sim.params import ParamSpec, SHARED_PARAMS
+from biped_sim.ros_io import make_publisher, make_subscription
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
 from builtin_interfaces.msg import Time
@@ -44,19 +45,19 @@ class TrackingNode(Node):
             self.p['natural_frequency_rad_s'], self.p['damping_ratio']))
         self.sync = StampSync(('joints', 'imu', 'left', 'right'))
         self.episode_start_ns = None
-        self.pub_torque = self.create_publisher(JointState, topics.TRACKING_TORQUE, 10)
-        self.pub_ref = self.create_publisher(JointState, topics.TRACKING_REFERENCE, 10)
-        self.pub_zmp = self.create_publisher(PointStamped, topics.ZMP_NOMINAL, 10)
-        self.pub_support = self.create_publisher(String, topics.TRACKING_SUPPORT, 10)
-        self.create_subscription(JointState, topics.JOINT_STATES,
-                                 lambda m: self._on('joints', m), 10)
-        self.create_subscription(Imu, topics.IMU, lambda m: self._on('imu', m), 10)
+        self.pub_torque = make_publisher(self, JointState, topics.TRACKING_TORQUE, 10)
+        self.pub_ref = make_publisher(self, JointState, topics.TRACKING_REFERENCE, 10)
+        self.pub_zmp = make_publisher(self, PointStamped, topics.ZMP_NOMINAL, 10)
+        self.pub_support = make_publisher(self, String, topics.TRACKING_SUPPORT, 10)
+        make_subscription(self, JointState, topics.JOINT_STATES,
+                          lambda m: self._on('joints', m), 10)
+        make_subscription(self, Imu, topics.IMU, lambda m: self._on('imu', m), 10)
         for side, name in topics.FOOT_WRENCH.items():
-            self.create_subscription(WrenchStamped, name,
-                                     lambda m, s=side: self._on(s, m), 10)
+            make_subscription(self, WrenchStamped, name,
+                              lambda m, s=side: self._on(s, m), 10)
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
                              reliability=ReliabilityPolicy.RELIABLE)
-        self.create_subscription(Time, topics.EPISODE_START, self._on_episode, latched)
+        make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
         self.get_logger().info(f"tracking the {self.p['scenario']} nominal "
                                f'({self.scenario.gait.t.size} samples) from '
                                f't = {self.scenario.t_start_s:.3f} s')

@@ -16,6 +16,7 @@ from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES, SOLE_FRAMES
 from biped_sim.params import ParamSpec, SHARED_PARAMS
+from biped_sim.ros_io import make_publisher, make_subscription
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
 from diagnostic_msgs.msg import DiagnosticArray
@@ -42,16 +43,16 @@ class ZmpEstimatorNode(Node):
         self.data = self.rm.new_data()
         self.sync = StampSync(('joints', 'odom', 'left', 'right'))
         self.counters = {'published': 0, 'no_contact': 0, 'malformed': 0}
-        self.pub_zmp = self.create_publisher(PointStamped, topics.ZMP, 10)
-        self.pub_stance = self.create_publisher(PointStamped, topics.ZMP_STANCE, 10)
-        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
-        self.create_subscription(JointState, topics.JOINT_STATES,
-                                 lambda m: self._on('joints', m), 10)
-        self.create_subscription(Odometry, topics.GROUND_TRUTH_ODOM,
-                                 lambda m: self._on('odom', m), 10)
+        self.pub_zmp = make_publisher(self, PointStamped, topics.ZMP, 10)
+        self.pub_stance = make_publisher(self, PointStamped, topics.ZMP_STANCE, 10)
+        self.pub_diag = make_publisher(self, DiagnosticArray, topics.DIAGNOSTICS, 10)
+        make_subscription(self, JointState, topics.JOINT_STATES,
+                          lambda m: self._on('joints', m), 10)
+        make_subscription(self, Odometry, topics.GROUND_TRUTH_ODOM,
+                          lambda m: self._on('odom', m), 10)
         for side, name in topics.FOOT_WRENCH.items():
-            self.create_subscription(WrenchStamped, name,
-                                     lambda m, s=side: self._on(s, m), 10)
+            make_subscription(self, WrenchStamped, name,
+                              lambda m, s=side: self._on(s, m), 10)
         self.create_timer(1.0, self._publish_diagnostics)
 
     def _on(self, key: str, msg) -> None:

@@ -21,6 +21,7 @@ from typing import Any, Callable, Dict, List, Optional, Type
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES
 from biped_sim.pd_hold import pd_hold_torque
+from biped_sim.ros_io import make_publisher, make_subscription
 import numpy as np
 import rclpy
 from rclpy.context import Context
@@ -103,7 +104,7 @@ class TopicLog:
     def __init__(self, node: Node, subscriptions: Dict[str, type], depth: int = 100):
         """Subscribe to each topic name -> message type."""
         self.messages: Dict[str, List[Any]] = defaultdict(list)
-        self._subs = [node.create_subscription(t, name, self._keep(name), depth)
+        self._subs = [make_subscription(node, t, name, self._keep(name), depth)
                       for name, t in subscriptions.items()]
 
     def _keep(self, name: str) -> Callable[[Any], None]:
@@ -117,8 +118,8 @@ class PDHoldNode(Node):
         """Hold `q_ref` [rad]; by default the joint positions of the first state received."""
         super().__init__('pd_hold', **kwargs)
         self.q_ref = None if q_ref is None else np.asarray(q_ref, dtype=float)
-        self.pub = self.create_publisher(JointState, topics.JOINT_TORQUE_CMD, 10)
-        self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, 10)
+        self.pub = make_publisher(self, JointState, topics.JOINT_TORQUE_CMD, 10)
+        make_subscription(self, JointState, topics.JOINT_STATES, self._on_state, 10)
         self.answered = 0
 
     def _on_state(self, msg: JointState) -> None:

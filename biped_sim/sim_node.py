@@ -12,6 +12,7 @@ from biped_sim import topics
 from biped_sim.command import CommandGate, CommandRejected
 from biped_sim.params import ParameterError
 from biped_sim.physics import BipedPhysics, InitialState, SimConfig, standing_initial_state
+from biped_sim.ros_io import make_publisher, make_subscription
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
 from biped_sim.sim_params import SIM_PARAMS
@@ -89,17 +90,17 @@ class SimNode(Node):
         self.timeout_s = self.p['command_timeout_s']
         self.period_ns = rm.seconds_to_ns(config.substeps * config.physics_dt_s)
 
-        self.pub_clock = self.create_publisher(ClockMsg, topics.CLOCK, 10)
-        self.pub_joints = self.create_publisher(JointState, topics.JOINT_STATES, 10)
-        self.pub_wrench = {s: self.create_publisher(WrenchStamped, t, 10)
+        self.pub_clock = make_publisher(self, ClockMsg, topics.CLOCK, 10)
+        self.pub_joints = make_publisher(self, JointState, topics.JOINT_STATES, 10)
+        self.pub_wrench = {s: make_publisher(self, WrenchStamped, t, 10)
                            for s, t in topics.FOOT_WRENCH.items()}
-        self.pub_imu = self.create_publisher(Imu, topics.IMU, 10)
-        self.pub_odom = self.create_publisher(Odometry, topics.GROUND_TRUTH_ODOM, 10)
-        self.pub_diag = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, 10)
+        self.pub_imu = make_publisher(self, Imu, topics.IMU, 10)
+        self.pub_odom = make_publisher(self, Odometry, topics.GROUND_TRUTH_ODOM, 10)
+        self.pub_diag = make_publisher(self, DiagnosticArray, topics.DIAGNOSTICS, 10)
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
                              reliability=ReliabilityPolicy.RELIABLE)
-        self.pub_episode = self.create_publisher(Time, topics.EPISODE_START, latched)
-        self.create_subscription(JointState, topics.JOINT_TORQUE_CMD, self._on_command, 10)
+        self.pub_episode = make_publisher(self, Time, topics.EPISODE_START, latched)
+        make_subscription(self, JointState, topics.JOINT_TORQUE_CMD, self._on_command, 10)
         self.create_service(Trigger, '~/reset', self._on_reset)
 
         # Timers run on the steady clock: the sim is the time source and must not wait on itself.

@@ -1,0 +1,25 @@
+"""Publishers and subscriptions of the graph's nodes, without rclpy's default QoS-event handlers.
+
+rclpy gives every publisher and subscription default event handlers (incompatible QoS, matched
+events) that the executor adds to its wait set on every spin; with ~40 endpoints per process they
+cost about a third of the closed loop's time (bench/RESULTS.md). Our endpoints use fixed, matching
+QoS, so the nodes go without them.
+"""
+
+from typing import Any, Callable
+
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.node import Node
+
+
+def make_publisher(node: Node, msg_type: Any, topic: str, qos: Any = 10):
+    """Create a publisher on `node` without default event handlers."""
+    return node.create_publisher(
+        msg_type, topic, qos, event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+
+
+def make_subscription(node: Node, msg_type: Any, topic: str, callback: Callable, qos: Any = 10):
+    """Create a subscription on `node` without default event handlers."""
+    return node.create_subscription(
+        msg_type, topic, callback, qos,
+        event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
