@@ -13,6 +13,7 @@ EXECUTABLES = {
     'tracking_controller': 'biped_control.tracking_node:main',
     'torque_mux': 'biped_control.mux_node:main',
     'biped_gait': 'biped_control.gait_cli:main',
+    'biped_cartpole': 'biped_control.cartpole_cli:main',
 }
 
 setup(

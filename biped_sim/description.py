@@ -45,6 +45,18 @@ def urdf_path() -> Path:
     return Path(str(resources.files('biped_sim') / 'model' / 'biped.urdf'))
 
 
+def config_path(name: str) -> Path:
+    """Return config/`name` of the source tree, or of share/biped_garic on a colcon install."""
+    here = Path(__file__).resolve().parents[1] / 'config' / name
+    if here.is_file():
+        return here
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        return Path(get_package_share_directory('biped_garic')) / 'config' / name
+    except (ImportError, LookupError):
+        return here
+
+
 def segments_path() -> Path:
     """Return the path of the parameter table the URDF is generated from."""
     return Path(str(resources.files('biped_sim') / 'model' / 'segments.yaml'))

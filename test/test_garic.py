@@ -99,3 +99,15 @@ def test_the_weak_rule_base_cannot_balance_without_learning():
     res = cartpole.run_seed(CONFIG, 'weak', seed=0, max_trials=2, learning=False,
                             success_steps=20_000)
     assert res.trials_to_balance is None
+
+
+def test_the_cartpole_command_reports_per_seed_counts(capsys):
+    import json
+
+    from biped_control.cartpole_cli import main
+    assert main(['--seeds', '2', '--max-trials', '0', '--success-steps', '2000',
+                 '--no-learning']) == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    assert out[0].startswith('seed 0: balanced after 0 failed trials')
+    assert json.loads(out[-1]) == {'rules': 'paper', 'learning': False,
+                                   'trials_to_balance': {'0': 0, '1': 0}}
