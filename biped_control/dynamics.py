@@ -13,7 +13,7 @@ controller and the nominal dynamic reactions.
 """
 
 from dataclasses import dataclass
-from typing import Optional, Sequence, Tuple
+from typing import Dict, Optional, Sequence, Tuple
 
 from biped_sim import description as desc
 import numpy as np
@@ -80,10 +80,15 @@ def com_position(rm: RobotModel, data: pin.Data, q: np.ndarray) -> np.ndarray:
     return pin.centerOfMass(rm.model, data, q).copy()
 
 
+def sole_placements(rm: RobotModel, data: pin.Data, q: np.ndarray) -> Dict[str, pin.SE3]:
+    """Return the poses of both sole frames in world (one forward-kinematics pass)."""
+    pin.framesForwardKinematics(rm.model, data, q)
+    return {side: data.oMf[f].copy() for side, f in rm.sole_frame.items()}
+
+
 def sole_placement(rm: RobotModel, data: pin.Data, q: np.ndarray, side: str) -> pin.SE3:
     """Return the pose of the `side` sole frame in world."""
-    pin.framesForwardKinematics(rm.model, data, q)
-    return data.oMf[rm.sole_frame[side]].copy()
+    return sole_placements(rm, data, q)[side]
 
 
 @dataclass

@@ -83,11 +83,6 @@ class NominalGait:
             params = json.loads(str(f['params_json'])) if 'params_json' in f.files else None
             return cls(**{k: f[k] for k in FIELDS}, joint_names=names, params=params)
 
-    def window(self, t_start_s: float, t_end_s: float) -> 'NominalGait':
-        """Return the samples with t in [t_start_s, t_end_s], time kept as in the full gait."""
-        sel = (self.t >= t_start_s - 1e-9) & (self.t <= t_end_s + 1e-9)
-        return dataclasses.replace(self, **{k: getattr(self, k)[sel] for k in FIELDS})
-
 
 def _com_from_preview(gains, zmp_ref: np.ndarray) -> np.ndarray:
     """Return (K, 2, 3): per axis the CoM (c, c', c'') tracking the ZMP reference from rest."""

@@ -58,10 +58,6 @@ class Scenario:
         k = int(np.argmin(np.abs(self.gait.t - self.perturb_at_s)))
         return {fs.LEFT: 'left', fs.RIGHT: 'right'}.get(int(self.gait.stance[k]))
 
-    def start_index(self) -> int:
-        """Return the gait sample at `t_start_s`."""
-        return int(np.argmin(np.abs(self.gait.t - self.t_start_s)))
-
 
 def gait_params(name: str, steps: int, base: Optional[fs.GaitParams] = None) -> fs.GaitParams:
     """Return the gait parameters of a scenario (`base` gives the other settings)."""

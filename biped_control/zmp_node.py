@@ -68,10 +68,8 @@ class ZmpEstimatorNode(Node):
         q = dyn.configuration([pose.position.x, pose.position.y, pose.position.z],
                               [pose.orientation.x, pose.orientation.y, pose.orientation.z,
                                pose.orientation.w], js.position)
-        poses = {}
-        for side in ('left', 'right'):
-            sole = dyn.sole_placement(self.rm, self.data, q, side)
-            poses[side] = (sole.translation, sole.rotation)
+        poses = {side: (sole.translation, sole.rotation)
+                 for side, sole in dyn.sole_placements(self.rm, self.data, q).items()}
         wrenches = {s: (np.array([full[s].wrench.force.x, full[s].wrench.force.y,
                                   full[s].wrench.force.z]),
                         np.array([full[s].wrench.torque.x, full[s].wrench.torque.y,

@@ -6,7 +6,7 @@ Everything that needs a joint list, a sole frame or the URDF path imports it fro
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Dict, List, Tuple
+from typing import Dict, Tuple
 
 import numpy as np
 
@@ -79,16 +79,6 @@ def effort_limits_nm() -> Tuple[float, ...]:
     limits = {j.get('name'): float(j.find('limit').get('effort'))
               for j in root.iter('joint') if j.get('type') == 'revolute'}
     return tuple(limits[n] for n in JOINT_NAMES)
-
-
-def joint_index(names: List[str]) -> List[int]:
-    """Map joint names to indices in `JOINT_NAMES`.
-
-    Raises:
-        KeyError: if a name is not one of the 18 actuated joints.
-    """
-    lookup = {n: i for i, n in enumerate(JOINT_NAMES)}
-    return [lookup[n] for n in names]
 
 
 #: A quiet standing pose [rad]: knees slightly bent, soles flat and parallel to the pelvis.

@@ -10,7 +10,6 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
-import numpy as np
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
@@ -115,8 +114,3 @@ def diagnostic_values(msg: DiagnosticArray, name: str) -> Dict[str, str]:
         if status.name == name:
             return {kv.key: kv.value for kv in status.values}
     return {}
-
-
-def effort_array(msg: JointState) -> np.ndarray:
-    """Efforts of a JointState as a float array (no reordering)."""
-    return np.asarray(msg.effort, dtype=float)

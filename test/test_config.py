@@ -76,3 +76,12 @@ def test_integer_given_for_a_float_becomes_a_float():
     spec = next(s for s in SHARED_PARAMS if s.name == 'slope_sagittal_deg')
     value = spec.validate(3)
     assert value == 3.0 and isinstance(value, float)
+
+
+def test_shared_gait_defaults_are_the_gait_generator_defaults():
+    from biped_control.footsteps import GaitParams
+    defaults = GaitParams()
+    shared = {s.name: s.default for s in SHARED_PARAMS}
+    for name in ('steps', 'step_length_m', 'step_time_s', 'double_support_fraction',
+                 'swing_clearance_m', 'com_height_m'):
+        assert shared[name] == getattr(defaults, name), name

@@ -18,7 +18,7 @@ def sim_at(sc, slope=(0.0, 0.0)):
 
 def test_walk_starts_at_rest_where_the_nominal_starts():
     sc = scenarios.build('walk', steps=10)
-    assert sc.t_start_s == 0.0 and sc.start_index() == 0
+    assert sc.t_start_s == 0.0 and sc.window_s == (0.0, sc.gait.t[-1])
     sim = sim_at(sc)
     try:
         state = sim.state()
