@@ -35,17 +35,6 @@ def triangular(x: float, centre: float, left: float, right: float) -> float:
     return 1.0 if left >= OPEN else max(0.0, 1.0 - (centre - x) / left)
 
 
-def triangular_grad(x: float, centre: float, left: float, right: float) -> np.ndarray:
-    """Return d mu / d (centre, left, right) on the active side (zero outside or on a shoulder)."""
-    if x >= centre:
-        if right >= OPEN or x - centre >= right:
-            return np.zeros(3)
-        return np.array([1.0 / right, 0.0, (x - centre) / right**2])
-    if left >= OPEN or centre - x >= left:
-        return np.zeros(3)
-    return np.array([-1.0 / left, (centre - x) / left**2, 0.0])
-
-
 def softmin(mu: np.ndarray, k: float) -> Tuple[float, np.ndarray]:
     """Return (w, dw/dmu) of the softmin w = sum mu e^{-k mu} / sum e^{-k mu}."""
     e = np.exp(-k * (mu - mu.min()))          # shifted for stability; w is shift-invariant
@@ -91,47 +80,80 @@ def _spread(v: Sequence[float]) -> Tuple[float, float, float]:
 
 
 class ASN:
-    """The action selection network: a differentiable fuzzy controller."""
+    """The action selection network: a differentiable fuzzy controller (vectorised over rules).
+
+    All antecedent labels live in one (n_labels, 3) array `labels`; `in_labels[i]` is the view of
+    input i's labels. Rules are a padded table of label indices with a mask.
+    """
 
     def __init__(self, rules: RuleBase, softmin_k: float = 10.0):
         """Copy the rule base's labels as learnable parameters."""
         self.rules = rules
         self.k = softmin_k
-        self.in_labels = [lab.copy() for lab in rules.input_labels]
-        self.out_labels = rules.output_labels.copy()
+        sizes = [len(lab) for lab in rules.input_labels]
+        self.labels = np.concatenate([np.asarray(lab, float) for lab in rules.input_labels])
+        offsets = np.concatenate([[0], np.cumsum(sizes)])
+        self.in_labels = [self.labels[offsets[i]:offsets[i + 1]] for i in range(len(sizes))]
+        self.label_input = np.repeat(np.arange(len(sizes)), sizes)
+        width = max(len(ante) for ante, _ in rules.rules)
+        self.ante = np.zeros((len(rules.rules), width), dtype=int)
+        self.mask = np.zeros((len(rules.rules), width), dtype=bool)
+        for r, (ante, _) in enumerate(rules.rules):
+            self.ante[r, :len(ante)] = [offsets[i] + lab for i, lab in ante]
+            self.mask[r, :len(ante)] = True
+        self.consequent = np.array([out for _, out in rules.rules], dtype=int)
+        self.out_labels = np.asarray(rules.output_labels, float).copy()
         self._cache = None
+
+    def _memberships(self, x: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+        """Return every label's membership of x and its gradient d mu / d(centre, left, right)."""
+        xs = np.asarray(x, float)[self.label_input]
+        c, left, right = self.labels.T
+        upper = xs >= c
+        spread = np.where(upper, right, left)
+        dist = np.abs(xs - c)
+        open_side = spread >= OPEN
+        active = ~open_side & (dist < spread)
+        safe = np.where(open_side, 1.0, spread)
+        mu = np.where(open_side, 1.0, np.maximum(0.0, 1.0 - dist / safe))
+        grad = np.zeros((len(xs), 3))
+        grad[:, 0] = np.where(active, np.sign(xs - c) / safe, 0.0)
+        grad[:, 0] = np.where(active & (xs == c), 1.0 / safe, grad[:, 0])
+        d_spread = np.where(active, dist / safe**2, 0.0)
+        grad[:, 1] = np.where(upper, 0.0, d_spread)
+        grad[:, 2] = np.where(upper, d_spread, 0.0)
+        return mu, grad
 
     def forward(self, x: np.ndarray) -> float:
         """Return the recommended action F for input x (and keep what the gradient needs)."""
-        ws, zs, dws = [], [], []
-        for ante, out in self.rules.rules:
-            mu = np.array([triangular(x[i], *self.in_labels[i][lab]) for i, lab in ante])
-            w, dw = softmin(mu, self.k)
-            c, sl, sr = self.out_labels[out]
-            ws.append(w)
-            zs.append(c + 0.5 * (sr - sl) * (1.0 - w))
-            dws.append(dw)
-        ws, zs = np.array(ws), np.array(zs)
-        total = ws.sum()
-        f = float(ws @ zs / total) if total > 1e-12 else 0.0
-        self._cache = (np.asarray(x, dtype=float).copy(), ws, zs, dws, total, f)
+        mu_all, dmu = self._memberships(x)
+        mu = mu_all[self.ante]
+        shifted = np.where(self.mask, mu, np.inf)
+        e = np.where(self.mask, np.exp(-self.k * (mu - shifted.min(axis=1, keepdims=True))), 0.0)
+        e_sum = e.sum(axis=1)
+        w = (mu * e).sum(axis=1) / e_sum
+        dw_dmu = e * (1.0 + self.k * (w[:, None] - mu)) / e_sum[:, None]
+        c, sl, sr = self.out_labels[self.consequent].T
+        z = c + 0.5 * (sr - sl) * (1.0 - w)
+        total = w.sum()
+        f = float(w @ z / total) if total > 1e-12 else 0.0
+        self._cache = (w, z, dw_dmu, dmu, total, f)
         return f
 
     def gradients(self) -> Tuple[List[np.ndarray], np.ndarray]:
-        """Return dF/d(input labels) and dF/d(output labels) at the last `forward`."""
-        x, ws, zs, dws, total, f = self._cache
-        g_in = [np.zeros_like(lab) for lab in self.in_labels]
+        """Return dF/d(input labels) per input and dF/d(output labels) at the last `forward`."""
+        w, z, dw_dmu, dmu, total, f = self._cache
+        g_labels = np.zeros_like(self.labels)
         g_out = np.zeros_like(self.out_labels)
-        if total <= 1e-12:
-            return g_in, g_out
-        for r, (ante, out) in enumerate(self.rules.rules):
-            c, sl, sr = self.out_labels[out]
-            w = ws[r]
-            g_out[out] += np.array([w, -0.5 * w * (1 - w), 0.5 * w * (1 - w)]) / total
-            df_dw = (zs[r] + w * (-0.5 * (sr - sl)) - f) / total
-            for (i, lab), dw_dmu in zip(ante, dws[r]):
-                g_in[i][lab] += df_dw * dw_dmu * triangular_grad(x[i], *self.in_labels[i][lab])
-        return g_in, g_out
+        if total > 1e-12:
+            np.add.at(g_out, self.consequent,
+                      np.stack([w, -0.5 * w * (1 - w), 0.5 * w * (1 - w)], axis=1) / total)
+            sl, sr = self.out_labels[self.consequent, 1], self.out_labels[self.consequent, 2]
+            df_dw = (z - 0.5 * w * (sr - sl) - f) / total
+            per_ante = (df_dw[:, None] * dw_dmu * self.mask)[..., None] * dmu[self.ante]
+            np.add.at(g_labels, self.ante.ravel(), per_ante.reshape(-1, 3))
+        offsets = np.cumsum([0] + [len(lab) for lab in self.in_labels])
+        return [g_labels[offsets[i]:offsets[i + 1]] for i in range(len(self.in_labels))], g_out
 
     def learn(self, step: float, antecedent_factor: float = 1.0) -> None:
         """Move every parameter by `step` x dF/dp (step = eta r_hat s sign(dv/dF)).
@@ -140,9 +162,8 @@ class ASN:
         units of the inputs and are much larger than the consequents' (in those of the action).
         """
         g_in, g_out = self.gradients()
-        for lab, g in zip(self.in_labels, g_in):
-            lab += antecedent_factor * step * g
-            np.maximum(lab[:, 1:], 1e-3, out=lab[:, 1:])     # spreads stay positive
+        self.labels += antecedent_factor * step * np.concatenate(g_in)
+        np.maximum(self.labels[:, 1:], 1e-3, out=self.labels[:, 1:])     # spreads stay positive
         self.out_labels += step * g_out
         np.maximum(self.out_labels[:, 1:], 1e-3, out=self.out_labels[:, 1:])
 
@@ -151,12 +172,17 @@ class AEN:
     """The action evaluation network (critic)."""
 
     def __init__(self, n_inputs: int, n_hidden: int, rng: np.random.Generator,
-                 init_scale: float = 0.1):
-        """Random initial weights, uniform in +/- init_scale (inputs include a bias)."""
+                 init_scale: float = 0.1, output_init_scale: float = 0.1):
+        """Random initial weights, uniform in +/- the scales (inputs include a bias).
+
+        `init_scale` is for the hidden layer, `output_init_scale` for b and c (0 starts from a
+        critic that values every state at 0, so that it cannot steer the actor before the first
+        reinforcement arrives).
+        """
         n = n_inputs + 1
         self.a = rng.uniform(-init_scale, init_scale, (n_hidden, n))
-        self.b = rng.uniform(-init_scale, init_scale, n)
-        self.c = rng.uniform(-init_scale, init_scale, n_hidden)
+        self.b = rng.uniform(-output_init_scale, output_init_scale, n)
+        self.c = rng.uniform(-output_init_scale, output_init_scale, n_hidden)
 
     @staticmethod
     def with_bias(x: np.ndarray) -> np.ndarray:
@@ -190,6 +216,7 @@ class Rates:
     softmin_k: float = 10.0
     hidden: int = 5
     sigma_scale: float = 1.0
+    critic_output_init: float = 0.1
 
 
 class Garic:
@@ -201,7 +228,8 @@ class Garic:
         self.rates = rates
         self.rng = np.random.default_rng(seed)
         self.asn = ASN(rules, rates.softmin_k)
-        self.aen = AEN(n_critic_inputs, rates.hidden, self.rng)
+        self.aen = AEN(n_critic_inputs, rates.hidden, self.rng,
+                       output_init_scale=rates.critic_output_init)
         self.learning = learning
         self.start_trial()
 

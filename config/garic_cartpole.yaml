@@ -5,7 +5,7 @@
 # is roughly F = 25 theta + 2.5 theta_dot + small cart terms near the upright.
 rates: {beta: 0.3, beta_h: 0.3, eta: 0.03, eta_antecedent_factor: 0.01, gamma: 0.9,
         softmin_k: 10.0, hidden: 5,
-        sigma_scale: 1.0}
+        sigma_scale: 1.0, critic_output_init: 0.0}
 # `weak` multiplies every consequent centre and spread by this (a controller too weak to
 # balance without learning).
 weak_scale: 0.1

@@ -111,3 +111,23 @@ def test_the_cartpole_command_reports_per_seed_counts(capsys):
     assert out[0].startswith('seed 0: balanced after 0 failed trials')
     assert json.loads(out[-1]) == {'rules': 'paper', 'learning': False,
                                    'trials_to_balance': {'0': 0, '1': 0}}
+
+
+def test_learning_keeps_the_paper_rule_base_balancing():
+    # Issue 5: <= 20 trials in >= 8 of 10 seeds. The test balances 20,000 steps for speed;
+    # bench/RESULTS.md has the 100,000-step run of `biped_cartpole`.
+    counts = [cartpole.run_seed(CONFIG, 'paper', seed, max_trials=20, learning=True,
+                                success_steps=20_000).trials_to_balance for seed in range(10)]
+    assert sum(c is not None and c <= 20 for c in counts) >= 8, counts
+
+
+def test_a_critic_that_starts_at_zero_does_not_move_the_actor_before_a_failure():
+    rates = Rates(critic_output_init=0.0)
+    agent = Garic(RuleBase.from_dict(CONFIG), 4, rates, seed=3, learning=True)
+    before = agent.asn.out_labels.copy()
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        x = rng.uniform(-0.05, 0.05, 4)
+        agent.step(x, x, 0.0)
+    assert agent.r_hat == 0.0
+    assert np.array_equal(agent.asn.out_labels, before)
