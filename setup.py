@@ -12,6 +12,7 @@ EXECUTABLES = {
     'zmp_estimator': 'biped_control.zmp_node:main',
     'tracking_controller': 'biped_control.tracking_node:main',
     'torque_mux': 'biped_control.mux_node:main',
+    'garic_compensator': 'biped_control.garic_node:main',
     'biped_gait': 'biped_control.gait_cli:main',
     'biped_cartpole': 'biped_control.cartpole_cli:main',
 }

@@ -220,53 +220,70 @@ class Rates:
 
 
 class Garic:
-    """AEN + ASN + SAM, stepped once per control period; learning can be switched off."""
+    """AEN + one ASN and SAM per action axis, stepped once per control period.
 
-    def __init__(self, rules: RuleBase, n_critic_inputs: int, rates: Rates = Rates(),
+    One critic judges the state; each axis has its own fuzzy controller and exploration. With a
+    single rule base `step` takes and returns scalars (the cart-pole), with several it takes one
+    actor input per axis and returns an array. Learning can be switched off.
+    """
+
+    def __init__(self, rules, n_critic_inputs: int, rates: Rates = Rates(),
                  seed: int = 0, learning: bool = True):
         """Build the networks; `seed` draws the critic's weights and the exploration."""
         self.rates = rates
         self.rng = np.random.default_rng(seed)
-        self.asn = ASN(rules, rates.softmin_k)
+        self.scalar = isinstance(rules, RuleBase)
+        self.asns = [ASN(rb, rates.softmin_k) for rb in ([rules] if self.scalar else rules)]
         self.aen = AEN(n_critic_inputs, rates.hidden, self.rng,
                        output_init_scale=rates.critic_output_init)
         self.learning = learning
         self.start_trial()
 
+    @property
+    def asn(self) -> ASN:
+        """Return the first (for the cart-pole, the only) action selection network."""
+        return self.asns[0]
+
     def start_trial(self) -> None:
         """Forget the last step (r_hat = 0 at a trial's start)."""
         self.prev: Optional[Dict] = None
         self.r_hat = 0.0
+        self.v = 0.0
 
-    def step(self, x_critic: np.ndarray, x_actor: np.ndarray, reinforcement: float,
-             failed: bool = False) -> float:
-        """Return the action for the current state, after learning from the last transition.
+    def step(self, x_critic: np.ndarray, x_actor, reinforcement: float, failed: bool = False):
+        """Return the applied action(s) for the current state, after learning from the last step.
 
         `reinforcement` is R for the transition that led to this state; `failed` marks a state
-        that ends the trial (the returned action is then irrelevant).
+        that ends the trial (the returned action is then zero).
         """
         r = self.rates
         prev = self.prev
+        actors = [x_actor] if self.scalar else list(x_actor)
         if prev is not None:
             v_old_new, _ = self.aen.value(x_critic)         # weights of t on inputs of t+1
             self.r_hat = (reinforcement - prev['v'] if failed
                           else reinforcement + r.gamma * v_old_new - prev['v'])
             if self.learning:
                 self.aen.learn(self.r_hat, prev['x'], prev['y'], r.beta, r.beta_h)
-                self.asn._cache = prev['asn_cache']
-                self.asn.learn(r.eta * self.r_hat * prev['s'] * prev['dv_df_sign'],
-                               r.eta_antecedent_factor)
+                for k, asn in enumerate(self.asns):
+                    asn._cache = prev['asn_cache'][k]
+                    asn.learn(r.eta * self.r_hat * prev['s'][k] * prev['dv_df_sign'][k],
+                              r.eta_antecedent_factor)
         if failed:
             self.prev = None
-            return 0.0
+            return 0.0 if self.scalar else np.zeros(len(self.asns))
         v, y = self.aen.value(x_critic)
-        f = self.asn.forward(x_actor)
+        self.v = v
+        f = np.array([asn.forward(x) for asn, x in zip(self.asns, actors)])
+        caches = [asn._cache for asn in self.asns]
         sigma = r.sigma_scale * float(np.exp(-self.r_hat))
-        f_applied = f + sigma * float(self.rng.standard_normal())
-        s = (f_applied - f) / sigma if sigma > 0 else 0.0
-        dv_df_sign = 0.0
-        if prev is not None and abs(f - prev['f']) > 1e-12:
-            dv_df_sign = float(np.sign((v - prev['v']) / (f - prev['f'])))
+        f_applied = f + sigma * self.rng.standard_normal(len(f))
+        s = (f_applied - f) / sigma if sigma > 0 else np.zeros(len(f))
+        dv_df_sign = np.zeros(len(f))
+        if prev is not None:
+            df = f - prev['f']
+            moved = np.abs(df) > 1e-12
+            dv_df_sign[moved] = np.sign((v - prev['v']) / df[moved])
         self.prev = {'x': np.asarray(x_critic, float).copy(), 'y': y, 'v': v, 'f': f, 's': s,
-                     'dv_df_sign': dv_df_sign, 'asn_cache': self.asn._cache}
-        return f_applied
+                     'dv_df_sign': dv_df_sign, 'asn_cache': caches}
+        return float(f_applied[0]) if self.scalar else f_applied

@@ -15,6 +15,12 @@ TRACKING_REFERENCE = '/tracking/reference'
 TRACKING_SUPPORT = '/tracking/support'
 ZMP_NOMINAL = '/zmp/nominal'
 GARIC_TORQUE = '/garic/torque'
+#: Vector3Stamped: x = external reinforcement R, y = internal reinforcement r_hat, z = value v.
+GARIC_REINFORCEMENT = '/garic/reinforcement'
+#: Vector3Stamped: x, y = the applied ground-moment command [N m].
+GARIC_MOMENT = '/garic/moment'
+#: Vector3Stamped: x, y = the deviation of the ground moment about the nominal ZMP [N m].
+GARIC_DELTA_M = '/garic/delta_m'
 ZMP = '/zmp'
 ZMP_STANCE = '/zmp/stance'
 

@@ -51,3 +51,17 @@ torque_mux:
   ros__parameters:
     garic_wait_s: 0.05           # wall time P1 waits for its P2 while GARIC is alive
     garic_stale_s: 0.1           # sim time after which GARIC counts as absent
+
+garic_compensator:
+  ros__parameters:
+    rules_file: garic_biped.yaml   # rule base and rates; a bare name = the package's config/
+    learning: true
+    output_scale: 1.0              # multiplies every consequent label
+    weights_in: ''                 # start from this weights file ('' = the rule base)
+    weights_out: ''                # save here at shutdown ('' = do not save)
+    save_every_trials: 0           # also save every N trials (episodes); 0 = only at shutdown
+    zmp_error_limit_m: 0.05        # a ZMP error beyond this is a failure (R = -1)
+    reinforcement: failure         # failure | continuous
+    moment_limit_nm: 20.0          # clip of the moment command per axis [N m]
+    contact_threshold_n: 30.0      # a sole counts as loaded above this normal force
+    control_period_s: 0.002        # period of the states, for dM/dt [s]

@@ -3,6 +3,7 @@
 import math
 from pathlib import Path
 
+from biped_control.garic_node import GARIC_PARAMS
 from biped_control.mux_node import MUX_PARAMS
 from biped_control.tracking_node import TRACKING_PARAMS
 from biped_control.zmp_node import ZMP_PARAMS
@@ -24,7 +25,8 @@ def test_shared_keys_live_under_the_wildcard_section():
 
 
 NODES = {'biped_sim': SIM_PARAMS, 'zmp_estimator': ZMP_PARAMS,
-         'tracking_controller': TRACKING_PARAMS, 'torque_mux': MUX_PARAMS}
+         'tracking_controller': TRACKING_PARAMS, 'torque_mux': MUX_PARAMS,
+         'garic_compensator': GARIC_PARAMS}
 
 
 @pytest.mark.parametrize('node', sorted(NODES))

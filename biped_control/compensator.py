@@ -1,0 +1,175 @@
+"""The GARIC ZMP compensator for the biped (P2): deviation of the ground moment in, torques out.
+
+Per control period, with Delta = ZMP - nominal ZMP [m] (world x, y) and F_z the total normal
+force [N]:
+- Delta M, the deviation of the ground reaction's moment about the nominal ZMP from its nominal
+  value (zero, by definition of the ZMP): Delta M_x = F_z Delta_y, Delta M_y = -F_z Delta_x
+  [N m], and its rate [N m/s] by finite difference.
+- The ASN of each axis maps (Delta M, its rate) to a recommended ground moment change; the SAM
+  perturbs it; the AEN judges the state from the ZMP error and the position and velocity
+  tracking errors of the six compensation joints (normalised).
+- External reinforcement: R = -1 (a failure) when |Delta| exceeds `zmp_error_limit_m` on either
+  axis; the learner's trial then restarts. Variant `continuous`: R = -min(1, (|Delta|/limit)^2)
+  every step, failure only beyond the limit.
+- The moment about x is spread uniformly over the stance ankle roll, hip roll and waist roll,
+  about y over the pitch joints (`biped_sim.description.COMPENSATION_JOINTS`), each joint
+  with the sign that makes its torque change the ground moment in the commanded direction (see
+  `moment_signs`).
+
+Pure numpy + Pinocchio, no ROS.
+"""
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Dict, Optional, Tuple
+
+from biped_control.garic import Garic, Rates, RuleBase
+from biped_sim.description import COMPENSATION_JOINTS, JOINT_NAMES, standing_pose
+import numpy as np
+
+AXES = ('x', 'y')
+REINFORCEMENTS = ('failure', 'continuous')
+
+
+@dataclass(frozen=True)
+class CompensatorParams:
+    """Limits and scales of the compensator (the node's parameters)."""
+
+    zmp_error_limit_m: float = 0.05
+    reinforcement: str = 'failure'
+    moment_limit_nm: float = 60.0          # |recommended moment| per axis, after the SAM
+    joint_error_scale_rad: float = np.radians(10.0)
+    joint_rate_scale_rad_s: float = 2.0
+    control_period_s: float = 0.002
+
+
+@dataclass
+class CompensatorOutput:
+    """One step's result: torques by joint name, and what the learner saw."""
+
+    tau_nm: Dict[str, float]
+    moment_nm: np.ndarray                  # (2,) applied ground-moment command, x and y
+    delta_m_nm: np.ndarray                 # (2,)
+    reinforcement: float
+    internal_reinforcement: float
+    value: float
+    failure: bool
+
+
+@lru_cache(maxsize=2)
+def moment_signs(stance: str) -> Dict[str, float]:
+    """Return +1/-1 per compensation joint: the sign of d(ground moment)/d(joint torque).
+
+    Computed once from the stance-foot model at the standing pose, as the instantaneous change
+    of the ground reaction's moment (about the axis of the joint's group) when a unit torque
+    is added at that joint alone: ankle joints act on the foot directly (sign -1 with this
+    URDF's axes), hip and waist joints through the body's accelerations.
+    """
+    from biped_control import dynamics as dyn
+    rm = dyn.RobotModel()
+    data = rm.new_data()
+    q = dyn.configuration([0.0, 0.0, 0.9], [0.0, 0.0, 0.0, 1.0], standing_pose())
+    v = np.zeros(rm.model.nv)
+    h_s, _ = dyn.stance_mass_matrix(rm, data, q, v, stance)
+    rest = dyn.stance_inverse_dynamics(rm, data, q, v, np.zeros(len(JOINT_NAMES)), stance)
+    signs = {}
+    for k, axis in enumerate(AXES):
+        for name in COMPENSATION_JOINTS[stance][axis]:
+            unit = np.zeros(len(JOINT_NAMES))
+            unit[JOINT_NAMES.index(name)] = 1.0
+            s = dyn.stance_inverse_dynamics(rm, data, q, v, np.linalg.solve(h_s, unit), stance)
+            signs[name] = 1.0 if s.torque_sole_nm[k] - rest.torque_sole_nm[k] >= 0 else -1.0
+    return signs
+
+
+def delta_moment_nm(zmp_error_m: np.ndarray, normal_force_n: float) -> np.ndarray:
+    """Return (Delta M_x, Delta M_y) [N m] of a ZMP error (x, y) [m] under normal force F_z [N]."""
+    return np.array([normal_force_n * zmp_error_m[1], -normal_force_n * zmp_error_m[0]])
+
+
+def distribute(moment_nm: np.ndarray, stance: str) -> Dict[str, float]:
+    """Return joint torques [N m] that share the (x, y) moment uniformly over the stance joints."""
+    signs = moment_signs(stance)
+    return {name: signs[name] * float(moment_nm[k]) / len(COMPENSATION_JOINTS[stance][axis])
+            for k, axis in enumerate(AXES) for name in COMPENSATION_JOINTS[stance][axis]}
+
+
+def compensation_indices(stance: str) -> np.ndarray:
+    """Return the indices in `JOINT_NAMES` of the stance side's six compensation joints."""
+    return np.array([JOINT_NAMES.index(n) for axis in AXES
+                     for n in COMPENSATION_JOINTS[stance][axis]])
+
+
+class ZmpCompensator:
+    """GARIC around the ZMP: one critic, one fuzzy controller per axis."""
+
+    N_CRITIC_INPUTS = 14       # ZMP error (2), joint errors (6), joint rate errors (6)
+
+    def __init__(self, rules_x: RuleBase, rules_y: RuleBase, rates: Rates = Rates(),
+                 params: CompensatorParams = CompensatorParams(), seed: int = 0,
+                 learning: bool = True):
+        """Build the learner; `seed` draws the critic's initial weights and the exploration."""
+        if params.reinforcement not in REINFORCEMENTS:
+            raise ValueError(f'reinforcement must be one of {REINFORCEMENTS}, '
+                             f'not {params.reinforcement!r}')
+        self.params = params
+        self.garic = Garic([rules_x, rules_y], self.N_CRITIC_INPUTS, rates, seed, learning)
+        self.start_trial()
+
+    def start_trial(self) -> None:
+        """Forget the previous step (a new trial or episode)."""
+        self.garic.start_trial()
+        self._last_delta_m: Optional[np.ndarray] = None
+        self._restart = False
+
+    def reinforcement(self, zmp_error_m: np.ndarray) -> Tuple[float, bool]:
+        """Return (R, failure) for a ZMP error (x, y) [m]."""
+        ratio = float(np.max(np.abs(zmp_error_m))) / self.params.zmp_error_limit_m
+        failure = ratio > 1.0
+        if self.params.reinforcement == 'failure':
+            return (-1.0 if failure else 0.0), failure
+        return -min(1.0, ratio**2), failure
+
+    def step(self, zmp_error_m: np.ndarray, normal_force_n: float, joint_error_rad: np.ndarray,
+             joint_rate_error_rad_s: np.ndarray, stance: str) -> CompensatorOutput:
+        """Advance one control period; the errors are nominal - actual, all 18 joints."""
+        p = self.params
+        if self._restart:
+            self.start_trial()
+        zmp_error_m = np.asarray(zmp_error_m, float)
+        delta_m = delta_moment_nm(zmp_error_m, normal_force_n)
+        rate = (np.zeros(2) if self._last_delta_m is None
+                else (delta_m - self._last_delta_m) / p.control_period_s)
+        self._last_delta_m = delta_m
+        idx = compensation_indices(stance)
+        x_critic = np.concatenate([
+            zmp_error_m / p.zmp_error_limit_m,
+            np.asarray(joint_error_rad, float)[idx] / p.joint_error_scale_rad,
+            np.asarray(joint_rate_error_rad_s, float)[idx] / p.joint_rate_scale_rad_s])
+        r, failure = self.reinforcement(zmp_error_m)
+        actors = [np.array([delta_m[0], rate[0]]), np.array([delta_m[1], rate[1]])]
+        moment = np.clip(self.garic.step(x_critic, actors, r, failed=failure),
+                         -p.moment_limit_nm, p.moment_limit_nm)
+        if failure:
+            # The failed state's action is not learned from; act on it with the rule base.
+            moment = np.clip([asn.forward(a) for asn, a in zip(self.garic.asns, actors)],
+                             -p.moment_limit_nm, p.moment_limit_nm)
+            self._restart = True
+        return CompensatorOutput(distribute(moment, stance), np.asarray(moment, float), delta_m,
+                                 r, self.garic.r_hat, self.garic.v, failure)
+
+
+def from_config(config: dict, params: CompensatorParams = CompensatorParams(), seed: int = 0,
+                learning: bool = True, output_scale: float = 1.0) -> ZmpCompensator:
+    """Build the compensator from a rule-base file's content (config/garic_biped.yaml).
+
+    The file's rule base serves both axes (each gets its own copy); `output_scale` multiplies
+    every consequent label (a study knob; 1 is the file as written).
+    """
+    axes = []
+    for _ in AXES:
+        rules = RuleBase.from_dict(config)
+        rules.output_labels = rules.output_labels * float(output_scale)
+        axes.append(rules)
+    return ZmpCompensator(axes[0], axes[1], Rates(**config.get('rates', {})), params, seed,
+                          learning)

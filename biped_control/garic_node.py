@@ -1,0 +1,178 @@
+"""The GARIC compensator node: publishes P2 on the six compensation joints for every state.
+
+``ros2 run biped_garic garic_compensator`` (parameters: config/biped.yaml, section
+``garic_compensator`` and the shared keys; the rule base and rates: config/garic_biped.yaml).
+Per state it waits for /joint_states, /tracking/reference, /zmp, /zmp/nominal and both sole
+wrenches of the same stamp. The stance foot is the loaded sole (the more loaded in double
+support); with no loaded sole, or a malformed input, nothing is published for that state (the
+mux then sends P1 alone) and the reason is counted on /diagnostics.
+Published, stamped with the state: /garic/torque (JointState effort, 6 joints),
+/garic/reinforcement (Vector3Stamped: x = R, y = r_hat, z = v), /garic/moment (Vector3Stamped:
+x, y = applied moment command [N m]) and /garic/delta_m (Vector3Stamped: x, y = Delta M [N m]).
+Each episode (/biped_sim/episode_start) is a new trial of the learner.
+"""
+
+from pathlib import Path
+import sys
+
+from biped_control import compensator as comp
+from biped_control import garic_weights
+from biped_control.stamp_sync import StampSync
+from biped_sim import ros_messages as rm
+from biped_sim import topics
+from biped_sim.description import config_path, JOINT_NAMES
+from biped_sim.params import ParameterError, ParamSpec, SHARED_PARAMS
+from biped_sim.ros_io import make_publisher, make_subscription
+from biped_sim.ros_main import run_node
+from biped_sim.ros_params import declare_validated
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
+import numpy as np
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+import yaml
+
+GARIC_PARAMS = SHARED_PARAMS + (
+    ParamSpec('rules_file', 'garic_biped.yaml', 'str',
+              'Rule base and rates (a bare name is looked up in the package config).'),
+    ParamSpec('learning', True, 'bool', 'Update the AEN and ASN online.'),
+    ParamSpec('output_scale', 1.0, 'float', 'Multiplies every consequent label.', 0.0, 10.0),
+    ParamSpec('weights_in', '', 'str', 'Weights file to start from (empty: the rule base).'),
+    ParamSpec('weights_out', '', 'str', 'Weights file written at shutdown (empty: none).'),
+    ParamSpec('save_every_trials', 0, 'int', 'Also save every N trials (0: only at shutdown).',
+              0, 100000),
+    ParamSpec('zmp_error_limit_m', 0.05, 'float',
+              'A ZMP error beyond this on either axis is a failure [m].', 0.005, 0.5),
+    ParamSpec('reinforcement', 'failure', 'str', 'External reinforcement signal.',
+              choices=comp.REINFORCEMENTS),
+    ParamSpec('moment_limit_nm', 20.0, 'float', 'Clip of the moment command per axis [N m].',
+              0.0, 500.0),
+    ParamSpec('contact_threshold_n', 30.0, 'float',
+              'A sole counts as loaded above this normal force [N].', 0.0, 500.0),
+    ParamSpec('control_period_s', 0.002, 'float', 'Period of the states [s] (for dM/dt).',
+              1e-4, 0.1),
+)
+COUNTERS = ('published', 'no_stance', 'malformed', 'failures', 'trials')
+
+
+def rules_path(name: str) -> Path:
+    """Return the rule-base file: `name` itself if it is a path, else the package config's."""
+    p = Path(name)
+    return p if p.parent != Path('.') or p.is_file() else config_path(name)
+
+
+class GaricNode(Node):
+    """Thin ROS wrapper around `ZmpCompensator`."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters, build (or load) the learner and wire the topics."""
+        super().__init__('garic_compensator', **kwargs)
+        self.p = p = declare_validated(self, GARIC_PARAMS)
+        path = rules_path(p['rules_file'])
+        if not path.is_file():
+            raise ParameterError(f"parameter 'rules_file': no file {path}")
+        params = comp.CompensatorParams(p['zmp_error_limit_m'], p['reinforcement'],
+                                        p['moment_limit_nm'],
+                                        control_period_s=p['control_period_s'])
+        self.core = comp.from_config(yaml.safe_load(path.read_text(encoding='utf-8')), params,
+                                     p['seed'], p['learning'], p['output_scale'])
+        if p['weights_in']:
+            try:
+                garic_weights.load(self.core.garic, Path(p['weights_in']))
+            except garic_weights.WeightsError as err:
+                raise ParameterError(f"parameter 'weights_in': {err}") from err
+            self.get_logger().info(f"loaded GARIC weights from {p['weights_in']}")
+        self.counters = dict.fromkeys(COUNTERS, 0)
+        self.sync = StampSync(('joints', 'reference', 'zmp', 'nominal', 'left', 'right'))
+        self.pub_torque = make_publisher(self, JointState, topics.GARIC_TORQUE, 10)
+        self.pub_learning = make_publisher(self, Vector3Stamped, topics.GARIC_REINFORCEMENT, 10)
+        self.pub_moment = make_publisher(self, Vector3Stamped, topics.GARIC_MOMENT, 10)
+        self.pub_delta = make_publisher(self, Vector3Stamped, topics.GARIC_DELTA_M, 10)
+        self.pub_diag = make_publisher(self, DiagnosticArray, topics.DIAGNOSTICS, 10)
+        inputs = {'joints': (JointState, topics.JOINT_STATES),
+                  'reference': (JointState, topics.TRACKING_REFERENCE),
+                  'zmp': (PointStamped, topics.ZMP), 'nominal': (PointStamped, topics.ZMP_NOMINAL),
+                  'left': (WrenchStamped, topics.FOOT_WRENCH['left']),
+                  'right': (WrenchStamped, topics.FOOT_WRENCH['right'])}
+        for key, (kind, name) in inputs.items():
+            make_subscription(self, kind, name, lambda m, k=key: self._on(k, m), 10)
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                             reliability=ReliabilityPolicy.RELIABLE)
+        make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
+        self.create_timer(1.0, self._publish_diagnostics)
+        self.get_logger().info(f"GARIC compensator, rules {path}, learning {p['learning']}")
+
+    def _on_episode(self, _msg: Time) -> None:
+        self.core.start_trial()
+        self.counters['trials'] += 1
+        every = self.p['save_every_trials']
+        if every and self.counters['trials'] % every == 0:
+            self.save()
+
+    def save(self) -> None:
+        """Write the weights to `weights_out` (if set)."""
+        if self.p['weights_out']:
+            garic_weights.save(self.core.garic, Path(self.p['weights_out']))
+            self.get_logger().info(f"saved GARIC weights to {self.p['weights_out']}")
+
+    def _on(self, key: str, msg) -> None:
+        full = self.sync.add(rm.stamp_ns(msg.header.stamp), key, msg)
+        if full is None:
+            return
+        js, ref = full['joints'], full['reference']
+        arrays = [np.asarray(a, float) for a in (js.position, js.velocity, ref.position,
+                                                 ref.velocity)]
+        zmp = np.array([full['zmp'].point.x - full['nominal'].point.x,
+                        full['zmp'].point.y - full['nominal'].point.y])
+        if (list(js.name) != list(JOINT_NAMES) or list(ref.name) != list(JOINT_NAMES)
+                or any(a.shape != (len(JOINT_NAMES),) for a in arrays)
+                or not all(np.all(np.isfinite(a)) for a in arrays + [zmp])):
+            self.counters['malformed'] += 1
+            self.get_logger().error('malformed joint states, reference or ZMP: no P2 for '
+                                    'this state', throttle_duration_sec=1.0)
+            return
+        fz = {s: full[s].wrench.force.z for s in ('left', 'right')}
+        loaded = [s for s, f in fz.items() if f > self.p['contact_threshold_n']]
+        if not loaded:
+            self.counters['no_stance'] += 1
+            return
+        stance = max(loaded, key=fz.get)
+        q, qd, q0, qd0 = arrays
+        out = self.core.step(zmp, sum(fz.values()), q0 - q, qd0 - qd, stance)
+        self.counters['failures'] += int(out.failure)
+        header = js.header
+        self.pub_torque.publish(JointState(header=header, name=list(out.tau_nm),
+                                           effort=[float(v) for v in out.tau_nm.values()]))
+        for pub, xyz in ((self.pub_learning, (out.reinforcement, out.internal_reinforcement,
+                                              out.value)),
+                         (self.pub_moment, (*out.moment_nm, 0.0)),
+                         (self.pub_delta, (*out.delta_m_nm, 0.0))):
+            v = Vector3Stamped()
+            v.header = header
+            v.vector.x, v.vector.y, v.vector.z = (float(c) for c in xyz)
+            pub.publish(v)
+        self.counters['published'] += 1
+
+    def _publish_diagnostics(self) -> None:
+        warnings = [f'{k}: {self.counters[k]}' for k in ('no_stance', 'malformed')
+                    if self.counters[k]]
+        self.pub_diag.publish(rm.diagnostics_msg(0, 'garic_compensator', self.counters, {},
+                                                 warnings))
+
+    def destroy_node(self) -> None:
+        """Save the weights (if `weights_out` is set) before going."""
+        try:
+            self.save()
+        finally:
+            super().destroy_node()
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run biped_garic garic_compensator``."""
+    return run_node(GaricNode, 'garic_compensator', args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

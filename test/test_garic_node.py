@@ -1,0 +1,86 @@
+"""The GARIC compensator node in the graph: P2 for every state, learning signals, weights."""
+
+from biped_control.garic_node import GaricNode
+from biped_control.mux_node import TorqueMuxNode
+from biped_control.tracking_node import TrackingNode
+from biped_control.zmp_node import ZmpEstimatorNode
+from biped_sim import topics
+from biped_sim.description import COMPENSATION_JOINTS, JOINT_NAMES
+from biped_sim.harness import GraphHarness, TopicLog
+from biped_sim.params import ParameterError
+from biped_sim.ros_messages import stamp_ns
+from biped_sim.sim_node import SimNode
+from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
+import numpy as np
+import pytest
+from sensor_msgs.msg import JointState
+
+SLOPE = {'slope_sagittal_deg': 3.0, 'slope_frontal_deg': 2.0}
+
+
+def test_five_node_graph_sums_p2_and_saves_the_learned_weights(tmp_path):
+    weights = tmp_path / 'garic.npz'
+    with GraphHarness() as h:
+        sim = h.add(SimNode, SLOPE)
+        log = TopicLog(h.helper(), {topics.GARIC_TORQUE: JointState,
+                                    topics.GARIC_REINFORCEMENT: Vector3Stamped,
+                                    topics.JOINT_TORQUE_CMD: JointState,
+                                    topics.TRACKING_TORQUE: JointState}, depth=5000)
+        h.add(ZmpEstimatorNode, SLOPE)
+        h.add(TrackingNode, SLOPE)
+        garic = h.add(GaricNode, {**SLOPE, 'weights_out': str(weights)})
+        mux = h.add(TorqueMuxNode, SLOPE)
+        assert h.spin_until(lambda: sim.t_ns >= 2.0e9 or sim.physics.fallen, 300)
+        h.spin_for(0.2)
+        assert not sim.physics.fallen
+        p2 = {stamp_ns(m.header.stamp): m for m in log.messages[topics.GARIC_TORQUE]}
+        assert len(p2) > 900 and garic.counters['published'] == len(p2)
+        names = set(next(iter(p2.values())).name)
+        assert names in ({*COMPENSATION_JOINTS[s]['x'], *COMPENSATION_JOINTS[s]['y']}
+                         for s in ('left', 'right'))
+        # The command is P1 + P2 by name, for the same stamp.
+        p1 = {stamp_ns(m.header.stamp): m for m in log.messages[topics.TRACKING_TORQUE]}
+        stamp = sorted(set(p2) & set(p1))[500]
+        cmd = [m for m in log.messages[topics.JOINT_TORQUE_CMD]
+               if stamp_ns(m.header.stamp) == stamp][0]
+        want = np.array(p1[stamp].effort)
+        for n, e in zip(p2[stamp].name, p2[stamp].effort):
+            want[JOINT_NAMES.index(n)] += e
+        assert np.allclose(cmd.effort, want)
+        assert mux.mux.counters['sent'] - mux.mux.counters['sent_p1_only'] >= len(p2) - 5
+        learning = log.messages[topics.GARIC_REINFORCEMENT]
+        assert len(learning) == len(p2)
+        assert np.all(np.isfinite([[m.vector.x, m.vector.y, m.vector.z] for m in learning]))
+    assert weights.is_file()                     # saved when the node was destroyed
+
+
+def test_a_missing_weights_file_stops_the_node_with_its_name(tmp_path):
+    with GraphHarness() as h:
+        with pytest.raises(ParameterError, match='weights_in.*no GARIC weights file'):
+            h.add(GaricNode, {'weights_in': str(tmp_path / 'absent.npz')})
+
+
+def test_no_loaded_sole_gives_no_p2_and_is_counted():
+    with GraphHarness() as h:
+        garic = h.add(GaricNode)
+        helper = h.helper()
+        log = TopicLog(helper, {topics.GARIC_TORQUE: JointState})
+        kinds = {topics.JOINT_STATES: JointState, topics.TRACKING_REFERENCE: JointState,
+                 topics.ZMP: PointStamped, topics.ZMP_NOMINAL: PointStamped,
+                 topics.FOOT_WRENCH['left']: WrenchStamped,
+                 topics.FOOT_WRENCH['right']: WrenchStamped}
+        pubs = {name: helper.create_publisher(kind, name, 10) for name, kind in kinds.items()}
+        h.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 5)
+        for stamp, fz, position in ((1, 0.0, 0.0), (2, 400.0, float('nan')), (3, 400.0, 0.0)):
+            for name, kind in kinds.items():
+                m = kind()
+                m.header.stamp.sec = stamp
+                if kind is JointState:
+                    m.name = list(JOINT_NAMES)
+                    m.position, m.velocity = [position] * 18, [0.0] * 18
+                if kind is WrenchStamped:
+                    m.wrench.force.z = fz
+                pubs[name].publish(m)
+            h.spin_for(0.2)
+        assert garic.counters['no_stance'] == 1 and garic.counters['malformed'] == 1
+        assert [m.header.stamp.sec for m in log.messages[topics.GARIC_TORQUE]] == [3]
