@@ -15,6 +15,7 @@ EXECUTABLES = {
     'garic_compensator': 'biped_control.garic_node:main',
     'biped_gait': 'biped_control.gait_cli:main',
     'biped_cartpole': 'biped_control.cartpole_cli:main',
+    'biped_train': 'biped_control.train_cli:main',
 }
 
 setup(

@@ -41,6 +41,7 @@ class CompensatorParams:
     joint_error_scale_rad: float = np.radians(10.0)
     joint_rate_scale_rad_s: float = 2.0
     control_period_s: float = 0.002
+    rate_filter_s: float = 0.02            # time constant of the first-order filter on dM/dt
 
 
 @dataclass
@@ -94,6 +95,12 @@ def distribute(moment_nm: np.ndarray, stance: str) -> Dict[str, float]:
             for k, axis in enumerate(AXES) for name in COMPENSATION_JOINTS[stance][axis]}
 
 
+def stance_from_normal_forces(fz_n: Dict[str, float], threshold_n: float) -> Optional[str]:
+    """Return the loaded sole ('left'/'right'; the more loaded of two), or None if neither is."""
+    loaded = [side for side, f in fz_n.items() if f > threshold_n]
+    return max(loaded, key=fz_n.get) if loaded else None
+
+
 def compensation_indices(stance: str) -> np.ndarray:
     """Return the indices in `JOINT_NAMES` of the stance side's six compensation joints."""
     return np.array([JOINT_NAMES.index(n) for axis in AXES
@@ -120,6 +127,7 @@ class ZmpCompensator:
         """Forget the previous step (a new trial or episode)."""
         self.garic.start_trial()
         self._last_delta_m: Optional[np.ndarray] = None
+        self._rate = np.zeros(2)
         self._restart = False
 
     def reinforcement(self, zmp_error_m: np.ndarray) -> Tuple[float, bool]:
@@ -138,9 +146,16 @@ class ZmpCompensator:
             self.start_trial()
         zmp_error_m = np.asarray(zmp_error_m, float)
         delta_m = delta_moment_nm(zmp_error_m, normal_force_n)
-        rate = (np.zeros(2) if self._last_delta_m is None
-                else (delta_m - self._last_delta_m) / p.control_period_s)
+        if self._last_delta_m is None:
+            rate = np.zeros(2)
+        else:
+            # ZMP samples jump at every contact change: a raw difference would saturate the
+            # rate labels; filter it (first order, time constant rate_filter_s).
+            alpha = p.control_period_s / (p.rate_filter_s + p.control_period_s)
+            raw = (delta_m - self._last_delta_m) / p.control_period_s
+            rate = alpha * raw + (1.0 - alpha) * self._rate
         self._last_delta_m = delta_m
+        self._rate = rate
         idx = compensation_indices(stance)
         x_critic = np.concatenate([
             zmp_error_m / p.zmp_error_limit_m,

@@ -237,6 +237,7 @@ class Garic:
         self.aen = AEN(n_critic_inputs, rates.hidden, self.rng,
                        output_init_scale=rates.critic_output_init)
         self.learning = learning
+        self.explore = learning      # the SAM's perturbation; off, the ASN's action is applied
         self.start_trial()
 
     @property
@@ -277,7 +278,8 @@ class Garic:
         f = np.array([asn.forward(x) for asn, x in zip(self.asns, actors)])
         caches = [asn._cache for asn in self.asns]
         sigma = r.sigma_scale * float(np.exp(-self.r_hat))
-        f_applied = f + sigma * self.rng.standard_normal(len(f))
+        noise = self.rng.standard_normal(len(f)) if self.explore else np.zeros(len(f))
+        f_applied = f + sigma * noise
         s = (f_applied - f) / sigma if sigma > 0 else np.zeros(len(f))
         dv_df_sign = np.zeros(len(f))
         if prev is not None:

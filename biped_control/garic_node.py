@@ -134,11 +134,10 @@ class GaricNode(Node):
                                     'this state', throttle_duration_sec=1.0)
             return
         fz = {s: full[s].wrench.force.z for s in ('left', 'right')}
-        loaded = [s for s, f in fz.items() if f > self.p['contact_threshold_n']]
-        if not loaded:
+        stance = comp.stance_from_normal_forces(fz, self.p['contact_threshold_n'])
+        if stance is None:
             self.counters['no_stance'] += 1
             return
-        stance = max(loaded, key=fz.get)
         q, qd, q0, qd0 = arrays
         out = self.core.step(zmp, sum(fz.values()), q0 - q, qd0 - qd, stance)
         self.counters['failures'] += int(out.failure)

@@ -1,0 +1,52 @@
+"""GARIC inside the in-process trial loop (`trials.run_trial`): the same core as the node.
+
+`CompensatorHook` is the `extra_torque` of a trial: per control period it does what the
+garic_compensator node does with its topics (stance from the loaded sole, ZMP error against the
+nominal, tracking errors of the compensation joints) and keeps every learning signal, so that a
+study can plot the internal reinforcement over the walk.
+"""
+
+from dataclasses import dataclass, field
+from typing import List
+
+from biped_control.compensator import stance_from_normal_forces, ZmpCompensator
+from biped_sim.description import JOINT_NAMES
+from biped_sim.sole_wrench import measured_zmp_world_m
+import numpy as np
+
+#: Columns of `CompensatorHook.log`, one row per control period with a P2.
+LOG_COLUMNS = ('t_s', 'reinforcement', 'internal_reinforcement', 'value', 'moment_x_nm',
+               'moment_y_nm', 'delta_m_x_nm', 'delta_m_y_nm', 'failure')
+
+
+@dataclass
+class CompensatorHook:
+    """Adds P2 to a trial's torques; `log` rows follow `LOG_COLUMNS`."""
+
+    compensator: ZmpCompensator
+    contact_threshold_n: float = 30.0
+    rows: List[tuple] = field(default_factory=list)
+    skipped: int = 0
+
+    def __call__(self, t_s: float, state, out) -> np.ndarray:
+        """Return P2 (18,) [N m] for this state (zeros when no sole is loaded or no ZMP)."""
+        tau = np.zeros(len(JOINT_NAMES))
+        fz = {side: float(w.force_n[2]) for side, w in state.sole_wrenches.items()}
+        stance = stance_from_normal_forces(fz, self.contact_threshold_n)
+        zmp = measured_zmp_world_m(state)
+        if stance is None or not np.all(np.isfinite(zmp)):
+            self.skipped += 1
+            return tau
+        ref = out.reference
+        res = self.compensator.step(zmp - ref.zmp_nominal_m, sum(fz.values()),
+                                    ref.q - state.q_rad, ref.qd - state.qd_rad_s, stance)
+        for name, value in res.tau_nm.items():
+            tau[JOINT_NAMES.index(name)] = value
+        self.rows.append((t_s, res.reinforcement, res.internal_reinforcement, res.value,
+                          *res.moment_nm, *res.delta_m_nm, float(res.failure)))
+        return tau
+
+    @property
+    def log(self) -> np.ndarray:
+        """Return the learning signals as a (K, len(LOG_COLUMNS)) array."""
+        return np.array(self.rows, dtype=float).reshape(-1, len(LOG_COLUMNS))
