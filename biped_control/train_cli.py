@@ -4,8 +4,9 @@ Usage: ``biped_train [--trials N] [--weights FILE] [--out DIR] [--fresh] [--scen
 [--deviation-max-deg D] [--slope SAG FRONT] [--seed-base B] [--rules FILE]``.
 Each trial is a `paper_half_step` (default) on the 3/2 deg slope, with initial deviations (if
 D > 0; default 0, see the README) drawn from seed B + k (held-out evaluation seeds start at 0;
-B defaults to 1000; the seed also draws the exploration), run in-process in lockstep; the simulator state is rebuilt between trials, the learner keeps its weights. After
-every trial the weights are saved (atomically) and a row is appended to DIR/learning_curve.csv;
+B defaults to 1000; the seed also draws the exploration), run in-process in lockstep; the
+simulator state is rebuilt between trials, the learner keeps its weights. After every trial the
+weights are saved (atomically) and a row is appended to DIR/learning_curve.csv;
 a rerun continues from both unless --fresh. DIR/learning_curve.png plots the curve.
 """
 
