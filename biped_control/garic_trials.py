@@ -7,7 +7,7 @@ study can plot the internal reinforcement over the walk.
 """
 
 from dataclasses import dataclass, field
-from typing import List
+from typing import Dict, List
 
 from biped_control.compensator import stance_from_normal_forces, ZmpCompensator
 from biped_sim.description import JOINT_NAMES
@@ -27,6 +27,7 @@ class CompensatorHook:
     contact_threshold_n: float = 30.0
     rows: List[tuple] = field(default_factory=list)
     skipped: int = 0
+    last_tau_nm: Dict[str, float] = field(default_factory=dict)
 
     def __call__(self, t_s: float, state, out) -> np.ndarray:
         """Return P2 (18,) [N m] for this state (zeros when no sole is loaded or no ZMP)."""
@@ -40,6 +41,7 @@ class CompensatorHook:
         ref = out.reference
         res = self.compensator.step(zmp - ref.zmp_nominal_m, sum(fz.values()),
                                     ref.q - state.q_rad, ref.qd - state.qd_rad_s, stance)
+        self.last_tau_nm = res.tau_nm
         for name, value in res.tau_nm.items():
             tau[JOINT_NAMES.index(name)] = value
         self.rows.append((t_s, res.reinforcement, res.internal_reinforcement, res.value,

@@ -15,7 +15,9 @@ from typing import Optional, Sequence, Tuple
 from biped_control import compensator as comp
 from biped_control import garic_weights, scenarios
 from biped_control.garic_trials import CompensatorHook
-from biped_control.trials import run_trial, TrialLog
+from biped_control.recording import Recorder
+from biped_control.trials import run_trial
+from biped_sim.bag import BagWriter
 from biped_sim.description import COMPENSATION_JOINTS, config_path, JOINT_NAMES
 import numpy as np
 import yaml
@@ -39,6 +41,7 @@ class TrialResult:
     joint_error_rad: np.ndarray       # (K, 6)
     learning: np.ndarray              # (L, len(garic_trials.LOG_COLUMNS)); empty for tracking
     compensation_joints: Tuple[str, ...]
+    recorder: Recorder
 
     @property
     def fell(self) -> bool:
@@ -73,34 +76,37 @@ def window_stance(sc: scenarios.Scenario) -> str:
 
 
 def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
-        compensator: Optional[comp.ZmpCompensator]) -> TrialResult:
-    """Run one trial of `sc` under a case's controllers and measure it."""
+        compensator: Optional[comp.ZmpCompensator], bag: Optional[BagWriter] = None
+        ) -> TrialResult:
+    """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it."""
     hook = None
     if compensator is not None:
         compensator.start_trial()
         hook = CompensatorHook(compensator)
-    log = run_trial(sc, slope=tuple(slope), extra_torque=hook)
-    return measure(case, seed, sc, log, hook.log if hook else np.zeros((0, 9)))
+    rec = Recorder(hook, bag)
+    log = run_trial(sc, slope=tuple(slope), extra_torque=rec)
+    return measure(case, seed, sc, rec, log.fell_at_s)
 
 
-def measure(case: str, seed: int, sc: scenarios.Scenario, log: TrialLog,
-            learning: np.ndarray) -> TrialResult:
-    """Return the metrics of a trial log over the scenario's window."""
-    mask = log.in_window(sc.window_s)
-    err = log.zmp_error_m[mask] if len(log.t_s) else np.zeros((0, 2))
-    finite = np.all(np.isfinite(err), axis=1) if len(err) else np.zeros(0, bool)
+def measure(case: str, seed: int, sc: scenarios.Scenario, rec: Recorder,
+            fell_at_s: Optional[float]) -> TrialResult:
+    """Return the metrics of a recorded trial over the scenario's window."""
+    t = np.array(rec.t_s)
+    mask = (t >= sc.window_s[0] - 1e-9) & (t <= sc.window_s[1] + 1e-9)
+    err = (np.array(rec.zmp_m).reshape(-1, 2) - np.array(rec.zmp_nominal_m).reshape(-1, 2))[mask]
+    good = err[np.all(np.isfinite(err), axis=1)]
     joints = COMPENSATION_JOINTS[window_stance(sc)]
     names = joints['x'] + joints['y']
     idx = [JOINT_NAMES.index(n) for n in names]
-    jerr = log.joint_error_rad[mask][:, idx] if len(log.t_s) else np.zeros((0, 6))
-    good = err[finite]
-    rms = np.sqrt(np.mean(good**2, axis=0)) if len(good) else np.full(2, np.nan)
+    jerr = np.array(rec.q_error_rad).reshape(-1, len(JOINT_NAMES))[mask][:, idx]
+    base = np.array(rec.base_m).reshape(-1, 3)
+    learning = rec.hook.log if rec.hook is not None else np.zeros((0, 9))
     return TrialResult(
-        case, seed, rms, float(np.max(np.abs(good))) if len(good) else float('nan'),
-        log.fell_at_s,
+        case, seed, np.sqrt(np.mean(good**2, axis=0)) if len(good) else np.full(2, np.nan),
+        float(np.max(np.abs(good))) if len(good) else float('nan'), fell_at_s,
         np.sqrt(np.mean(jerr**2, axis=0)) if len(jerr) else np.full(6, np.nan),
-        float(log.base_position_m[-1, 0] - log.base_position_m[0, 0]) if len(log.t_s) else 0.0,
-        log.t_s[mask], err, jerr, learning, tuple(names))
+        float(base[-1, 0] - base[0, 0]) if len(base) else 0.0,
+        t[mask], err, jerr, learning, tuple(names), rec)
 
 
 def train_trial(compensator: comp.ZmpCompensator, sc: scenarios.Scenario,

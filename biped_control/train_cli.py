@@ -17,8 +17,8 @@ import sys
 import time
 from typing import List, Optional
 
-from biped_control import garic_weights, scenarios, study
 from biped_control import compensator as comp
+from biped_control import garic_weights, scenarios, study
 import numpy as np
 
 CURVE_COLUMNS = ('trial', 'seed', 'rms_zmp_x_m', 'rms_zmp_y_m', 'max_zmp_m', 'fell_at_s',

@@ -1,0 +1,96 @@
+"""Record an in-process trial as the graph's topics: in memory, and optionally to a bag.
+
+`Recorder` is a trial's `extra_torque` hook (see `trials.run_trial`). Per control period it
+adds P2 from an optional `CompensatorHook`, keeps the series the study measures, and writes the
+messages the ROS graph would publish for that state, stamped with its time: /joint_states,
+/tracking/reference, /zmp (when a sole is loaded), /zmp/nominal, /ground_truth/odom and, with a
+compensator, /garic/torque and /garic/reinforcement. Figures drawn from the bag and from the
+memory are the same series (`biped_control.report` reads both).
+"""
+
+from typing import Dict, List, Optional
+
+from biped_control.garic_trials import CompensatorHook
+from biped_sim import ros_messages as rm
+from biped_sim import topics
+from biped_sim.bag import BagWriter
+from biped_sim.description import JOINT_NAMES
+from biped_sim.sole_wrench import measured_zmp_world_m
+from geometry_msgs.msg import PointStamped, Vector3Stamped
+import numpy as np
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import JointState
+
+#: Topic -> ROS type of everything a Recorder writes.
+RECORDED_TOPICS: Dict[str, str] = {
+    topics.JOINT_STATES: 'sensor_msgs/msg/JointState',
+    topics.TRACKING_REFERENCE: 'sensor_msgs/msg/JointState',
+    topics.ZMP: 'geometry_msgs/msg/PointStamped',
+    topics.ZMP_NOMINAL: 'geometry_msgs/msg/PointStamped',
+    topics.GROUND_TRUTH_ODOM: 'nav_msgs/msg/Odometry',
+    topics.GARIC_TORQUE: 'sensor_msgs/msg/JointState',
+    topics.GARIC_REINFORCEMENT: 'geometry_msgs/msg/Vector3Stamped',
+}
+
+
+def _point(t_ns: int, xy) -> PointStamped:
+    m = PointStamped()
+    m.header.stamp, m.header.frame_id = rm.time_msg(t_ns), topics.WORLD_FRAME
+    m.point.x, m.point.y = float(xy[0]), float(xy[1])
+    return m
+
+
+class Recorder:
+    """Records every control period of a trial (and adds P2 if it has a compensator hook)."""
+
+    def __init__(self, hook: Optional[CompensatorHook] = None, bag: Optional[BagWriter] = None):
+        """Record into memory, and into `bag` if given (its topics are declared here)."""
+        self.hook = hook
+        self.bag = bag
+        if bag is not None:
+            for name, kind in RECORDED_TOPICS.items():
+                if hook is not None or not name.startswith('/garic'):
+                    bag.add_topic(name, kind)
+        self.t_s: List[float] = []
+        self.zmp_m: List[np.ndarray] = []
+        self.zmp_nominal_m: List[np.ndarray] = []
+        self.q_error_rad: List[np.ndarray] = []
+        self.base_m: List[np.ndarray] = []
+
+    def _write(self, name: str, t_ns: int, msg) -> None:
+        if self.bag is not None:
+            self.bag.write(name, t_ns, serialize_message(msg))
+
+    def __call__(self, t_s: float, state, out) -> np.ndarray:
+        """Record this state and return P2 (zeros without a compensator)."""
+        t_ns = rm.seconds_to_ns(t_s)
+        ref = out.reference
+        n_before = len(self.hook.rows) if self.hook else 0
+        tau = self.hook(t_s, state, out) if self.hook else np.zeros(len(JOINT_NAMES))
+        zmp = measured_zmp_world_m(state)
+        self.t_s.append(t_s)
+        self.zmp_m.append(zmp)
+        self.zmp_nominal_m.append(np.asarray(ref.zmp_nominal_m, float))
+        self.q_error_rad.append(ref.q - state.q_rad)
+        self.base_m.append(np.asarray(state.base_position_world_m, float))
+        if self.bag is None:
+            return tau
+        self._write(topics.JOINT_STATES, t_ns, rm.joint_state_msg(state, t_ns))
+        self._write(topics.TRACKING_REFERENCE, t_ns, JointState(
+            header=rm.joint_state_msg(state, t_ns).header, name=list(JOINT_NAMES),
+            position=ref.q.tolist(), velocity=ref.qd.tolist()))
+        if np.all(np.isfinite(zmp)):
+            self._write(topics.ZMP, t_ns, _point(t_ns, zmp))
+        self._write(topics.ZMP_NOMINAL, t_ns, _point(t_ns, ref.zmp_nominal_m))
+        self._write(topics.GROUND_TRUTH_ODOM, t_ns, rm.odom_msg(state, t_ns))
+        if self.hook is not None and len(self.hook.rows) > n_before:
+            row = self.hook.rows[-1]
+            last = self.hook.last_tau_nm
+            p2 = JointState(name=list(last), effort=[float(v) for v in last.values()])
+            p2.header.stamp = rm.time_msg(t_ns)
+            self._write(topics.GARIC_TORQUE, t_ns, p2)
+            v = Vector3Stamped()
+            v.header.stamp = rm.time_msg(t_ns)
+            v.vector.x, v.vector.y, v.vector.z = (float(x) for x in row[1:4])
+            self._write(topics.GARIC_REINFORCEMENT, t_ns, v)
+        return tau
