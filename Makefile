@@ -1,6 +1,8 @@
 # Fresh-machine entry points. Each target creates the virtual environment on first use.
-#   make demo    the main job (for now: the four-node graph walks 10 steps on P1, headless)
-#   make test    the test suite
+#   make experiment  the main job: the paper's study, headless, report in report/
+#   make quick       the same as a one-minute smoke run (report in report_quick/)
+#   make demo        the four-node ROS graph walks 10 steps on P1, flat and on the slope
+#   make test        the test suite
 #   make bench   the benchmarks (figures go to bench/RESULTS.md by hand)
 PYTHON ?= python3
 VENV ?= .venv
@@ -9,7 +11,7 @@ PY := $(VENV)/bin/python
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 
-.PHONY: demo stand test bench venv
+.PHONY: experiment quick demo stand test bench venv
 venv: $(VENV)/.installed
 
 $(VENV)/.installed: requirements.txt setup.py
@@ -19,6 +21,12 @@ $(VENV)/.installed: requirements.txt setup.py
 	$(PY) -m pip install --quiet -r requirements.txt
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $@
+
+experiment: venv
+	$(PY) -m biped_control.experiment_cli --report report --video
+
+quick: venv
+	$(PY) -m biped_control.experiment_cli --quick --report report_quick
 
 demo: venv
 	$(PY) -m biped_control.walk_demo

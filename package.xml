@@ -26,6 +26,8 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pybullet</exec_depend>
+  <!-- rosbags (MCAP bags) has no rosdep key: pip install rosbags (requirements.txt). -->
+  <exec_depend>python3-pil</exec_depend>
   <exec_depend>pinocchio</exec_depend>
 
   <test_depend>ament_copyright</test_depend>

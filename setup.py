@@ -13,9 +13,12 @@ EXECUTABLES = {
     'tracking_controller': 'biped_control.tracking_node:main',
     'torque_mux': 'biped_control.mux_node:main',
     'garic_compensator': 'biped_control.garic_node:main',
+    'bag_recorder': 'biped_sim.bag_recorder_node:main',
     'biped_gait': 'biped_control.gait_cli:main',
     'biped_cartpole': 'biped_control.cartpole_cli:main',
     'biped_train': 'biped_control.train_cli:main',
+    'biped_experiment': 'biped_control.experiment_cli:main',
+    'biped_report': 'biped_control.report_cli:main',
 }
 
 setup(

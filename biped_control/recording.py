@@ -3,9 +3,10 @@
 `Recorder` is a trial's `extra_torque` hook (see `trials.run_trial`). Per control period it
 adds P2 from an optional `CompensatorHook`, keeps the series the study measures, and writes the
 messages the ROS graph would publish for that state, stamped with its time: /joint_states,
-/tracking/reference, /zmp (when a sole is loaded), /zmp/nominal, /ground_truth/odom and, with a
-compensator, /garic/torque and /garic/reinforcement. Figures drawn from the bag and from the
-memory are the same series (`biped_control.report` reads both).
+/tracking/reference, /zmp (when a sole is loaded), /zmp/nominal, /ground_truth/odom (every
+`ODOM_EVERY` periods: its covariances make it the largest message) and, with a compensator,
+/garic/torque and /garic/reinforcement. Figures drawn from the bag and from the memory are the
+same series (`biped_control.report` reads both).
 """
 
 from typing import Dict, List, Optional
@@ -21,6 +22,7 @@ import numpy as np
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
 
+ODOM_EVERY = 10
 #: Topic -> ROS type of everything a Recorder writes.
 RECORDED_TOPICS: Dict[str, str] = {
     topics.JOINT_STATES: 'sensor_msgs/msg/JointState',
@@ -82,7 +84,8 @@ class Recorder:
         if np.all(np.isfinite(zmp)):
             self._write(topics.ZMP, t_ns, _point(t_ns, zmp))
         self._write(topics.ZMP_NOMINAL, t_ns, _point(t_ns, ref.zmp_nominal_m))
-        self._write(topics.GROUND_TRUTH_ODOM, t_ns, rm.odom_msg(state, t_ns))
+        if (len(self.t_s) - 1) % ODOM_EVERY == 0:
+            self._write(topics.GROUND_TRUTH_ODOM, t_ns, rm.odom_msg(state, t_ns))
         if self.hook is not None and len(self.hook.rows) > n_before:
             row = self.hook.rows[-1]
             last = self.hook.last_tau_nm

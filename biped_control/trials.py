@@ -32,8 +32,12 @@ class TrialLog:
 
 def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] = None,
               gains: TrackingGains = TrackingGains(), contact_threshold_n: float = 30.0,
-              extra_torque: Optional[Callable] = None) -> TrialLog:
-    """Run `scenario` under tracking (P1, plus `extra_torque(t, state, out)` if given)."""
+              extra_torque: Optional[Callable] = None,
+              observer: Optional[Callable[[BipedPhysics], None]] = None) -> TrialLog:
+    """Run `scenario` under tracking (P1, plus `extra_torque(t, state, out)` if given).
+
+    `observer(sim)`, if given, is called after every control period (e.g. to render frames).
+    """
     ctl = TrackingController(scenario.gait, gains)
     ic = scenario.initial
     sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1]))
@@ -58,6 +62,8 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
             t_log.append(t)
             q_log.append(out.reference.q - s.q_rad)
             sim.step(np.clip(tau, -sim.effort_limit_nm, sim.effort_limit_nm))
+            if observer is not None:
+                observer(sim)
             s = sim.state()
             zmp_log.append(measured_zmp_world_m(s)
                            - reference_at(scenario.gait, t + sim.config.control_period_s

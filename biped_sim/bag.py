@@ -14,6 +14,7 @@ from typing import Dict, Iterable, List, Optional, Tuple
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.serde import SerdeError
 from rosbags.typesys import get_typestore, Stores
 
 METADATA_VERSION = 8      # readable by rosbag2 on Jazzy
@@ -93,15 +94,30 @@ class BagWriter:
 def read_bag(path: Path, topics: Optional[Iterable[str]] = None
              ) -> Tuple[Dict[str, List[Tuple[int, object]]], Dict[str, str]]:
     """Return ({topic: [(t_ns, message), ...]}, custom data) of a rosbag2 bag directory."""
-    store = typestore()
     wanted = None if topics is None else set(topics)
     out: Dict[str, List[Tuple[int, object]]] = {}
     with Reader(Path(path)) as reader:
         conns = [c for c in reader.connections if wanted is None or c.topic in wanted]
         for conn, t_ns, raw in reader.messages(connections=conns):
-            out.setdefault(conn.topic, []).append(
-                (t_ns, store.deserialize_cdr(raw, conn.msgtype)))
+            out.setdefault(conn.topic, []).append((t_ns, deserialize(raw, conn.msgtype)))
     return out, custom_data(path)
+
+
+def deserialize(raw: bytes, msgtype: str):
+    """Return a CDR message as a rosbags object, tolerating trailing bytes after the message.
+
+    rmw_fastrtps (and so rclpy's serialize_message and raw subscriptions) can hand out a few
+    bytes more than the message; rosbags' strict check refuses those, so parse without it.
+    """
+    store = typestore()
+    try:
+        return store.deserialize_cdr(raw, msgtype)
+    except SerdeError as err:
+        if 'size mismatch' not in str(err):
+            raise
+    msgdef = store.get_msgdef(msgtype)
+    parse = msgdef.deserialize_cdr_le if raw[1] else msgdef.deserialize_cdr_be
+    return parse(raw[4:], 0, msgdef.cls, store)[0]
 
 
 def custom_data(path: Path) -> Dict[str, str]:

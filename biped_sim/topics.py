@@ -27,3 +27,26 @@ ZMP_STANCE = '/zmp/stance'
 #: Frame ids used in headers.
 WORLD_FRAME = 'world'
 IMU_FRAME = 'trunk'
+
+#: Every topic the graph publishes, with its ROS type (the bag recorder's default list).
+GRAPH_TOPIC_TYPES = {
+    CLOCK: 'rosgraph_msgs/msg/Clock',
+    JOINT_STATES: 'sensor_msgs/msg/JointState',
+    FOOT_WRENCH['left']: 'geometry_msgs/msg/WrenchStamped',
+    FOOT_WRENCH['right']: 'geometry_msgs/msg/WrenchStamped',
+    IMU: 'sensor_msgs/msg/Imu',
+    GROUND_TRUTH_ODOM: 'nav_msgs/msg/Odometry',
+    JOINT_TORQUE_CMD: 'sensor_msgs/msg/JointState',
+    DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
+    EPISODE_START: 'builtin_interfaces/msg/Time',
+    TRACKING_TORQUE: 'sensor_msgs/msg/JointState',
+    TRACKING_REFERENCE: 'sensor_msgs/msg/JointState',
+    TRACKING_SUPPORT: 'std_msgs/msg/String',
+    ZMP_NOMINAL: 'geometry_msgs/msg/PointStamped',
+    ZMP: 'geometry_msgs/msg/PointStamped',
+    ZMP_STANCE: 'geometry_msgs/msg/PointStamped',
+    GARIC_TORQUE: 'sensor_msgs/msg/JointState',
+    GARIC_REINFORCEMENT: 'geometry_msgs/msg/Vector3Stamped',
+    GARIC_MOMENT: 'geometry_msgs/msg/Vector3Stamped',
+    GARIC_DELTA_M: 'geometry_msgs/msg/Vector3Stamped',
+}

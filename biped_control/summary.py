@@ -1,0 +1,47 @@
+"""summary.md from the experiment's summary.json content: the tables a reader looks at first."""
+
+from typing import Optional
+
+CASE_NAMES = {'tracking': '(i) tracking only', 'fuzzy': '(ii-a) tracking + fuzzy, no learning',
+              'garic': '(ii-b) tracking + trained GARIC'}
+
+
+def _cm(v: Optional[float]) -> str:
+    return '-' if v is None else f'{100 * v:.2f}'
+
+
+def _m(v: Optional[float]) -> str:
+    return '-' if v is None else f'{v:.2f}'
+
+
+def markdown(summary: dict) -> str:
+    """Return the report's summary.md text."""
+    s = summary['settings']
+    lines = ['# Experiment summary', '',
+             f"Held-out `paper_half_step`: seeds 0-{s['eval_seeds'] - 1}, slope "
+             f"{s['slope_deg'][0]:g} deg sagittal / {s['slope_deg'][1]:g} deg frontal, initial "
+             f"deviations uniform in +/- {s['deviation_max_deg']:g} deg on every joint. "
+             f"Walks: {s['walk_steps']} steps. GARIC: {summary['weights']}. "
+             f"Run time {summary['elapsed_s']:.0f} s.", '',
+             '| case | mean RMS ZMP error x [cm] | y [cm] | max [cm] | falls / trials '
+             '| walk flat [m] | walk slope [m] |',
+             '| --- | --- | --- | --- | --- | --- | --- |']
+    for case, c in summary['cases'].items():
+        lines.append(f"| {CASE_NAMES.get(case, case)} | {_cm(c['rms_zmp_x_m'])} | "
+                     f"{_cm(c['rms_zmp_y_m'])} | {_cm(c['max_zmp_m'])} | "
+                     f"{c['falls']} / {c['trials']} | {_m(c.get('walk_distance_flat_m'))} | "
+                     f"{_m(c.get('walk_distance_slope_m'))} |")
+    lines += ['', "RMS over each trial's evaluated window up to a fall, averaged over the trials "
+              'that have ZMP samples in it; max over all trials.', '']
+    for run, by_case in summary['extra'].items():
+        lines += [f'## {run}', '', '| case | RMS ZMP error x [cm] | y [cm] | max [cm] | fell '
+                  '| distance [m] | RMS joint errors of the 6 compensation joints [deg] |',
+                  '| --- | --- | --- | --- | --- | --- | --- |']
+        for case, c in by_case.items():
+            joints = c.get('rms_joint_error_deg')
+            lines.append(f"| {CASE_NAMES.get(case, case)} | {_cm(c['rms_zmp_x_m'])} | "
+                         f"{_cm(c['rms_zmp_y_m'])} | {_cm(c['max_zmp_m'])} | "
+                         f"{'yes' if c['falls'] else 'no'} | {_m(c.get('distance_m'))} | "
+                         f"{', '.join(f'{v:.2f}' for v in joints) if joints else '-'} |")
+        lines.append('')
+    return '\n'.join(lines)

@@ -1,0 +1,124 @@
+"""Bags: written with rosbags (MCAP), read back by an independent reader, recorded by the node."""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+from biped_control import report, scenarios, study
+from biped_sim import topics
+from biped_sim.bag import BagWriter, read_bag, TopicQos
+from biped_sim.bag_recorder_node import BagRecorderNode
+from biped_sim.harness import GraphHarness
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PointStamped
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+import numpy as np
+import pytest
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
+import yaml
+
+
+def point(i):
+    m = PointStamped()
+    m.header.stamp.sec, m.header.frame_id = i, 'world'
+    m.point.x, m.point.y = 0.5 * i, -0.25 * i
+    return m
+
+
+def read_ros2_messages(path):
+    """Yield (channel, ROS message) with the MCAP project's own ROS 2 decoder."""
+    with open(path, 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        yield from ((channel, msg) for _, channel, _, msg in reader.iter_decoded_messages())
+
+
+def mcap_of(bag: Path) -> Path:
+    files = list(bag.glob('*.mcap'))
+    assert len(files) == 1
+    return files[0]
+
+
+def test_a_written_bag_reads_back_with_an_independent_reader(tmp_path):
+    bag = tmp_path / 'b'
+    with BagWriter(bag, {'case': 'demo'}) as w:
+        w.add_topic('/zmp', 'geometry_msgs/msg/PointStamped', TopicQos(depth=7))
+        for i in range(20):
+            w.write('/zmp', i * 1_000_000, serialize_message(point(i)))
+    got = [(c.topic, m.header.stamp.sec, m.point.x) for c, m in read_ros2_messages(mcap_of(bag))]
+    assert got == [('/zmp', i, 0.5 * i) for i in range(20)]
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert meta['storage_identifier'] == 'mcap' and meta['message_count'] == 20
+    assert 'depth: 7' in meta['topics_with_message_count'][0]['topic_metadata'][
+        'offered_qos_profiles']
+    msgs, custom = read_bag(bag)
+    assert custom == {'case': 'demo'} and len(msgs['/zmp']) == 20
+    with pytest.raises(FileExistsError):
+        BagWriter(bag)
+
+
+def test_the_bag_figures_are_the_in_memory_series(tmp_path):
+    sc = scenarios.build('walk', steps=1, slope_sagittal_deg=3.0, slope_frontal_deg=2.0)
+    with BagWriter(tmp_path / 'walk') as bag:
+        res = study.run('fuzzy', sc, (3.0, 2.0), 0,
+                        study.make_compensator('fuzzy', study.load_rules(), 0), bag)
+    memory = report.from_recorder('fuzzy', res.recorder, res.compensation_joints)
+    from_bag = report.from_bag(tmp_path / 'walk')
+    for field in ('t_zmp_s', 'zmp_error_m', 'joint_error_rad', 'internal_reinforcement'):
+        a, b = getattr(memory, field), getattr(from_bag, field)
+        assert a.shape == b.shape and len(a) > 100, field
+        assert np.allclose(a, b, rtol=0, atol=1e-9), field
+    paths = report.plot([memory, from_bag], tmp_path / 'fig')
+    assert all(p.is_file() and p.stat().st_size > 1000 for p in paths)
+
+
+def test_the_recorder_node_records_the_graph_and_closes_the_bag(tmp_path):
+    bag = tmp_path / 'rec'
+    with GraphHarness() as h:
+        helper = h.helper()
+        pub = helper.create_publisher(PointStamped, topics.ZMP, 10)
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                             reliability=ReliabilityPolicy.RELIABLE)
+        episode = helper.create_publisher(Time, topics.EPISODE_START, latched)
+        episode.publish(Time(sec=7))
+        rec = h.add(BagRecorderNode, {'output': str(bag)})
+        assert h.spin_until(lambda: pub.get_subscription_count() > 0, 5)
+        for i in range(30):
+            pub.publish(point(i))
+            h.spin_for(0.01)
+        assert h.spin_until(lambda: rec.received.get(topics.ZMP, 0) == 30
+                            and rec.received.get(topics.EPISODE_START), 5)
+    msgs, _ = read_bag(bag)
+    assert [m.point.x for _, m in msgs[topics.ZMP]] == [0.5 * i for i in range(30)]
+    assert msgs[topics.EPISODE_START][0][1].sec == 7        # the latched message too
+    meta = (bag / 'metadata.yaml').read_text()
+    assert 'durability: 1' in meta                              # transient local recorded
+
+
+def test_sigterm_leaves_a_complete_bag(tmp_path):
+    bag = tmp_path / 'term'
+    exe = Path(sys.executable).parent / 'bag_recorder'
+    proc = subprocess.Popen([str(exe), '--ros-args', '-p', f'output:={bag}', '-p',
+                             f'topics:=[{topics.ZMP}]'], env=dict(os.environ),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        with GraphHarness() as h:
+            pub = h.helper().create_publisher(PointStamped, topics.ZMP, 10)
+            assert h.spin_until(lambda: pub.get_subscription_count() > 0, 20)
+            time.sleep(0.5)
+            for i in range(10):
+                pub.publish(point(i))
+                h.spin_for(0.02)
+            h.spin_for(0.5)
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert (bag / 'metadata.yaml').is_file(), proc.stderr.read()
+    got = [m.point.x for _, m in read_ros2_messages(mcap_of(bag))]
+    assert got == [0.5 * i for i in range(10)]

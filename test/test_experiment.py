@@ -1,0 +1,64 @@
+"""The main job end to end (`biped_experiment --quick`), and `biped_report` on its bags."""
+
+import json
+
+from biped_control import report, study
+from biped_control.experiment import Experiment, Settings
+from biped_control.experiment_cli import main as experiment_main
+from biped_control.report_cli import main as report_main
+import numpy as np
+import pytest
+
+KEYS = {'rms_zmp_x_m', 'rms_zmp_y_m', 'max_zmp_m', 'falls', 'trials', 'walk_distance_flat_m',
+        'walk_distance_slope_m'}
+
+
+@pytest.fixture(scope='module')
+def quick_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp('report')
+    assert experiment_main(['--quick', '--report', str(out), '--video']) == 0
+    return out
+
+
+def test_quick_run_writes_every_figure_and_the_summary(quick_report, capsys):
+    for sub in ('', 'walk_slope'):
+        for name in report.FIGURES:
+            assert (quick_report / sub / name).stat().st_size > 5000, (sub, name)
+    assert (quick_report / 'training' / 'learning_curve.png').is_file()
+    assert (quick_report / 'walk_slope.gif').stat().st_size > 10_000
+    summary = json.loads((quick_report / 'summary.json').read_text())
+    assert set(summary['cases']) == set(study.CASES)
+    for case in study.CASES:
+        assert KEYS <= set(summary['cases'][case])
+        assert summary['cases'][case]['trials'] == Settings.quick().eval_seeds
+    md = (quick_report / 'summary.md').read_text()
+    assert '(ii-b) tracking + trained GARIC' in md
+
+
+def test_summary_numbers_match_the_bags(quick_report):
+    summary = json.loads((quick_report / 'summary.json').read_text())
+    for case in study.CASES:
+        s = report.from_bag(quick_report / 'bags' / f'walk_slope_{case}')
+        lo, hi = s.window_s
+        mask = (s.t_zmp_s >= lo - 1e-9) & (s.t_zmp_s <= hi + 1e-9)
+        rms = np.sqrt(np.mean(s.zmp_error_m[mask] ** 2, axis=0))
+        got = summary['extra']['walk_slope'][case]
+        assert rms == pytest.approx([got['rms_zmp_x_m'], got['rms_zmp_y_m']], rel=1e-9)
+        assert got['max_zmp_m'] == pytest.approx(np.max(np.abs(s.zmp_error_m[mask])))
+
+
+def test_biped_report_redraws_the_figures_from_the_bags(quick_report, tmp_path):
+    bags = [str(quick_report / 'bags' / f'half_step_no_deviation_{c}') for c in study.CASES]
+    assert report_main(bags + ['--out', str(tmp_path)]) == 0
+    for name in report.FIGURES:
+        assert (tmp_path / name).stat().st_size > 5000
+
+
+def test_biped_report_refuses_what_is_not_a_bag(tmp_path):
+    with pytest.raises(SystemExit):
+        report_main([str(tmp_path)])
+
+
+def test_a_second_run_reuses_the_weights_and_says_so(quick_report):
+    path, how = Experiment(quick_report, Settings.quick()).weights()
+    assert path == quick_report / 'garic_weights.npz' and how.startswith('reused')
