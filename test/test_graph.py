@@ -118,12 +118,14 @@ def test_zmp_estimator_publishes_nothing_without_contact(harness):
 def test_the_graph_walks_as_separate_processes():
     env = dict(os.environ)
     exe = os.path.dirname(sys.executable)
-    names = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'torque_mux')
+    names = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'garic_compensator',
+             'torque_mux')
     procs = [subprocess.Popen([os.path.join(exe, n)], env=env, stdout=subprocess.DEVNULL,
                               stderr=subprocess.PIPE, text=True) for n in names]
     try:
         with GraphHarness() as h:
-            log = TopicLog(h.helper('observer'), {topics.GROUND_TRUTH_ODOM: Odometry},
+            log = TopicLog(h.helper('observer'), {topics.GROUND_TRUTH_ODOM: Odometry,
+                                                  topics.GARIC_TORQUE: JointState},
                            depth=20000)
             last = log.messages[topics.GROUND_TRUTH_ODOM]
             done = h.spin_until(lambda: last and stamp_ns(last[-1].header.stamp)
@@ -132,6 +134,7 @@ def test_the_graph_walks_as_separate_processes():
             odom = {stamp_ns(m.header.stamp): m.pose.pose.position for m in last}
             end = odom[max(odom)]
             assert end.x >= 3.6 and end.z > 0.7          # walked, still upright
+            assert len(log.messages[topics.GARIC_TORQUE]) > 4000     # with P2 all along
     finally:
         for p in procs:
             p.terminate()
