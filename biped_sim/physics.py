@@ -287,7 +287,9 @@ class BipedPhysics:
         js = c.getJointStates(r, self.joint_ids)
         base_pos, base_quat = c.getBasePositionAndOrientation(r)
         base_v, base_w = c.getBaseVelocity(r)
-        trunk = c.getLinkState(r, self.link_index[desc.TRUNK_LINK], computeLinkVelocity=1)
+        # Forward kinematics again: after a reset (perturb_joints) the cached link state is stale.
+        trunk = c.getLinkState(r, self.link_index[desc.TRUNK_LINK], computeLinkVelocity=1,
+                               computeForwardKinematics=1)
         rot_trunk = rotation_from_quat(trunk[5])
         gravity = np.array([0.0, 0.0, -GRAVITY_M_S2])
         wrenches = {}
