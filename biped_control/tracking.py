@@ -10,6 +10,14 @@ State as on a real robot: joint angles and rates from the encoders, the base ori
 trunk IMU through the waist joints, the base twist from the stance-sole constraint (the stance foot
 does not move). The base position does not enter the dynamics.
 
+ZMP-feasible feedback (our addition, `zmp_margin_m`): the stance-foot model assumes the sole
+stays flat, but its ground reaction can only act inside the sole. In single support, when the
+model ZMP of the full law leaves the sole shrunk by the margin, the feedback part
+Kp (q0 - q) + Kv (q0_dot - q_dot) is scaled by the largest factor in [0, 1] that keeps it inside
+(`zmp.feasible_fraction`; the torques are affine in that factor). When feasible, this is eq. 2
+unchanged; without it a 0.25 deg error at the stance knee demands an ankle torque that tips the
+foot (README).
+
 Support: the nominal schedule says which foot stands. A stance foot that is not loaded (a late
 touchdown, or a foot lifted early) hands over to the loaded one. In double support the ground
 reaction is shared between the feet by the nominal ZMP's place between them
@@ -22,6 +30,7 @@ from typing import Dict, Optional
 from biped_control import dynamics as dyn
 from biped_control import footsteps as fs
 from biped_control.gait import NominalGait
+from biped_control.zmp import feasible_fraction
 from biped_sim import description as desc
 import numpy as np
 import pinocchio as pin
@@ -81,10 +90,17 @@ def reference_at(gait: NominalGait, t_s: float) -> Reference:
 class TrackingController:
     """Computed-torque tracking of a nominal gait; pure math on arrays (no ROS)."""
 
-    def __init__(self, gait: NominalGait, gains: TrackingGains = TrackingGains()):
-        """Keep the nominal and build the Pinocchio model."""
+    def __init__(self, gait: NominalGait, gains: TrackingGains = TrackingGains(),
+                 zmp_margin_m: Optional[float] = 0.01):
+        """Keep the nominal and build the Pinocchio model.
+
+        `zmp_margin_m`: the ZMP-feasible feedback keeps the model ZMP this far inside the sole
+        edges; None applies eq. 2 as it is.
+        """
         self.gait = gait
         self.gains = gains
+        self.zmp_margin_m = zmp_margin_m
+        self.feedback_scaled = 0             # control periods with a scaled feedback
         self.rm = dyn.RobotModel()
         self.data = self.rm.new_data()
         self.trunk_frame = self.rm.model.getFrameId(desc.TRUNK_LINK)
@@ -128,8 +144,26 @@ class TrackingController:
             tau, _ = dyn.double_support_inverse_dynamics(self.rm, self.data, q, v, qdd, share,
                                                          base_from=stance)
         else:
-            tau = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd, support).tau_nm
+            full = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd, support)
+            tau = full.tau_nm
+            if self.zmp_margin_m is not None:
+                tau = self._zmp_feasible(q, v, ref.qdd, full, support)
         return TrackingOutput(tau, support, ref)
+
+    def _zmp_feasible(self, q, v, qdd_nominal, full: dyn.StanceDynamics, stance: str):
+        """Return the torques with the feedback scaled so that the model ZMP stays in the sole."""
+        w_full = np.concatenate([full.force_sole_n, full.torque_sole_nm])
+        length, width = desc.sole_size_m()
+        m = self.zmp_margin_m
+        inside = (w_full[2] > 0 and abs(w_full[4]) <= (length / 2 - m) * w_full[2]
+                  and abs(w_full[3]) <= (width / 2 - m) * w_full[2])
+        if inside:
+            return full.tau_nm
+        ff = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd_nominal, stance)
+        a = feasible_fraction(np.concatenate([ff.force_sole_n, ff.torque_sole_nm]), w_full,
+                              length / 2 - m, width / 2 - m)
+        self.feedback_scaled += 1
+        return ff.tau_nm + a * (full.tau_nm - ff.tau_nm)
 
     @staticmethod
     def _support(ref: Reference, in_contact: Optional[Dict[str, bool]]):

@@ -30,6 +30,10 @@ TRACKING_PARAMS = SHARED_PARAMS + (
     ParamSpec('damping_ratio', 1.0, 'float', 'zeta of the joint error dynamics.', 0.1, 3.0),
     ParamSpec('contact_threshold_n', 30.0, 'float',
               'A sole counts as loaded above this normal force [N].', 0.0, 500.0),
+    ParamSpec('zmp_feasible_feedback', True, 'bool',
+              'Scale the feedback in single support so that the model ZMP stays in the sole.'),
+    ParamSpec('zmp_margin_m', 0.01, 'float',
+              'How far inside the sole edges the model ZMP is kept [m].', 0.0, 0.05),
 )
 
 
@@ -41,8 +45,10 @@ class TrackingNode(Node):
         super().__init__('tracking_controller', **kwargs)
         self.p = declare_validated(self, TRACKING_PARAMS)
         self.scenario = from_params(self.p)
-        self.controller = TrackingController(self.scenario.gait, TrackingGains(
-            self.p['natural_frequency_rad_s'], self.p['damping_ratio']))
+        self.controller = TrackingController(
+            self.scenario.gait,
+            TrackingGains(self.p['natural_frequency_rad_s'], self.p['damping_ratio']),
+            self.p['zmp_margin_m'] if self.p['zmp_feasible_feedback'] else None)
         self.sync = StampSync(('joints', 'imu', 'left', 'right'))
         self.episode_start_ns = None
         self.pub_torque = make_publisher(self, JointState, topics.TRACKING_TORQUE, 10)

@@ -33,12 +33,14 @@ class TrialLog:
 def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] = None,
               gains: TrackingGains = TrackingGains(), contact_threshold_n: float = 30.0,
               extra_torque: Optional[Callable] = None,
-              observer: Optional[Callable[[BipedPhysics], None]] = None) -> TrialLog:
+              observer: Optional[Callable[[BipedPhysics], None]] = None,
+              zmp_margin_m: Optional[float] = 0.01) -> TrialLog:
     """Run `scenario` under tracking (P1, plus `extra_torque(t, state, out)` if given).
 
     `observer(sim)`, if given, is called after every control period (e.g. to render frames).
+    `zmp_margin_m` is the tracking's ZMP-feasible feedback margin (None: eq. 2 as it is).
     """
-    ctl = TrackingController(scenario.gait, gains)
+    ctl = TrackingController(scenario.gait, gains, zmp_margin_m)
     ic = scenario.initial
     sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1]))
     try:

@@ -55,3 +55,29 @@ def estimate_zmp(wrenches: Dict[str, Tuple[np.ndarray, np.ndarray]],
     stance = max(weights, key=weights.get)
     origin, rot = sole_poses[stance]
     return ZmpEstimate(contact, fz, zmp, stance, (rot.T @ (zmp - origin))[:2])
+
+
+def feasible_fraction(wrench_from: np.ndarray, wrench_to: np.ndarray, half_length_m: float,
+                      half_width_m: float) -> float:
+    """Return the largest a in [0, 1] whose wrench keeps the CoP inside a sole rectangle.
+
+    The wrenches (force (3), torque (3) at the sole centre, sole axes) are w(a) = w_from +
+    a (w_to - w_from); the CoP (-tau_y / f_z, tau_x / f_z) must satisfy |x| <= half_length and
+    |y| <= half_width. Each edge is a linear inequality in a (f_z > 0 is required). Returns 0 if
+    `wrench_from` itself is outside (or unloaded).
+    """
+    w0 = np.asarray(wrench_from, float)
+    d = np.asarray(wrench_to, float) - w0
+    if not w0[2] > 0.0:
+        return 0.0
+    best = 1.0
+    # -tau_y <= hl fz, tau_y <= hl fz, tau_x <= hw fz, -tau_x <= hw fz
+    for index, sign, half in ((4, -1.0, half_length_m), (4, 1.0, half_length_m),
+                              (3, 1.0, half_width_m), (3, -1.0, half_width_m)):
+        g0 = sign * w0[index] - half * w0[2]
+        g1 = sign * d[index] - half * d[2]
+        if g0 > 0.0:
+            return 0.0
+        if g1 > 1e-12:
+            best = min(best, -g0 / g1)
+    return float(max(0.0, best))

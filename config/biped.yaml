@@ -46,6 +46,8 @@ tracking_controller:
     natural_frequency_rad_s: 20.0  # Kp = wn^2, Kv = 2 zeta wn, every joint
     damping_ratio: 1.0
     contact_threshold_n: 30.0      # a sole counts as loaded above this normal force
+    zmp_feasible_feedback: true    # single support: scale the feedback to keep the ZMP in the sole
+    zmp_margin_m: 0.01             # ... this far inside the sole edges [m]
 
 torque_mux:
   ros__parameters:

@@ -138,3 +138,30 @@ def test_imu_reads_gravity_when_standing_still():
         assert np.linalg.norm(s.trunk_angular_velocity_trunk_rad_s) < 0.05
     finally:
         sim.close()
+
+
+def test_a_deviation_never_starts_the_other_leg_inside_the_ground():
+    from biped_sim.ground_clearance import penetration_m
+    sim = BipedPhysics(SimConfig())
+    try:
+        start = standing_initial_state(0.0)
+        sim.reset(start, t_s=0.0)
+        q0 = sim.state().q_rad
+        dq = np.zeros(desc.NUM_JOINTS)
+        dq[desc.JOINT_NAMES.index('r_knee')] = np.radians(6.0)   # lowers the pelvis and left foot
+        dq[desc.JOINT_NAMES.index('waist_pitch')] = np.radians(3.0)
+        c, r = sim.client, sim.robot_id
+        sole_before = c.getLinkState(r, sim.sole_links['right'], computeForwardKinematics=1)[4]
+        applied = sim.perturb_joints(dq, keep_sole='right')
+        left = [k for k, n in enumerate(desc.JOINT_NAMES) if n.startswith('l_')
+                and n[2:] in desc.LEG_JOINTS]
+        others = [k for k in range(desc.NUM_JOINTS) if k not in left]
+        assert np.allclose(applied[others], dq[others])
+        assert np.abs(applied[left]).max() > np.radians(1.0)     # the left leg was lifted
+        leg_links = [sim.joint_ids[k] for k in left]
+        assert penetration_m(c, r, sim.ground_id, leg_links) >= 0.004
+        sole_after = c.getLinkState(r, sim.sole_links['right'], computeForwardKinematics=1)[4]
+        assert np.allclose(sole_before, sole_after, atol=1e-9)
+        assert np.allclose(sim.state().q_rad - q0, applied, atol=1e-9)
+    finally:
+        sim.close()

@@ -39,3 +39,27 @@ def test_support_follows_the_schedule_and_the_contacts():
     ref0 = reference_at(sc.gait, 0.0)
     # Late touchdown in double support: stay shared, model on the loaded foot.
     assert ctl._support(ref0, {'left': False, 'right': True}) == ('double', 'right')
+
+
+def _stance_knee_deviation(deg):
+    sc = build('paper_half_step', slope_sagittal_deg=3.0, slope_frontal_deg=2.0)
+    knee = f"{sc.stance_at_perturbation()[0]}_knee"
+    from biped_sim.description import JOINT_NAMES
+    sc.deviation_rad = np.zeros(len(JOINT_NAMES))
+    sc.deviation_rad[JOINT_NAMES.index(knee)] = np.radians(deg)
+    return sc
+
+
+def test_zmp_feasible_feedback_survives_a_stance_knee_error_that_eq2_alone_does_not():
+    sc = _stance_knee_deviation(0.25)
+    plain = run_trial(sc, slope=(3.0, 2.0), zmp_margin_m=None)
+    feasible = run_trial(sc, slope=(3.0, 2.0))
+    assert plain.fell_at_s is not None          # eq. 2 as it is tips the stance foot
+    assert feasible.fell_at_s is None
+
+
+def test_half_steps_with_two_degree_deviations_do_not_fall():
+    for seed in range(3):
+        sc = build('paper_half_step', seed=seed, deviation_max_deg=2.0, slope_sagittal_deg=3.0,
+                   slope_frontal_deg=2.0)
+        assert run_trial(sc, slope=(3.0, 2.0)).fell_at_s is None, seed

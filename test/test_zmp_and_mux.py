@@ -84,3 +84,33 @@ def test_mux_refuses_bad_p2():
     with pytest.raises(MuxInputError, match='non-finite'):
         mux.add_p2(1, ['waist_roll'], [np.inf])
     assert mux.counters['rejected_p2'] == 2 and not mux.has_p2(1)
+
+
+def test_feasible_fraction_keeps_the_cop_in_the_sole():
+    from biped_control.zmp import feasible_fraction
+    hl, hw = 0.1, 0.05
+    inside = np.array([0, 0, 700.0, 0, 0, 0])                 # CoP at the centre
+    beyond = np.array([0, 0, 700.0, 0, -0.2 * 700.0, 0])     # CoP x = +0.2 m
+    a = feasible_fraction(inside, beyond, hl, hw)
+    assert a == pytest.approx(0.5)                             # CoP x = 0.1 at a = 0.5
+    assert feasible_fraction(inside, inside, hl, hw) == 1.0
+    assert feasible_fraction(beyond, inside, hl, hw) == 0.0   # starts outside
+    assert feasible_fraction(np.zeros(6), inside, hl, hw) == 0.0
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-300, 300), min_size=6, max_size=6),
+       st.floats(50, 1500))
+def test_feasible_fraction_is_the_largest_inside(torques, fz):
+    from biped_control.zmp import feasible_fraction
+    hl, hw = 0.1, 0.05
+    w0 = np.array([0, 0, 700.0, 0, 0, 0])
+    w1 = np.array([0, 0, fz, torques[0], torques[1], 0])
+    a = feasible_fraction(w0, w1, hl, hw)
+    w = w0 + a * (w1 - w0)
+    cop = np.array([-w[4] / w[2], w[3] / w[2]])
+    assert abs(cop[0]) <= hl + 1e-9 and abs(cop[1]) <= hw + 1e-9
+    if a < 1.0:                                    # a little more leaves the sole
+        w = w0 + min(1.0, a + 1e-6) * (w1 - w0)
+        cop = np.array([-w[4] / w[2], w[3] / w[2]])
+        assert abs(cop[0]) > hl - 1e-7 or abs(cop[1]) > hw - 1e-7
