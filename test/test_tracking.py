@@ -43,7 +43,7 @@ def test_support_follows_the_schedule_and_the_contacts():
 
 def _stance_knee_deviation(deg):
     sc = build('paper_half_step', slope_sagittal_deg=3.0, slope_frontal_deg=2.0)
-    knee = f"{sc.stance_at_perturbation()[0]}_knee"
+    knee = f'{sc.stance_at_perturbation()[0]}_knee'
     from biped_sim.description import JOINT_NAMES
     sc.deviation_rad = np.zeros(len(JOINT_NAMES))
     sc.deviation_rad[JOINT_NAMES.index(knee)] = np.radians(deg)
