@@ -115,6 +115,7 @@ class Experiment:
         cases: Dict[str, dict] = {}
         extra: Dict[str, dict] = {}
         series: Dict[str, List[report.Series]] = {'half_step': [], 'walk_slope': []}
+        held: Dict[str, List[study.TrialResult]] = {}
         for case in study.CASES:
             held_out = []
             for seed in range(s.eval_seeds):
@@ -125,6 +126,7 @@ class Experiment:
                 held_out.append(self.run(case, f'half_step_seed{seed}', sc, s.slope_deg,
                                          seed, weights))
             cases[case] = aggregate(held_out)
+            held[case] = held_out
             self.progress(f'{case}: {s.eval_seeds} held-out half-steps, '
                           f'{cases[case]["falls"]} falls')
             sc = scenarios.build('paper_half_step', slope_sagittal_deg=s.slope_deg[0],
@@ -140,6 +142,10 @@ class Experiment:
                     **aggregate([walk]), 'distance_m': walk.distance_m}
             self.progress(f'{case}: half-step without deviation and walks done '
                           f'({time.monotonic() - t0:.0f} s)')
+        # A paired comparison: the held-out seeds on which no case fell.
+        common = [k for k in range(s.eval_seeds) if not any(held[c][k].fell for c in held)]
+        extra['held_out_seeds_no_case_fell'] = {
+            c: {**aggregate([held[c][k] for k in common]), 'seeds': common} for c in held}
         for name in series:
             bag_name = 'half_step_no_deviation' if name == 'half_step' else 'walk_slope'
             series[name] = [report.from_bag(self.out / 'bags' / f'{bag_name}_{c}')

@@ -34,14 +34,18 @@ def markdown(summary: dict) -> str:
     lines += ['', "RMS over each trial's evaluated window up to a fall, averaged over the trials "
               'that have ZMP samples in it; max over all trials.', '']
     for run, by_case in summary['extra'].items():
-        lines += [f'## {run}', '', '| case | RMS ZMP error x [cm] | y [cm] | max [cm] | fell '
+        seeds = next(iter(by_case.values()), {}).get('seeds')
+        lines += [f'## {run}', '']
+        if seeds is not None:
+            lines += [f"{len(seeds)} seeds: {', '.join(map(str, seeds)) or 'none'}", '']
+        lines += ['| case | RMS ZMP error x [cm] | y [cm] | max [cm] | falls / trials '
                   '| distance [m] | RMS joint errors of the 6 compensation joints [deg] |',
                   '| --- | --- | --- | --- | --- | --- | --- |']
         for case, c in by_case.items():
             joints = c.get('rms_joint_error_deg')
             lines.append(f"| {CASE_NAMES.get(case, case)} | {_cm(c['rms_zmp_x_m'])} | "
                          f"{_cm(c['rms_zmp_y_m'])} | {_cm(c['max_zmp_m'])} | "
-                         f"{'yes' if c['falls'] else 'no'} | {_m(c.get('distance_m'))} | "
+                         f"{c['falls']} / {c['trials']} | {_m(c.get('distance_m'))} | "
                          f"{', '.join(f'{v:.2f}' for v in joints) if joints else '-'} |")
         lines.append('')
     return '\n'.join(lines)
