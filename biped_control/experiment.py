@@ -29,7 +29,7 @@ class Settings:
     """What the experiment runs (defaults: the full study; `quick()`: a smoke run)."""
 
     train_trials: int = 20
-    train_deviation_max_deg: float = 0.0
+    train_deviation_max_deg: float = 10.0
     eval_seeds: int = 20
     deviation_max_deg: float = 10.0
     slope_deg: Tuple[float, float] = (3.0, 2.0)

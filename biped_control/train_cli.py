@@ -2,9 +2,9 @@
 
 Usage: ``biped_train [--trials N] [--weights FILE] [--out DIR] [--fresh] [--scenario S]
 [--deviation-max-deg D] [--slope SAG FRONT] [--seed-base B] [--rules FILE]``.
-Each trial is a `paper_half_step` (default) on the 3/2 deg slope, with initial deviations (if
-D > 0; default 0, see the README) drawn from seed B + k (held-out evaluation seeds start at 0;
-B defaults to 1000; the seed also draws the exploration), run in-process in lockstep; the
+Each trial is a `paper_half_step` (default) on the 3/2 deg slope, with initial deviations
+uniform in +/- D deg (default 10, the paper's) drawn from seed B + k (held-out evaluation seeds
+start at 0; B defaults to 1000), run in-process in lockstep; the
 simulator state is rebuilt between trials, the learner keeps its weights. After every trial the
 weights are saved (atomically) and a row is appended to DIR/learning_curve.csv;
 a rerun continues from both unless --fresh. DIR/learning_curve.png plots the curve.
@@ -54,7 +54,7 @@ def plot_curve(rows: List[dict], path: Path) -> None:
 
 
 def train(trials: int, weights: Path, out: Path, fresh: bool = False,
-          scenario: str = 'paper_half_step', deviation_max_deg: float = 0.0,
+          scenario: str = 'paper_half_step', deviation_max_deg: float = 10.0,
           slope=(3.0, 2.0), seed_base: int = 1000, rules: Optional[Path] = None,
           progress=print) -> List[dict]:
     """Train for `trials` more trials; return every row of the learning curve."""
@@ -111,9 +111,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--out', type=Path, default=Path('training'))
     ap.add_argument('--fresh', action='store_true', help='ignore earlier weights and curve')
     ap.add_argument('--scenario', choices=scenarios.SCENARIOS, default='paper_half_step')
-    ap.add_argument('--deviation-max-deg', type=float, default=0.0,
-                    help='initial joint deviations, uniform in +/- this [deg] (default 0: '
-                    'with 10 deg every trial falls under tracking alone)')
+    ap.add_argument('--deviation-max-deg', type=float, default=10.0,
+                    help='initial joint deviations, uniform in +/- this [deg]')
     ap.add_argument('--slope', type=float, nargs=2, default=(3.0, 2.0),
                     metavar=('SAGITTAL_DEG', 'FRONTAL_DEG'))
     ap.add_argument('--seed-base', type=int, default=1000)

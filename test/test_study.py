@@ -41,7 +41,7 @@ def test_cases_are_checked():
 
 def test_biped_train_writes_weights_and_a_curve_and_resumes(tmp_path, capsys):
     weights, out = tmp_path / 'w.npz', tmp_path / 'train'
-    args = ['--weights', str(weights), '--out', str(out)]
+    args = ['--weights', str(weights), '--out', str(out), '--deviation-max-deg', '2']
     assert train_main(['--trials', '2'] + args) == 0
     assert weights.is_file() and (out / 'learning_curve.png').is_file()
     assert train_main(['--trials', '1'] + args) == 0
