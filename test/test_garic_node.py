@@ -34,7 +34,8 @@ def test_five_node_graph_sums_p2_and_saves_the_learned_weights(tmp_path):
         h.spin_for(0.2)
         assert not sim.physics.fallen
         p2 = {stamp_ns(m.header.stamp): m for m in log.messages[topics.GARIC_TORQUE]}
-        assert len(p2) > 900 and garic.counters['published'] == len(p2)
+        # The graph keeps stepping while we look: the newest message may still be in flight.
+        assert len(p2) > 900 and 0 <= garic.counters['published'] - len(p2) <= 3
         names = set(next(iter(p2.values())).name)
         assert names in ({*COMPENSATION_JOINTS[s]['x'], *COMPENSATION_JOINTS[s]['y']}
                          for s in ('left', 'right'))
@@ -49,7 +50,7 @@ def test_five_node_graph_sums_p2_and_saves_the_learned_weights(tmp_path):
         assert np.allclose(cmd.effort, want)
         assert mux.mux.counters['sent'] - mux.mux.counters['sent_p1_only'] >= len(p2) - 5
         learning = log.messages[topics.GARIC_REINFORCEMENT]
-        assert len(learning) == len(p2)
+        assert abs(len(learning) - len(p2)) <= 3
         assert np.all(np.isfinite([[m.vector.x, m.vector.y, m.vector.z] for m in learning]))
     assert weights.is_file()                     # saved when the node was destroyed
 
