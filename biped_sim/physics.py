@@ -9,8 +9,8 @@ from dataclasses import dataclass
 from typing import Dict, Optional
 
 from biped_sim import description as desc
-from biped_sim.ground_clearance import lift_leg
 from biped_sim.initial_state import InitialState, standing_initial_state
+from biped_sim.perturbation import perturb_joints
 from biped_sim.robot_state import RobotState, SoleWrench
 from biped_sim.sole_wrench import contact_wrench_in_sole
 from biped_sim.transforms import (pose_matrix, quat_from_rotation, rotation_from_quat,
@@ -140,46 +140,8 @@ class BipedPhysics:
         self._n_wrench = 1
 
     def perturb_joints(self, dq_rad: np.ndarray, keep_sole: Optional[str] = None) -> np.ndarray:
-        """Displace the joint angles by `dq_rad` now, keeping every velocity (a deviation).
-
-        With `keep_sole` ('left' or 'right') that sole keeps its pose on the ground and the rest
-        of the body moves (the stance foot as the base link, as in the paper); the other leg is
-        then lifted out of the ground if the deviation put it there (`ground_clearance`).
-        Otherwise the pelvis keeps its pose. Returns the deviation applied [rad] (18).
-        """
-        applied = np.asarray(dq_rad, dtype=float).copy()
-        c, r = self.client, self.robot_id
-        sole_before = None
-        if keep_sole is not None:
-            sole_before = pose_matrix(*c.getLinkState(r, self.sole_links[keep_sole],
-                                                      computeForwardKinematics=1)[4:6])
-        for j, dq in zip(self.joint_ids, np.asarray(dq_rad, dtype=float)):
-            q, qd = c.getJointState(r, j)[:2]
-            c.resetJointState(r, j, q + dq, qd)
-        if sole_before is None:
-            return applied
-        base = pose_matrix(*c.getBasePositionAndOrientation(r))
-        sole_after = pose_matrix(*c.getLinkState(r, self.sole_links[keep_sole],
-                                                 computeForwardKinematics=1)[4:6])
-        new_base = sole_before @ np.linalg.inv(sole_after) @ base
-        c.resetBasePositionAndOrientation(r, new_base[:3, 3],
-                                          quat_from_rotation(new_base[:3, :3]))
-        # The same joint rates on the new geometry move the sole: change the base twist by the
-        # rigid motion that brings the sole back to rest (omega_s -> 0, v_s -> 0).
-        v, w = (np.array(x) for x in c.getBaseVelocity(r))
-        st = c.getLinkState(r, self.sole_links[keep_sole], computeLinkVelocity=1,
-                            computeForwardKinematics=1)
-        v_s, w_s = np.array(st[6]), np.array(st[7])
-        lever = np.array(st[4]) - new_base[:3, 3]
-        c.resetBaseVelocity(r, v - v_s + np.cross(w_s, lever), w - w_s)
-        other = 'right' if keep_sole == 'left' else 'left'
-        prefix = other[0] + '_'
-        leg = [k for k, n in enumerate(desc.JOINT_NAMES)
-               if n.startswith(prefix) and n[2:] in desc.LEG_JOINTS]
-        leg_ids = [self.joint_ids[k] for k in leg]
-        applied[leg] += lift_leg(c, r, self.ground_id, self.ground_rotation[:, 2], leg_ids,
-                                 self.sole_links[other], leg_ids + [self.sole_links[other]])
-        return applied
+        """Displace the joints by `dq_rad` now; see `biped_sim.perturbation.perturb_joints`."""
+        return perturb_joints(self, dq_rad, keep_sole)
 
     def _settle(self) -> None:
         """Let a static start sink into contact with braked joints; the clock does not move.
