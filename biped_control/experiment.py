@@ -125,6 +125,10 @@ class Experiment:
                                      slope_frontal_deg=s.slope_deg[1])
                 held_out.append(self.run(case, f'half_step_seed{seed}', sc, s.slope_deg,
                                          seed, weights))
+                if (seed + 1) % 5 == 0 and seed + 1 < s.eval_seeds:
+                    self.progress(f'{case}: {seed + 1}/{s.eval_seeds} held-out half-steps, '
+                                  f'{sum(r.fell for r in held_out)} falls so far '
+                                  f'({time.monotonic() - t0:.0f} s)')
             cases[case] = aggregate(held_out)
             held[case] = held_out
             self.progress(f'{case}: {s.eval_seeds} held-out half-steps, '
