@@ -42,3 +42,4 @@ bench: venv
 	$(PY) bench/bench_graph.py
 	$(PY) bench/tracking_baseline.py
 	$(PY) bench/deviation_study.py
+	$(PY) bench/compensator_scale.py

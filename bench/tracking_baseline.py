@@ -21,13 +21,22 @@ def window_stats(sc, log):
     return np.sqrt(np.nanmean(err**2, axis=0)), np.nanmax(np.linalg.norm(err, axis=1))
 
 
+def settle_time(sc, log) -> float:
+    """Return the time after the deviation from which every joint error stays below 0.5 deg."""
+    after = log.t_s >= sc.perturb_at_s - 1e-9
+    err = np.degrees(np.abs(log.joint_error_rad[after])).max(axis=1)
+    bad = np.flatnonzero(err >= 0.5)
+    return float(log.t_s[after][bad[-1]] - sc.perturb_at_s) + 0.002 if len(bad) else 0.0
+
+
 def main() -> None:
     """Print the table."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seeds', type=int, default=10)
     args = ap.parse_args()
-    print('| case | ground | falls | distance [m] | RMS ZMP err x / y [cm] | max [cm] |')
-    print('| --- | --- | --- | --- | --- | --- |')
+    print('| case | ground | falls | distance [m] | RMS ZMP err x / y [cm] | max [cm] '
+          '| periods with scaled PD | errors < 0.5 deg within 0.3 s |')
+    print('| --- | --- | --- | --- | --- | --- | --- | --- |')
     for name, slope in (('walk', (0.0, 0.0)), ('walk', SLOPE), ('paper_half_step', (0.0, 0.0)),
                         ('paper_half_step', SLOPE)):
         sc = build(name, slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
@@ -36,15 +45,18 @@ def main() -> None:
         dist = log.base_position_m[-1, 0] - log.base_position_m[0, 0]
         ground = 'flat' if slope == (0.0, 0.0) else f'{slope[0]:g}/{slope[1]:g} deg'
         print(f'| {name} | {ground} | {int(log.fell_at_s is not None)}/1 | {dist:.2f} | '
-              f'{rms[0] * 100:.2f} / {rms[1] * 100:.2f} | {worst * 100:.1f} |')
+              f'{rms[0] * 100:.2f} / {rms[1] * 100:.2f} | {worst * 100:.1f} | '
+              f'{log.feedback_scaled} of {len(log.t_s)} | |')
     for dev in (0.5, 2.0, 10.0):
-        falls = 0
+        falls = settled = 0
         for seed in range(args.seeds):
             sc = build('paper_half_step', seed=seed, deviation_max_deg=dev,
                        slope_sagittal_deg=SLOPE[0], slope_frontal_deg=SLOPE[1])
-            falls += run_trial(sc, SLOPE).fell_at_s is not None
+            log = run_trial(sc, SLOPE)
+            falls += log.fell_at_s is not None
+            settled += log.fell_at_s is None and settle_time(sc, log) <= 0.3
         print(f'| paper_half_step, deviations <= {dev:g} deg | 3/2 deg | {falls}/{args.seeds} '
-              '| | | |')
+              f'| | | | | {settled}/{args.seeds} |')
 
 
 if __name__ == '__main__':

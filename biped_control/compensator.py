@@ -24,7 +24,8 @@ from functools import lru_cache
 from typing import Dict, Optional, Tuple
 
 from biped_control.garic import Garic, Rates, RuleBase
-from biped_sim.description import COMPENSATION_JOINTS, JOINT_NAMES, standing_pose
+from biped_sim.description import (COMPENSATION_JOINTS, compensation_joints, JOINT_NAMES,
+                                   standing_pose)
 import numpy as np
 
 AXES = ('x', 'y')
@@ -37,11 +38,12 @@ class CompensatorParams:
 
     zmp_error_limit_m: float = 0.05
     reinforcement: str = 'failure'
-    moment_limit_nm: float = 60.0          # |recommended moment| per axis, after the SAM
+    moment_limit_nm: float = 20.0          # |recommended moment| per axis, after the SAM
     joint_error_scale_rad: float = np.radians(10.0)
     joint_rate_scale_rad_s: float = 2.0
     control_period_s: float = 0.002
     rate_filter_s: float = 0.02            # time constant of the first-order filter on dM/dt
+    contact_threshold_n: float = 30.0      # a sole counts as loaded (the stance) above this
 
 
 @dataclass
@@ -103,8 +105,7 @@ def stance_from_normal_forces(fz_n: Dict[str, float], threshold_n: float) -> Opt
 
 def compensation_indices(stance: str) -> np.ndarray:
     """Return the indices in `JOINT_NAMES` of the stance side's six compensation joints."""
-    return np.array([JOINT_NAMES.index(n) for axis in AXES
-                     for n in COMPENSATION_JOINTS[stance][axis]])
+    return np.array([JOINT_NAMES.index(n) for n in compensation_joints(stance)])
 
 
 class ZmpCompensator:

@@ -20,7 +20,7 @@ from typing import Callable, Dict, List, Tuple
 from biped_control import report, scenarios, study, train_cli
 from biped_control.summary import markdown
 from biped_sim.bag import BagWriter
-from biped_sim.description import COMPENSATION_JOINTS
+from biped_sim.description import compensation_joints
 import numpy as np
 
 
@@ -49,7 +49,6 @@ class Outcome:
     summary: dict
     figures: List[Path]
     bags: List[Path] = field(default_factory=list)
-    series: Dict[str, List[report.Series]] = field(default_factory=dict)
 
 
 def aggregate(results: List[study.TrialResult]) -> dict:
@@ -94,8 +93,7 @@ class Experiment:
         bag_path = self.out / 'bags' / f'{name}_{case}'
         if bag_path.exists():
             shutil.rmtree(bag_path)
-        stance = study.window_stance(sc)
-        joints = COMPENSATION_JOINTS[stance]['x'] + COMPENSATION_JOINTS[stance]['y']
+        joints = compensation_joints(study.window_stance(sc))
         custom = {'case': case, 'run': name, 'seed': seed, 'scenario': sc.name,
                   'compensation_joints': ','.join(joints), 'window_start_s': sc.window_s[0],
                   'window_end_s': sc.window_s[1], 'slope_deg': f'{slope[0]},{slope[1]}'}
@@ -164,4 +162,4 @@ class Experiment:
                    'elapsed_s': round(time.monotonic() - t0, 1)}
         (self.out / 'summary.json').write_text(json.dumps(summary, indent=2), encoding='utf-8')
         (self.out / 'summary.md').write_text(markdown(summary), encoding='utf-8')
-        return Outcome(summary, figures, list(self.bags), series)
+        return Outcome(summary, figures, list(self.bags))

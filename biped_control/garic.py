@@ -28,18 +28,41 @@ def sigmoid(z: np.ndarray) -> np.ndarray:
     return 1.0 / (1.0 + np.exp(-np.clip(z, -60.0, 60.0)))
 
 
-def triangular(x: float, centre: float, left: float, right: float) -> float:
-    """Return the membership of x in a triangular label (spreads >= OPEN make a shoulder)."""
-    if x >= centre:
-        return 1.0 if right >= OPEN else max(0.0, 1.0 - (x - centre) / right)
-    return 1.0 if left >= OPEN else max(0.0, 1.0 - (centre - x) / left)
+def triangular(x: np.ndarray, labels: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Return memberships mu (n,) of x (n,) in triangular labels (n, 3) and d mu / d(label).
+
+    A label is (centre, left spread, right spread); a spread >= OPEN is an open side (a
+    shoulder: mu = 1 beyond the centre). The gradient (n, 3) is taken on the active side and is
+    zero outside the label or on a shoulder.
+    """
+    xs = np.asarray(x, float)
+    c, left, right = np.asarray(labels, float).T
+    upper = xs >= c
+    spread = np.where(upper, right, left)
+    dist = np.abs(xs - c)
+    open_side = spread >= OPEN
+    active = ~open_side & (dist < spread)
+    safe = np.where(open_side, 1.0, spread)
+    mu = np.where(open_side, 1.0, np.maximum(0.0, 1.0 - dist / safe))
+    grad = np.zeros((len(xs), 3))
+    grad[:, 0] = np.where(active, np.where(upper, 1.0, -1.0) / safe, 0.0)
+    d_spread = np.where(active, dist / safe**2, 0.0)
+    grad[:, 1] = np.where(upper, 0.0, d_spread)
+    grad[:, 2] = np.where(upper, d_spread, 0.0)
+    return mu, grad
 
 
-def softmin(mu: np.ndarray, k: float) -> Tuple[float, np.ndarray]:
-    """Return (w, dw/dmu) of the softmin w = sum mu e^{-k mu} / sum e^{-k mu}."""
-    e = np.exp(-k * (mu - mu.min()))          # shifted for stability; w is shift-invariant
-    w = float(mu @ e / e.sum())
-    return w, e * (1.0 + k * (w - mu)) / e.sum()
+def softmin(mu: np.ndarray, mask: np.ndarray, k: float) -> Tuple[np.ndarray, np.ndarray]:
+    """Return per row w = sum mu e^{-k mu} / sum e^{-k mu} over the masked entries, and dw/dmu.
+
+    `mu` and `mask` are (rules, antecedents); entries outside the mask do not count (their
+    derivative is 0). The exponent is shifted by the row minimum: w does not change.
+    """
+    low = np.where(mask, mu, np.inf).min(axis=1, keepdims=True)
+    e = np.where(mask, np.exp(-k * (mu - low)), 0.0)
+    e_sum = e.sum(axis=1)
+    w = (mu * e).sum(axis=1) / e_sum
+    return w, e * (1.0 + k * (w[:, None] - mu)) / e_sum[:, None]
 
 
 @dataclass
@@ -93,6 +116,7 @@ class ASN:
         sizes = [len(lab) for lab in rules.input_labels]
         self.labels = np.concatenate([np.asarray(lab, float) for lab in rules.input_labels])
         offsets = np.concatenate([[0], np.cumsum(sizes)])
+        self._offsets = offsets
         self.in_labels = [self.labels[offsets[i]:offsets[i + 1]] for i in range(len(sizes))]
         self.label_input = np.repeat(np.arange(len(sizes)), sizes)
         width = max(len(ante) for ante, _ in rules.rules)
@@ -105,34 +129,10 @@ class ASN:
         self.out_labels = np.asarray(rules.output_labels, float).copy()
         self._cache = None
 
-    def _memberships(self, x: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-        """Return every label's membership of x and its gradient d mu / d(centre, left, right)."""
-        xs = np.asarray(x, float)[self.label_input]
-        c, left, right = self.labels.T
-        upper = xs >= c
-        spread = np.where(upper, right, left)
-        dist = np.abs(xs - c)
-        open_side = spread >= OPEN
-        active = ~open_side & (dist < spread)
-        safe = np.where(open_side, 1.0, spread)
-        mu = np.where(open_side, 1.0, np.maximum(0.0, 1.0 - dist / safe))
-        grad = np.zeros((len(xs), 3))
-        grad[:, 0] = np.where(active, np.sign(xs - c) / safe, 0.0)
-        grad[:, 0] = np.where(active & (xs == c), 1.0 / safe, grad[:, 0])
-        d_spread = np.where(active, dist / safe**2, 0.0)
-        grad[:, 1] = np.where(upper, 0.0, d_spread)
-        grad[:, 2] = np.where(upper, d_spread, 0.0)
-        return mu, grad
-
     def forward(self, x: np.ndarray) -> float:
         """Return the recommended action F for input x (and keep what the gradient needs)."""
-        mu_all, dmu = self._memberships(x)
-        mu = mu_all[self.ante]
-        shifted = np.where(self.mask, mu, np.inf)
-        e = np.where(self.mask, np.exp(-self.k * (mu - shifted.min(axis=1, keepdims=True))), 0.0)
-        e_sum = e.sum(axis=1)
-        w = (mu * e).sum(axis=1) / e_sum
-        dw_dmu = e * (1.0 + self.k * (w[:, None] - mu)) / e_sum[:, None]
+        mu_all, dmu = triangular(np.asarray(x, float)[self.label_input], self.labels)
+        w, dw_dmu = softmin(mu_all[self.ante], self.mask, self.k)
         c, sl, sr = self.out_labels[self.consequent].T
         z = c + 0.5 * (sr - sl) * (1.0 - w)
         total = w.sum()
@@ -152,8 +152,8 @@ class ASN:
             df_dw = (z - 0.5 * w * (sr - sl) - f) / total
             per_ante = (df_dw[:, None] * dw_dmu * self.mask)[..., None] * dmu[self.ante]
             np.add.at(g_labels, self.ante.ravel(), per_ante.reshape(-1, 3))
-        offsets = np.cumsum([0] + [len(lab) for lab in self.in_labels])
-        return [g_labels[offsets[i]:offsets[i + 1]] for i in range(len(self.in_labels))], g_out
+        o = self._offsets
+        return [g_labels[o[i]:o[i + 1]] for i in range(len(self.in_labels))], g_out
 
     def learn(self, step: float, antecedent_factor: float = 1.0) -> None:
         """Move every parameter by `step` x dF/dp (step = eta r_hat s sign(dv/dF)).

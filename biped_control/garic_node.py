@@ -34,6 +34,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 import yaml
 
+_DEFAULT = comp.CompensatorParams()
 GARIC_PARAMS = SHARED_PARAMS + (
     ParamSpec('rules_file', 'garic_biped.yaml', 'str',
               'Rule base and rates (a bare name is looked up in the package config).'),
@@ -43,15 +44,17 @@ GARIC_PARAMS = SHARED_PARAMS + (
     ParamSpec('weights_out', '', 'str', 'Weights file written at shutdown (empty: none).'),
     ParamSpec('save_every_trials', 0, 'int', 'Also save every N trials (0: only at shutdown).',
               0, 100000),
-    ParamSpec('zmp_error_limit_m', 0.05, 'float',
+    ParamSpec('zmp_error_limit_m', _DEFAULT.zmp_error_limit_m, 'float',
               'A ZMP error beyond this on either axis is a failure [m].', 0.005, 0.5),
-    ParamSpec('reinforcement', 'failure', 'str', 'External reinforcement signal.',
+    ParamSpec('reinforcement', _DEFAULT.reinforcement, 'str', 'External reinforcement signal.',
               choices=comp.REINFORCEMENTS),
-    ParamSpec('moment_limit_nm', 20.0, 'float', 'Clip of the moment command per axis [N m].',
+    ParamSpec('moment_limit_nm', _DEFAULT.moment_limit_nm, 'float',
+              'Clip of the moment command per axis [N m].',
               0.0, 500.0),
-    ParamSpec('contact_threshold_n', 30.0, 'float',
+    ParamSpec('contact_threshold_n', _DEFAULT.contact_threshold_n, 'float',
               'A sole counts as loaded above this normal force [N].', 0.0, 500.0),
-    ParamSpec('control_period_s', 0.002, 'float', 'Period of the states [s] (for dM/dt).',
+    ParamSpec('control_period_s', _DEFAULT.control_period_s, 'float',
+              'Period of the states [s] (for dM/dt).',
               1e-4, 0.1),
 )
 COUNTERS = ('published', 'no_stance', 'malformed', 'failures', 'trials')
@@ -73,9 +76,10 @@ class GaricNode(Node):
         path = rules_path(p['rules_file'])
         if not path.is_file():
             raise ParameterError(f"parameter 'rules_file': no file {path}")
-        params = comp.CompensatorParams(p['zmp_error_limit_m'], p['reinforcement'],
-                                        p['moment_limit_nm'],
-                                        control_period_s=p['control_period_s'])
+        params = comp.CompensatorParams(
+            zmp_error_limit_m=p['zmp_error_limit_m'], reinforcement=p['reinforcement'],
+            moment_limit_nm=p['moment_limit_nm'], control_period_s=p['control_period_s'],
+            contact_threshold_n=p['contact_threshold_n'])
         self.core = comp.from_config(yaml.safe_load(path.read_text(encoding='utf-8')), params,
                                      p['seed'], p['learning'], p['output_scale'])
         if p['weights_in']:
@@ -134,24 +138,19 @@ class GaricNode(Node):
                                     'this state', throttle_duration_sec=1.0)
             return
         fz = {s: full[s].wrench.force.z for s in ('left', 'right')}
-        stance = comp.stance_from_normal_forces(fz, self.p['contact_threshold_n'])
+        stance = comp.stance_from_normal_forces(fz, self.core.params.contact_threshold_n)
         if stance is None:
             self.counters['no_stance'] += 1
             return
         q, qd, q0, qd0 = arrays
         out = self.core.step(zmp, sum(fz.values()), q0 - q, qd0 - qd, stance)
         self.counters['failures'] += int(out.failure)
-        header = js.header
-        self.pub_torque.publish(JointState(header=header, name=list(out.tau_nm),
-                                           effort=[float(v) for v in out.tau_nm.values()]))
-        for pub, xyz in ((self.pub_learning, (out.reinforcement, out.internal_reinforcement,
-                                              out.value)),
-                         (self.pub_moment, (*out.moment_nm, 0.0)),
-                         (self.pub_delta, (*out.delta_m_nm, 0.0))):
-            v = Vector3Stamped()
-            v.header = header
-            v.vector.x, v.vector.y, v.vector.z = (float(c) for c in xyz)
-            pub.publish(v)
+        stamp = js.header.stamp
+        self.pub_torque.publish(rm.torque_msg(stamp, out.tau_nm))
+        self.pub_learning.publish(rm.vector_msg(
+            stamp, (out.reinforcement, out.internal_reinforcement, out.value)))
+        self.pub_moment.publish(rm.vector_msg(stamp, (*out.moment_nm, 0.0)))
+        self.pub_delta.publish(rm.vector_msg(stamp, (*out.delta_m_nm, 0.0)))
         self.counters['published'] += 1
 
     def _publish_diagnostics(self) -> None:

@@ -7,9 +7,10 @@ study can plot the internal reinforcement over the walk.
 """
 
 from dataclasses import dataclass, field
-from typing import Dict, List
+from typing import List, Optional
 
-from biped_control.compensator import stance_from_normal_forces, ZmpCompensator
+from biped_control.compensator import (CompensatorOutput, stance_from_normal_forces,
+                                       ZmpCompensator)
 from biped_sim.description import JOINT_NAMES
 from biped_sim.sole_wrench import measured_zmp_world_m
 import numpy as np
@@ -24,16 +25,15 @@ class CompensatorHook:
     """Adds P2 to a trial's torques; `log` rows follow `LOG_COLUMNS`."""
 
     compensator: ZmpCompensator
-    contact_threshold_n: float = 30.0
     rows: List[tuple] = field(default_factory=list)
     skipped: int = 0
-    last_tau_nm: Dict[str, float] = field(default_factory=dict)
+    last: Optional[CompensatorOutput] = None        # the latest step's result
 
     def __call__(self, t_s: float, state, out) -> np.ndarray:
         """Return P2 (18,) [N m] for this state (zeros when no sole is loaded or no ZMP)."""
         tau = np.zeros(len(JOINT_NAMES))
         fz = {side: float(w.force_n[2]) for side, w in state.sole_wrenches.items()}
-        stance = stance_from_normal_forces(fz, self.contact_threshold_n)
+        stance = stance_from_normal_forces(fz, self.compensator.params.contact_threshold_n)
         zmp = measured_zmp_world_m(state)
         if stance is None or not np.all(np.isfinite(zmp)):
             self.skipped += 1
@@ -41,7 +41,7 @@ class CompensatorHook:
         ref = out.reference
         res = self.compensator.step(zmp - ref.zmp_nominal_m, sum(fz.values()),
                                     ref.q - state.q_rad, ref.qd - state.qd_rad_s, stance)
-        self.last_tau_nm = res.tau_nm
+        self.last = res
         for name, value in res.tau_nm.items():
             tau[JOINT_NAMES.index(name)] = value
         self.rows.append((t_s, res.reinforcement, res.internal_reinforcement, res.value,
@@ -52,3 +52,8 @@ class CompensatorHook:
     def log(self) -> np.ndarray:
         """Return the learning signals as a (K, len(LOG_COLUMNS)) array."""
         return np.array(self.rows, dtype=float).reshape(-1, len(LOG_COLUMNS))
+
+
+def column(log: np.ndarray, name: str) -> np.ndarray:
+    """Return one column of a learning log (rows as `LOG_COLUMNS`) by its name."""
+    return np.asarray(log)[:, LOG_COLUMNS.index(name)]

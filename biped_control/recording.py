@@ -17,10 +17,8 @@ from biped_sim import topics
 from biped_sim.bag import BagWriter
 from biped_sim.description import JOINT_NAMES
 from biped_sim.sole_wrench import measured_zmp_world_m
-from geometry_msgs.msg import PointStamped, Vector3Stamped
 import numpy as np
 from rclpy.serialization import serialize_message
-from sensor_msgs.msg import JointState
 
 ODOM_EVERY = 10
 #: Topic -> ROS type of everything a Recorder writes.
@@ -33,13 +31,6 @@ RECORDED_TOPICS: Dict[str, str] = {
     topics.GARIC_TORQUE: 'sensor_msgs/msg/JointState',
     topics.GARIC_REINFORCEMENT: 'geometry_msgs/msg/Vector3Stamped',
 }
-
-
-def _point(t_ns: int, xy) -> PointStamped:
-    m = PointStamped()
-    m.header.stamp, m.header.frame_id = rm.time_msg(t_ns), topics.WORLD_FRAME
-    m.point.x, m.point.y = float(xy[0]), float(xy[1])
-    return m
 
 
 class Recorder:
@@ -77,23 +68,17 @@ class Recorder:
         self.base_m.append(np.asarray(state.base_position_world_m, float))
         if self.bag is None:
             return tau
+        stamp = rm.time_msg(t_ns)
         self._write(topics.JOINT_STATES, t_ns, rm.joint_state_msg(state, t_ns))
-        self._write(topics.TRACKING_REFERENCE, t_ns, JointState(
-            header=rm.joint_state_msg(state, t_ns).header, name=list(JOINT_NAMES),
-            position=ref.q.tolist(), velocity=ref.qd.tolist()))
+        self._write(topics.TRACKING_REFERENCE, t_ns, rm.reference_msg(stamp, ref.q, ref.qd))
         if np.all(np.isfinite(zmp)):
-            self._write(topics.ZMP, t_ns, _point(t_ns, zmp))
-        self._write(topics.ZMP_NOMINAL, t_ns, _point(t_ns, ref.zmp_nominal_m))
+            self._write(topics.ZMP, t_ns, rm.point_msg(stamp, zmp))
+        self._write(topics.ZMP_NOMINAL, t_ns, rm.point_msg(stamp, ref.zmp_nominal_m))
         if (len(self.t_s) - 1) % ODOM_EVERY == 0:
             self._write(topics.GROUND_TRUTH_ODOM, t_ns, rm.odom_msg(state, t_ns))
         if self.hook is not None and len(self.hook.rows) > n_before:
-            row = self.hook.rows[-1]
-            last = self.hook.last_tau_nm
-            p2 = JointState(name=list(last), effort=[float(v) for v in last.values()])
-            p2.header.stamp = rm.time_msg(t_ns)
-            self._write(topics.GARIC_TORQUE, t_ns, p2)
-            v = Vector3Stamped()
-            v.header.stamp = rm.time_msg(t_ns)
-            v.vector.x, v.vector.y, v.vector.z = (float(x) for x in row[1:4])
-            self._write(topics.GARIC_REINFORCEMENT, t_ns, v)
+            last = self.hook.last
+            self._write(topics.GARIC_TORQUE, t_ns, rm.torque_msg(stamp, last.tau_nm))
+            self._write(topics.GARIC_REINFORCEMENT, t_ns, rm.vector_msg(
+                stamp, (last.reinforcement, last.internal_reinforcement, last.value)))
         return tau

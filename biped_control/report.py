@@ -11,10 +11,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence, Tuple
 
+from biped_control.garic_trials import column, LOG_COLUMNS
 from biped_control.recording import Recorder
 from biped_sim import topics
 from biped_sim.bag import read_bag
-from biped_sim.description import COMPENSATION_JOINTS, JOINT_NAMES
+from biped_sim.description import compensation_joints, JOINT_NAMES
 import numpy as np
 
 FIGURES = ('fig4_zmp_error_x.png', 'fig5_zmp_error_y.png', 'fig6_joint_errors.png',
@@ -44,9 +45,9 @@ def from_recorder(label: str, rec: Recorder, joint_names: Sequence[str],
     ok = np.all(np.isfinite(zmp), axis=1)
     idx = [JOINT_NAMES.index(n) for n in joint_names]
     q_err = np.array(rec.q_error_rad).reshape(-1, len(JOINT_NAMES))[:, idx]
-    rows = rec.hook.log if rec.hook is not None else np.zeros((0, 9))
-    return Series(label, t[ok], (zmp - nom)[ok], t, q_err, tuple(joint_names), rows[:, 0],
-                  rows[:, 2], window_s)
+    rows = rec.hook.log if rec.hook is not None else np.zeros((0, len(LOG_COLUMNS)))
+    return Series(label, t[ok], (zmp - nom)[ok], t, q_err, tuple(joint_names),
+                  column(rows, 't_s'), column(rows, 'internal_reinforcement'), window_s)
 
 
 def _by_stamp(msgs) -> Dict[int, object]:
@@ -67,7 +68,7 @@ def from_bag(path: Path) -> Series:
     err = np.array([[zmp[s].point.x - nom[s].point.x, zmp[s].point.y - nom[s].point.y]
                     for s in both]).reshape(-1, 2)
     names = tuple(custom['compensation_joints'].split(',')) if 'compensation_joints' in custom \
-        else COMPENSATION_JOINTS['left']['x'] + COMPENSATION_JOINTS['left']['y']
+        else compensation_joints('left')
     js = _by_stamp(msgs.get(topics.JOINT_STATES, []))
     ref = _by_stamp(msgs.get(topics.TRACKING_REFERENCE, []))
     common = sorted(set(js) & set(ref))

@@ -14,11 +14,11 @@ from typing import Optional, Sequence, Tuple
 
 from biped_control import compensator as comp
 from biped_control import garic_weights, scenarios
-from biped_control.garic_trials import CompensatorHook
+from biped_control.garic_trials import CompensatorHook, LOG_COLUMNS
 from biped_control.recording import Recorder
 from biped_control.trials import run_trial
 from biped_sim.bag import BagWriter
-from biped_sim.description import COMPENSATION_JOINTS, config_path, JOINT_NAMES
+from biped_sim.description import compensation_joints, config_path, JOINT_NAMES
 import numpy as np
 import yaml
 
@@ -95,12 +95,11 @@ def measure(case: str, seed: int, sc: scenarios.Scenario, rec: Recorder,
     mask = (t >= sc.window_s[0] - 1e-9) & (t <= sc.window_s[1] + 1e-9)
     err = (np.array(rec.zmp_m).reshape(-1, 2) - np.array(rec.zmp_nominal_m).reshape(-1, 2))[mask]
     good = err[np.all(np.isfinite(err), axis=1)]
-    joints = COMPENSATION_JOINTS[window_stance(sc)]
-    names = joints['x'] + joints['y']
-    idx = [JOINT_NAMES.index(n) for n in names]
+    stance = window_stance(sc)
+    names, idx = compensation_joints(stance), comp.compensation_indices(stance)
     jerr = np.array(rec.q_error_rad).reshape(-1, len(JOINT_NAMES))[mask][:, idx]
     base = np.array(rec.base_m).reshape(-1, 3)
-    learning = rec.hook.log if rec.hook is not None else np.zeros((0, 9))
+    learning = rec.hook.log if rec.hook is not None else np.zeros((0, len(LOG_COLUMNS)))
     return TrialResult(
         case, seed, np.sqrt(np.mean(good**2, axis=0)) if len(good) else np.full(2, np.nan),
         float(np.max(np.abs(good))) if len(good) else float('nan'), fell_at_s,

@@ -30,7 +30,7 @@ from typing import Dict, Optional
 from biped_control import dynamics as dyn
 from biped_control import footsteps as fs
 from biped_control.gait import NominalGait
-from biped_control.zmp import feasible_fraction
+from biped_control.zmp import cop_inside, feasible_fraction
 from biped_sim import description as desc
 import numpy as np
 import pinocchio as pin
@@ -154,14 +154,12 @@ class TrackingController:
         """Return the torques with the feedback scaled so that the model ZMP stays in the sole."""
         w_full = np.concatenate([full.force_sole_n, full.torque_sole_nm])
         length, width = desc.sole_size_m()
-        m = self.zmp_margin_m
-        inside = (w_full[2] > 0 and abs(w_full[4]) <= (length / 2 - m) * w_full[2]
-                  and abs(w_full[3]) <= (width / 2 - m) * w_full[2])
-        if inside:
+        half = (length / 2 - self.zmp_margin_m, width / 2 - self.zmp_margin_m)
+        if cop_inside(w_full, *half):
             return full.tau_nm
         ff = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd_nominal, stance)
         a = feasible_fraction(np.concatenate([ff.force_sole_n, ff.torque_sole_nm]), w_full,
-                              length / 2 - m, width / 2 - m)
+                              *half)
         self.feedback_scaled += 1
         return ff.tau_nm + a * (full.tau_nm - ff.tau_nm)
 

@@ -94,12 +94,8 @@ class TrackingNode(Node):
         self.pub_torque.publish(JointState(header=header, name=list(JOINT_NAMES),
                                            effort=out.tau_nm.tolist()))
         ref = out.reference
-        self.pub_ref.publish(JointState(header=header, name=list(JOINT_NAMES),
-                                        position=ref.q.tolist(), velocity=ref.qd.tolist()))
-        zmp = PointStamped()
-        zmp.header.stamp, zmp.header.frame_id = header.stamp, topics.WORLD_FRAME
-        zmp.point.x, zmp.point.y = (float(v) for v in ref.zmp_nominal_m)
-        self.pub_zmp.publish(zmp)
+        self.pub_ref.publish(rm.reference_msg(header.stamp, ref.q, ref.qd))
+        self.pub_zmp.publish(rm.point_msg(header.stamp, ref.zmp_nominal_m))
         self.pub_support.publish(String(data=out.support))
 
 

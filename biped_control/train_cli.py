@@ -19,6 +19,7 @@ from typing import List, Optional
 
 from biped_control import compensator as comp
 from biped_control import garic_weights, scenarios, study
+from biped_control.garic_trials import column
 import numpy as np
 
 CURVE_COLUMNS = ('trial', 'seed', 'rms_zmp_x_m', 'rms_zmp_y_m', 'max_zmp_m', 'fell_at_s',
@@ -79,12 +80,13 @@ def train(trials: int, weights: Path, out: Path, fresh: bool = False,
         sc = scenarios.build(scenario, seed=seed, deviation_max_deg=deviation_max_deg,
                              slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
         res = study.train_trial(learner, sc, slope, seed)
-        r_hat = res.learning[:, 2] if len(res.learning) else np.zeros(1)
+        r_hat = (column(res.learning, 'internal_reinforcement') if len(res.learning)
+                 else np.zeros(1))
         row = {'trial': k, 'seed': seed, 'rms_zmp_x_m': res.rms_zmp_m[0],
                'rms_zmp_y_m': res.rms_zmp_m[1], 'max_zmp_m': res.max_zmp_m,
                'fell_at_s': '' if res.fell_at_s is None else res.fell_at_s,
                'mean_internal_reinforcement': float(np.mean(r_hat)),
-               'failures': int(res.learning[:, 8].sum()) if len(res.learning) else 0}
+               'failures': int(column(res.learning, 'failure').sum())}
         garic_weights.save(learner.garic, weights)
         new_file = not curve.is_file()
         with open(curve, 'a', newline='', encoding='utf-8') as f:

@@ -24,6 +24,7 @@ class TrialLog:
     joint_error_rad: np.ndarray       # (K, 18) q0 - q
     base_position_m: np.ndarray       # (K, 3)
     fell_at_s: Optional[float]
+    feedback_scaled: int = 0          # periods where the ZMP-feasible feedback scaled P1's PD
 
     def in_window(self, window) -> np.ndarray:
         """Return the mask of samples within [window[0], window[1]]."""
@@ -75,6 +76,6 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
                 fell = scenario.t_start_s + sim.t_s
                 break
         return TrialLog(np.array(t_log), np.array(zmp_log), np.array(q_log),
-                        np.array(base_log), fell)
+                        np.array(base_log), fell, ctl.feedback_scaled)
     finally:
         sim.close()

@@ -10,6 +10,7 @@ from typing import List, Optional, Sequence
 from biped_control import scenarios, study
 from biped_control.garic_trials import CompensatorHook
 from biped_control.trials import run_trial
+from biped_sim.physics import SimConfig
 import numpy as np
 import pybullet
 
@@ -62,4 +63,4 @@ def render_walk(path: Path, slope_deg: Sequence[float] = (3.0, 2.0), steps: int 
     grabber = FrameGrabber(every=every)
     run_trial(sc, slope=tuple(slope_deg), extra_torque=CompensatorHook(comp) if comp else None,
               observer=grabber)
-    return grabber.save_gif(Path(path), 1.0 / (every * 0.002))
+    return grabber.save_gif(Path(path), 1.0 / (every * SimConfig().control_period_s))

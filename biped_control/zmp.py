@@ -81,3 +81,8 @@ def feasible_fraction(wrench_from: np.ndarray, wrench_to: np.ndarray, half_lengt
         if g1 > 1e-12:
             best = min(best, -g0 / g1)
     return float(max(0.0, best))
+
+
+def cop_inside(wrench: np.ndarray, half_length_m: float, half_width_m: float) -> bool:
+    """Return whether a loaded wrench's CoP lies in the sole rectangle (`feasible_fraction`)."""
+    return feasible_fraction(wrench, wrench, half_length_m, half_width_m) == 1.0

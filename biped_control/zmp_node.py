@@ -79,14 +79,9 @@ class ZmpEstimatorNode(Node):
             self.counters['no_contact'] += 1
             self.get_logger().warning('no sole loaded: no ZMP', throttle_duration_sec=1.0)
             return
-        world = PointStamped()
-        world.header.stamp, world.header.frame_id = js.header.stamp, topics.WORLD_FRAME
-        world.point.x, world.point.y, world.point.z = (float(v) for v in est.zmp_m)
-        stance = PointStamped()
-        stance.header.stamp, stance.header.frame_id = js.header.stamp, SOLE_FRAMES[est.stance]
-        stance.point.x, stance.point.y = (float(v) for v in est.zmp_stance_m)
-        self.pub_zmp.publish(world)
-        self.pub_stance.publish(stance)
+        self.pub_zmp.publish(rm.point_msg(js.header.stamp, est.zmp_m))
+        self.pub_stance.publish(rm.point_msg(js.header.stamp, est.zmp_stance_m,
+                                             SOLE_FRAMES[est.stance]))
         self.counters['published'] += 1
 
     def _publish_diagnostics(self) -> None:

@@ -58,8 +58,7 @@ class BagRecorderNode(Node):
         for name in self.wanted:
             if name in self._subs:
                 continue
-            kind = topics.GRAPH_TOPIC_TYPES.get(name) if not self.p['topics'] else None
-            kind = kind or (graph.get(name) or [None])[0]
+            kind = topics.GRAPH_TOPIC_TYPES.get(name) or (graph.get(name) or [None])[0]
             if kind is None:
                 continue
             qos = self._offered_qos(name)

@@ -40,6 +40,11 @@ COMPENSATION_JOINTS: Dict[str, Dict[str, Tuple[str, str, str]]] = {
 }
 
 
+def compensation_joints(stance: str) -> Tuple[str, ...]:
+    """Return the six compensation joints of a stance foot: the x (roll) three, then the y."""
+    return COMPENSATION_JOINTS[stance]['x'] + COMPENSATION_JOINTS[stance]['y']
+
+
 def urdf_path() -> Path:
     """Return the path of the robot's URDF shipped inside the package."""
     return Path(str(resources.files('biped_sim') / 'model' / 'biped.urdf'))

@@ -1,6 +1,6 @@
 """Conversions between the simulator core's records and ROS messages."""
 
-from typing import Dict, List
+from typing import Dict, List, Sequence
 
 from biped_sim import topics
 from biped_sim.description import BASE_LINK, JOINT_NAMES, SOLE_FRAMES
@@ -8,7 +8,7 @@ from biped_sim.robot_state import RobotState
 from biped_sim.transforms import rotation_from_quat
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
@@ -114,3 +114,36 @@ def diagnostic_values(msg: DiagnosticArray, name: str) -> Dict[str, str]:
         if status.name == name:
             return {kv.key: kv.value for kv in status.values}
     return {}
+
+
+def point_msg(stamp: Time, xyz: Sequence[float], frame_id: str = topics.WORLD_FRAME
+              ) -> PointStamped:
+    """Return a PointStamped of (x, y) or (x, y, z) [m] (/zmp, /zmp/nominal, /zmp/stance)."""
+    msg = PointStamped()
+    msg.header.stamp, msg.header.frame_id = stamp, frame_id
+    msg.point.x, msg.point.y = float(xyz[0]), float(xyz[1])
+    msg.point.z = float(xyz[2]) if len(xyz) > 2 else 0.0
+    return msg
+
+
+def vector_msg(stamp: Time, xyz: Sequence[float]) -> Vector3Stamped:
+    """Return a Vector3Stamped (the /garic/* signals; see `topics`)."""
+    msg = Vector3Stamped()
+    msg.header.stamp = stamp
+    msg.vector.x, msg.vector.y, msg.vector.z = (float(v) for v in xyz)
+    return msg
+
+
+def reference_msg(stamp: Time, q_rad: Sequence[float], qd_rad_s: Sequence[float]) -> JointState:
+    """Return /tracking/reference: q0 in `position`, q0_dot in `velocity`, all 18 joints."""
+    msg = JointState(name=list(JOINT_NAMES), position=[float(v) for v in q_rad],
+                     velocity=[float(v) for v in qd_rad_s])
+    msg.header.stamp = stamp
+    return msg
+
+
+def torque_msg(stamp: Time, tau_by_name: Dict[str, float]) -> JointState:
+    """Return a torque command or contribution (JointState names + effort [N m])."""
+    msg = JointState(name=list(tau_by_name), effort=[float(v) for v in tau_by_name.values()])
+    msg.header.stamp = stamp
+    return msg

@@ -13,23 +13,37 @@ CONFIG = yaml.safe_load((Path(__file__).resolve().parents[1] / 'config' / 'garic
 
 
 def test_triangular_labels_and_shoulders():
-    assert triangular(0.0, 0.0, 0.2, 0.2) == 1.0
-    assert triangular(0.1, 0.0, 0.2, 0.2) == pytest.approx(0.5)
-    assert triangular(-0.3, 0.0, 0.2, 0.2) == 0.0
-    assert triangular(5.0, 0.2, 0.2, 1e9) == 1.0          # open right shoulder
-    assert triangular(0.1, 0.2, 0.2, 1e9) == pytest.approx(0.5)
+    x = np.array([0.0, 0.1, -0.3, 5.0, 0.1, -0.05])
+    labels = np.array([[0.0, 0.2, 0.2], [0.0, 0.2, 0.2], [0.0, 0.2, 0.2],
+                       [0.2, 0.2, 1e9],                    # open right shoulder
+                       [0.2, 0.2, 1e9], [0.0, 0.1, 0.3]])
+    mu, grad = triangular(x, labels)
+    assert mu == pytest.approx([1.0, 0.5, 0.0, 1.0, 0.5, 0.5])
+    eps = 1e-7
+    for idx in np.ndindex(labels.shape):
+        if labels[idx] >= 1e8:
+            continue
+        up, down = labels.copy(), labels.copy()
+        up[idx] += eps
+        down[idx] -= eps
+        num = (triangular(x, up)[0] - triangular(x, down)[0]) / (2 * eps)
+        if idx[0] not in (0, 2):               # not at a kink (the centre) or the zero edge
+            assert grad[idx] == pytest.approx(num[idx[0]], abs=1e-6), idx
 
 
-def test_softmin_tends_to_min_and_its_derivative():
-    mu = np.array([0.3, 0.8, 0.6])
-    w, dw = softmin(mu, 50.0)
-    assert w == pytest.approx(0.3, abs=0.01)
+def test_softmin_tends_to_min_masks_and_its_derivative():
+    mu = np.array([[0.3, 0.8, 0.6], [0.7, 0.2, 0.9]])
+    mask = np.array([[True, True, True], [True, False, True]])   # row 2 ignores its 0.2
+    w, dw = softmin(mu, mask, 50.0)
+    assert w == pytest.approx([0.3, 0.7], abs=0.01)
+    assert dw[1, 1] == 0.0
     eps = 1e-6
-    for j in range(3):
-        d = np.zeros(3)
-        d[j] = eps
-        num = (softmin(mu + d, 10.0)[0] - softmin(mu - d, 10.0)[0]) / (2 * eps)
-        assert softmin(mu, 10.0)[1][j] == pytest.approx(num, rel=1e-5, abs=1e-8)
+    w, dw = softmin(mu, mask, 10.0)
+    for i, j in np.ndindex(mu.shape):
+        d = np.zeros_like(mu)
+        d[i, j] = eps
+        num = (softmin(mu + d, mask, 10.0)[0] - softmin(mu - d, mask, 10.0)[0]) / (2 * eps)
+        assert dw[i, j] == pytest.approx(num[i], rel=1e-5, abs=1e-8)
 
 
 def test_asn_gradients_match_finite_differences():

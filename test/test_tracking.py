@@ -19,6 +19,7 @@ def test_p1_alone_walks_ten_steps_on_flat_ground():
     assert speed == pytest.approx(0.40 / 0.75, rel=0.10)
     rms = np.sqrt(np.nanmean(log.zmp_error_m**2, axis=0))
     assert np.all(rms < 0.03)
+    assert log.feedback_scaled == 0        # the nominal walk never needs the ZMP-feasible scaling
 
 
 def test_reference_is_held_after_the_end():

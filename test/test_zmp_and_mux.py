@@ -96,6 +96,9 @@ def test_feasible_fraction_keeps_the_cop_in_the_sole():
     assert feasible_fraction(inside, inside, hl, hw) == 1.0
     assert feasible_fraction(beyond, inside, hl, hw) == 0.0   # starts outside
     assert feasible_fraction(np.zeros(6), inside, hl, hw) == 0.0
+    from biped_control.zmp import cop_inside
+    assert cop_inside(inside, hl, hw) and not cop_inside(beyond, hl, hw)
+    assert not cop_inside(np.zeros(6), hl, hw)                 # unloaded: no CoP
 
 
 @settings(max_examples=200, deadline=None)
