@@ -103,7 +103,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         res = play_back(gait)
         outcome = 'did not fall' if res.fell_at_s is None else f'fell at t = {res.fell_at_s:.2f} s'
         print(f'PyBullet position-servo playback: {outcome}, {res.steps_completed} of {p.steps} '
-              f'steps, {res.distance_m:.2f} m, ZMP RMS error {res.rms_zmp_error_m * 100:.1f} cm')
+              f'steps, {res.distance_m:.2f} m, ZMP RMS error {res.rms_zmp_error_m * 100:.1f} cm '
+              f'(single support {res.rms_zmp_error_single_support_m * 100:.1f} cm, double '
+              f'support {res.rms_zmp_error_double_support_m * 100:.1f} cm)')
     return 0
 
 

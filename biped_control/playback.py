@@ -3,7 +3,12 @@
 A check of the nominal that involves none of the project's controllers: the joints are driven
 along q0(t), q0_dot(t) by Bullet's POSITION_CONTROL motors (torques capped at the URDF limits) and
 the base is free. It reports how far the robot walks and how the ZMP measured from the sole
-wrenches compares with the nominal (full-model) ZMP.
+wrenches compares with the nominal (full-model) ZMP, over the whole walk and separately in single
+and double support.
+
+Bullet's motors are constraints solved together with the contacts; with the default 50 solver
+iterations the stiff servos of 18 joints do not converge and the robot falls after 5 steps, so
+the check runs the solver with `PLAYBACK_SOLVER_ITERATIONS`.
 """
 
 from dataclasses import dataclass
@@ -14,22 +19,30 @@ from biped_sim.physics import BipedPhysics, InitialState, SimConfig
 from biped_sim.sole_wrench import measured_zmp_world_m
 import numpy as np
 
+PLAYBACK_SOLVER_ITERATIONS = 500
+
 
 @dataclass
 class PlaybackResult:
-    """Outcome of a playback: fall time (None if it did not fall), distance, ZMP error."""
+    """Outcome of a playback: fall time (None if it did not fall), distance, ZMP errors.
+
+    The RMS errors are the norm of the world x/y error; `zmp_measured` is NaN where no sole
+    carried load.
+    """
 
     fell_at_s: Optional[float]
     steps_completed: int
     distance_m: float
     rms_zmp_error_m: float
+    rms_zmp_error_single_support_m: float
+    rms_zmp_error_double_support_m: float
     zmp_measured: np.ndarray
 
 
 def play_back(gait: NominalGait, position_gain: float = 0.05, velocity_gain: float = 1.0,
               config: Optional[SimConfig] = None) -> PlaybackResult:
     """Drive a fresh simulation along `gait` with Bullet's position servo; see the module doc."""
-    sim = BipedPhysics(config or SimConfig())
+    sim = BipedPhysics(config or SimConfig(solver_iterations=PLAYBACK_SOLVER_ITERATIONS))
     try:
         sim.reset(InitialState(q_rad=gait.q[0], qd_rad_s=gait.qd[0], anchor='mid'), t_s=0.0)
         zmp, fell = [], None
@@ -43,9 +56,18 @@ def play_back(gait: NominalGait, position_gain: float = 0.05, velocity_gain: flo
                 break
         zmp = np.array(zmp)
         err = zmp - gait.zmp_nominal[1:len(zmp) + 1]
+        double = gait.stance[1:len(zmp) + 1] == 0
         touchdowns = np.flatnonzero((gait.stance[1:] == 0) & (gait.stance[:-1] != 0)) + 1
         done = int(np.sum(gait.t[touchdowns] <= gait.t[len(zmp)]))
         return PlaybackResult(fell, done, float(state.base_position_world_m[0] - start[0]),
-                              float(np.sqrt(np.nanmean(np.sum(err**2, axis=1)))), zmp)
+                              _rms_norm(err), _rms_norm(err[~double]), _rms_norm(err[double]),
+                              zmp)
     finally:
         sim.close()
+
+
+def _rms_norm(err_m: np.ndarray) -> float:
+    """Return the RMS of the row norms of (n, 2) errors, ignoring NaN rows (NaN if none)."""
+    sq = np.sum(err_m**2, axis=1)
+    sq = sq[np.isfinite(sq)]
+    return float(np.sqrt(np.mean(sq))) if sq.size else float('nan')

@@ -34,6 +34,7 @@ class SimConfig:
     fall_height_m: float = 0.55       # pelvis closer to the ground plane than this: fallen
     fall_tilt_deg: float = 45.0       # trunk tilted further from the plane normal: fallen
     settle_steps: int = 20            # physics steps that let a static start load its soles
+    solver_iterations: int = 50       # Bullet's constraint-solver iterations (its default: 50)
 
     @property
     def substeps(self) -> int:
@@ -52,6 +53,7 @@ class BipedPhysics:
         c.resetSimulation()
         c.setGravity(0.0, 0.0, -GRAVITY_M_S2)
         c.setTimeStep(config.physics_dt_s)
+        c.setPhysicsEngineParameter(numSolverIterations=config.solver_iterations)
         self.ground_rotation = slope_rotation(config.slope_sagittal_deg, config.slope_frontal_deg)
         plane_shape = c.createCollisionShape(pybullet.GEOM_PLANE)
         self.ground_id = c.createMultiBody(0, plane_shape, -1, [0, 0, 0],

@@ -47,7 +47,8 @@ def config_from_params(p: dict) -> SimConfig:
     return SimConfig(
         physics_dt_s=p['physics_dt_s'], control_period_s=p['control_period_s'],
         slope_sagittal_deg=p['slope_sagittal_deg'], slope_frontal_deg=p['slope_frontal_deg'],
-        friction=p['friction'], fall_height_m=p['fall_height_m'], fall_tilt_deg=p['fall_tilt_deg'])
+        friction=p['friction'], fall_height_m=p['fall_height_m'], fall_tilt_deg=p['fall_tilt_deg'],
+        solver_iterations=p['solver_iterations'])
 
 
 def initial_state_from_params(p: dict, config: SimConfig) -> InitialState:

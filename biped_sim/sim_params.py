@@ -21,6 +21,9 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
     ParamSpec('fallback_effort_fraction', 0.3, 'float',
               'Safe fallback: each joint is braked towards zero velocity with at most this '
               'fraction of its effort limit.', 0.0, 1.0),
+    ParamSpec('solver_iterations', 50, 'int',
+              "Iterations of Bullet's constraint solver per physics step (Bullet's default: "
+              '50; stiff position servos need more).', 1, 5000),
     ParamSpec('friction', 1.0, 'float', 'Coulomb friction coefficient of feet and ground.',
               0.0, 5.0),
     ParamSpec('fall_height_m', 0.55, 'float',

@@ -24,6 +24,7 @@ biped_sim:
     command_timeout_s: 0.5
     hold_until_first_command: true
     fallback_effort_fraction: 0.3
+    solver_iterations: 50       # Bullet's constraint-solver iterations per physics step
     friction: 1.0
     fall_height_m: 0.55
     fall_tilt_deg: 45.0

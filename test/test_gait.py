@@ -4,6 +4,7 @@ from biped_control import dynamics as dyn
 from biped_control import footsteps as fs
 from biped_control import gait as gait_mod
 from biped_control.gait_cli import zmp_margins_m
+from biped_control.playback import play_back
 from biped_control.preview_control import preview_gains, track_zmp
 import numpy as np
 import pytest
@@ -132,3 +133,14 @@ def test_support_margin_of_known_points():
     assert fs.support_margin(left + [0.0, -0.1], fs.LEFT, left, right) == pytest.approx(-0.04)
     # Double support: the hull of both soles; its centre is 0.11 m from the front and back.
     assert fs.support_margin(np.zeros(2), fs.DSP, left, right) == pytest.approx(0.11)
+
+
+def test_position_servo_playback_walks_all_ten_steps(walk):
+    # Issue 3's independent check: Bullet's own position servo, no project controller. The
+    # walk itself is met; the 3 cm RMS ZMP target is not (double support; README, "Open
+    # problems"), so the ZMP bound here only guards against a regression.
+    res = play_back(walk)
+    assert res.fell_at_s is None
+    assert res.steps_completed == 10
+    assert res.distance_m >= 3.6
+    assert res.rms_zmp_error_m < 0.12
