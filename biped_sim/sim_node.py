@@ -51,12 +51,18 @@ def config_from_params(p: dict) -> SimConfig:
         solver_iterations=p['solver_iterations'])
 
 
+def scenario_from_params(p: dict):
+    """Return the scenario the shared parameters name (a `biped_control.scenarios.Scenario`)."""
+    # Imported here: the simulator needs the controllers' gait only to start where they do and
+    # to apply the scenario's scheduled deviation.
+    from biped_control.scenarios import from_params
+    return from_params(p)
+
+
 def initial_state_from_params(p: dict, config: SimConfig) -> InitialState:
     """Build the initial state from validated parameters (empty lists take the defaults)."""
     if p['initial_state'] == 'scenario':
-        # Imported here: the simulator needs the controllers' gait only to start where they do.
-        from biped_control.scenarios import from_params
-        ic = from_params(p).initial
+        ic = scenario_from_params(p).initial
         return InitialState(q_rad=ic.q_rad, qd_rad_s=ic.qd_rad_s, anchor=ic.anchor,
                             anchor_xy_m=tuple(ic.anchor_xy_m),
                             base_twist_world=ic.base_twist_world)
@@ -83,6 +89,9 @@ class SimNode(Node):
         self.p = declare_validated(self, SIM_PARAMS)
         config = config_from_params(self.p)
         self.initial = initial_state_from_params(self.p, config)
+        # paper_half_step: the scenario's deviation is applied mid-walk, as in the trial loop.
+        self.scenario = (scenario_from_params(self.p) if self.p['initial_state'] == 'scenario'
+                         else None)
         mode = pybullet.GUI if self.p['gui'] else pybullet.DIRECT
         self.physics = BipedPhysics(config, BulletClient(mode))
         self.gate = CommandGate(self.physics.effort_limit_nm)
@@ -118,6 +127,8 @@ class SimNode(Node):
         self.reported_fall = False
         self.held_tau: Optional[np.ndarray] = None
         self.held_stamp_ns = -1
+        self.episode_start_ns = 0
+        self.deviation_pending = self._has_scheduled_deviation()
         self.physics.reset(self.initial, t_s=0.0)
         self.pub_episode.publish(rm.time_msg(self.t_ns))
         self._publish_state()
@@ -150,7 +161,24 @@ class SimNode(Node):
         else:
             self.physics.step(tau)
         self.t_ns += self.period_ns
+        self._apply_deviation_if_due()
         self._publish_state()
+
+    def _has_scheduled_deviation(self) -> bool:
+        return self.scenario is not None and self.scenario.perturb_at_s is not None
+
+    def _apply_deviation_if_due(self) -> None:
+        if not self.deviation_pending:
+            return
+        sc = self.scenario
+        t_scenario_s = sc.t_start_s + (self.t_ns - self.episode_start_ns) * 1e-9
+        if t_scenario_s < sc.perturb_at_s - 1e-9:
+            return
+        self.deviation_pending = False
+        applied = self.physics.perturb_joints(sc.deviation_rad, sc.stance_at_perturbation())
+        self.get_logger().info(
+            f'scenario deviation applied at t = {self.t_ns * 1e-9:.3f} s: max |dq| '
+            f'{np.degrees(np.max(np.abs(applied))):.2f} deg over {applied.size} joints')
 
     def _on_command(self, msg: JointState) -> None:
         stamp = rm.stamp_ns(msg.header.stamp)
@@ -199,6 +227,8 @@ class SimNode(Node):
         self.physics.reset(self.initial, t_s=self.t_ns * 1e-9)
         self.reported_fall = False
         self.held_tau, self.any_command = None, False
+        self.episode_start_ns = self.t_ns
+        self.deviation_pending = self._has_scheduled_deviation()
         self.pub_episode.publish(rm.time_msg(self.t_ns))
         # The reset state goes out on the next watchdog tick, so that controllers have seen the
         # new episode start before they answer it (topics are not ordered across each other).

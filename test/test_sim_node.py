@@ -260,3 +260,39 @@ def test_the_executable_exits_with_a_message_on_a_bad_parameter():
         env=env, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert "parameter 'fall_tilt_deg'" in proc.stderr and '[0, 180]' in proc.stderr
+
+
+def test_paper_half_step_deviation_is_applied_once_at_its_time_and_rearmed_by_reset(harness):
+    sim = harness.add(SimNode, {'scenario': 'paper_half_step', 'deviation_max_deg': 10.0,
+                                'seed': 3})
+    calls = []
+    original = sim.physics.perturb_joints
+
+    def spy(dq_rad, keep_sole=None):
+        calls.append((sim.t_ns, np.array(dq_rad), keep_sole, sim.physics.state().q_rad))
+        applied = original(dq_rad, keep_sole)
+        calls[-1] += (applied, sim.physics.state().q_rad)
+        return applied
+
+    sim.physics.perturb_joints = spy
+    harness.add(PDHoldNode)
+    sc = sim.scenario
+    due_ns = round((sc.perturb_at_s - sc.t_start_s) * SECOND_NS)
+    assert harness.spin_until(lambda: sim.t_ns >= due_ns + 50 * 2_000_000, 60)
+    assert len(calls) == 1
+    t_ns, dq, keep, q_before, applied, q_after = calls[0]
+    assert due_ns <= t_ns < due_ns + 2_000_000
+    assert np.array_equal(dq, sc.deviation_rad) and np.abs(dq).max() > np.radians(5)
+    assert keep == sc.stance_at_perturbation()
+    assert np.allclose(q_after - q_before, applied, atol=1e-9)
+    assert not sim.deviation_pending
+    client = harness.helper('reset_client').create_client(Trigger, '/biped_sim/reset')
+    assert client.wait_for_service(timeout_sec=5)
+    future = client.call_async(Trigger.Request())
+    assert harness.spin_until(future.done, 5) and future.result().success
+    assert sim.deviation_pending and sim.episode_start_ns == sim.t_ns
+
+
+def test_walk_has_no_scheduled_deviation(harness):
+    sim = harness.add(SimNode, {'scenario': 'walk'})
+    assert sim.scenario.perturb_at_s is None and not sim.deviation_pending
