@@ -80,9 +80,18 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--plot', help='write a PNG of the ZMP, CoM and joint angles')
     ap.add_argument('--check-pybullet', action='store_true',
                     help="play the gait back open loop with Bullet's position servo")
+    ap.add_argument('--servo-gain', type=float, default=0.05, metavar='G',
+                    help="--check-pybullet: Bullet's positionGain (per physics step)")
+    ap.add_argument('--solver-iterations', type=int, metavar='N',
+                    help="--check-pybullet: Bullet's solver iterations (default: "
+                         'playback.PLAYBACK_SOLVER_ITERATIONS)')
     args = ap.parse_args(argv)
     if args.steps < 1:
         ap.error('--steps must be at least 1')
+    if not 0.0 < args.servo_gain <= 1.0:
+        ap.error('--servo-gain must be in (0, 1]')
+    if args.solver_iterations is not None and args.solver_iterations < 1:
+        ap.error('--solver-iterations must be at least 1')
     p = gait_params(args.scenario, args.steps, fs.GaitParams(
         com_height_m=args.com_height, step_length_m=args.step_length,
         step_time_s=args.step_time, double_support_fraction=args.double_support))
@@ -99,8 +108,11 @@ def main(argv: Optional[List[str]] = None) -> int:
         plot(gait, args.plot)
         print(f'wrote {args.plot}')
     if args.check_pybullet:
-        from biped_control.playback import play_back
-        res = play_back(gait)
+        from biped_control.playback import play_back, PLAYBACK_SOLVER_ITERATIONS
+        from biped_sim.physics import SimConfig
+        iterations = args.solver_iterations or PLAYBACK_SOLVER_ITERATIONS
+        res = play_back(gait, position_gain=args.servo_gain,
+                        config=SimConfig(solver_iterations=iterations))
         outcome = 'did not fall' if res.fell_at_s is None else f'fell at t = {res.fell_at_s:.2f} s'
         print(f'PyBullet position-servo playback: {outcome}, {res.steps_completed} of {p.steps} '
               f'steps, {res.distance_m:.2f} m, ZMP RMS error {res.rms_zmp_error_m * 100:.1f} cm '

@@ -144,3 +144,12 @@ def test_position_servo_playback_walks_all_ten_steps(walk):
     assert res.steps_completed == 10
     assert res.distance_m >= 3.6
     assert res.rms_zmp_error_m < 0.12
+
+
+@pytest.mark.parametrize('args', [['--servo-gain', '0'], ['--servo-gain', '1.5'],
+                                  ['--solver-iterations', '0'], ['--steps', '0']])
+def test_gait_command_refuses_bad_arguments(args, capsys):
+    from biped_control.gait_cli import main
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    assert exc.value.code == 2 and 'must be' in capsys.readouterr().err
