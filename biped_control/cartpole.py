@@ -45,21 +45,35 @@ class Result:
     steps_per_trial: List[int]
 
 
+RULE_VARIANTS = ('paper', 'weak', 'biased')
+
+
 def rule_base(config: dict, variant: str) -> RuleBase:
-    """Return the 'paper' rule base or the 'weak' one (consequents scaled by weak_scale)."""
+    """Return the named variant of the configured rule base.
+
+    'paper' as configured; 'weak': every consequent scaled by `weak_scale`; 'biased': the ZE
+    consequent's centre shifted by `biased_ze_shift_n` [N] (the cart drifts off the track).
+    """
     rules = RuleBase.from_dict(config)
     if variant == 'weak':
         rules.output_labels = rules.output_labels * float(config['weak_scale'])
+    elif variant == 'biased':
+        rules.output_labels[list(config['outputs']).index('ZE'), 0] += float(
+            config['biased_ze_shift_n'])
     elif variant != 'paper':
-        raise ValueError(f"rule base must be 'paper' or 'weak', not {variant!r}")
+        raise ValueError(f'rule base must be one of {RULE_VARIANTS}, not {variant!r}')
     return rules
 
 
 def run_seed(config: dict, variant: str, seed: int, max_trials: int, learning: bool = True,
-             success_steps: int = 100_000) -> Result:
-    """Run trials until one balances `success_steps` or `max_trials` failures happen."""
+             success_steps: int = 100_000, rates: Optional[dict] = None) -> Result:
+    """Run trials until one balances `success_steps` or `max_trials` failures happen.
+
+    `rates` overrides entries of the configured rates (unknown names raise TypeError).
+    """
     agent = Garic(rule_base(config, variant), n_critic_inputs=4,
-                  rates=Rates(**config.get('rates', {})), seed=seed, learning=learning)
+                  rates=Rates(**{**config.get('rates', {}), **(rates or {})}), seed=seed,
+                  learning=learning)
     lengths = []
     for trial in range(max_trials + 1):
         state = np.zeros(4)

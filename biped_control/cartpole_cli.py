@@ -1,7 +1,7 @@
 """``biped_cartpole``: GARIC on the cart-pole, trials needed to balance per seed.
 
-Usage: ``biped_cartpole [--seeds N] [--max-trials M] [--rules paper|weak] [--no-learning]
-[--success-steps S] [--config FILE]``. Prints one line per seed, then a JSON line with the
+Usage: ``biped_cartpole [--seeds N] [--max-trials M] [--rules paper|weak|biased]
+[--no-learning] [--success-steps S] [--rate NAME=VALUE ...] [--config FILE]``. Prints one line per seed, then a JSON line with the
 per-seed trial counts (null where a seed never balanced).
 """
 
@@ -11,7 +11,8 @@ from pathlib import Path
 import sys
 from typing import List, Optional
 
-from biped_control.cartpole import run_seed
+from biped_control.cartpole import RULE_VARIANTS, run_seed
+from biped_control.garic import Rates
 from biped_sim.description import config_path
 import yaml
 
@@ -21,25 +22,37 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seeds', type=int, default=10)
     ap.add_argument('--max-trials', type=int, default=100)
-    ap.add_argument('--rules', choices=('paper', 'weak'), default='paper')
+    ap.add_argument('--rules', choices=RULE_VARIANTS, default='paper')
     ap.add_argument('--no-learning', action='store_true')
     ap.add_argument('--success-steps', type=int, default=100_000)
+    ap.add_argument('--rate', action='append', default=[], metavar='NAME=VALUE',
+                    help='override one of the configured rates (e.g. eta=0.1); repeatable')
     ap.add_argument('--config', type=Path, default=config_path('garic_cartpole.yaml'))
     args = ap.parse_args(argv)
+    rates = {}
+    for item in args.rate:
+        name, _, value = item.partition('=')
+        if name not in Rates.__dataclass_fields__:
+            ap.error(f'--rate {item!r}: unknown rate; expected one of '
+                     f'{sorted(Rates.__dataclass_fields__)}')
+        try:
+            rates[name] = type(getattr(Rates(), name))(value)
+        except ValueError:
+            ap.error(f'--rate {item!r}: {value!r} is not a number')
     if not args.config.is_file():
         ap.error(f'no rule-base file {args.config} (installed under share/biped_garic/config)')
     config = yaml.safe_load(args.config.read_text(encoding='utf-8'))
     counts = {}
     for seed in range(args.seeds):
         res = run_seed(config, args.rules, seed, args.max_trials, not args.no_learning,
-                       args.success_steps)
+                       args.success_steps, rates)
         counts[seed] = res.trials_to_balance
         outcome = (f'balanced after {res.trials_to_balance} failed trials'
                    if res.trials_to_balance is not None
                    else f'not balanced in {args.max_trials + 1} trials')
         print(f'seed {seed}: {outcome} (longest trial {max(res.steps_per_trial)} steps)',
               flush=True)
-    print(json.dumps({'rules': args.rules, 'learning': not args.no_learning,
+    print(json.dumps({'rules': args.rules, 'learning': not args.no_learning, 'rates': rates,
                       'trials_to_balance': counts}))
     return 0
 

@@ -9,6 +9,9 @@ rates: {beta: 0.3, beta_h: 0.3, eta: 0.03, eta_antecedent_factor: 0.01, gamma: 0
 # `weak` multiplies every consequent centre and spread by this (a controller too weak to
 # balance without learning).
 weak_scale: 0.1
+# `biased` shifts the ZE consequent's centre by this [N]: the pole stays up, the cart drifts
+# off the track (fails after ~200 steps without learning).
+biased_ze_shift_n: 1.0
 inputs:
   - name: theta
     labels: {PO1: [0.2, 0.2, null], ZE1: [0.0, 0.2, 0.2], NE1: [-0.2, null, 0.2],

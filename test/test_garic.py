@@ -123,8 +123,29 @@ def test_the_cartpole_command_reports_per_seed_counts(capsys):
                  '--no-learning']) == 0
     out = capsys.readouterr().out.strip().splitlines()
     assert out[0].startswith('seed 0: balanced after 0 failed trials')
-    assert json.loads(out[-1]) == {'rules': 'paper', 'learning': False,
+    assert json.loads(out[-1]) == {'rules': 'paper', 'learning': False, 'rates': {},
                                    'trials_to_balance': {'0': 0, '1': 0}}
+
+
+def test_the_biased_rule_base_keeps_the_pole_up_but_loses_the_cart():
+    rules = cartpole.rule_base(CONFIG, 'biased')
+    ze = list(CONFIG['outputs']).index('ZE')
+    assert rules.output_labels[ze, 0] == CONFIG['biased_ze_shift_n']
+    res = cartpole.run_seed(CONFIG, 'biased', seed=0, max_trials=1, learning=False)
+    assert res.trials_to_balance is None and max(res.steps_per_trial) < 1000
+
+
+def test_rate_overrides_reach_the_learner_and_bad_ones_are_refused(capsys):
+    from biped_control.cartpole_cli import main
+    paper = cartpole.run_seed(CONFIG, 'paper', 0, 0, True, 3000)
+    # A huge exploration makes the paper rule base fail: the override is applied.
+    loud = cartpole.run_seed(CONFIG, 'paper', 0, 0, True, 3000, {'sigma_scale': 30.0})
+    assert paper.trials_to_balance == 0 and loud.trials_to_balance is None
+    for bad in (['--rate', 'nope=1'], ['--rate', 'eta=x'], ['--rules', 'strong']):
+        with pytest.raises(SystemExit) as exc:
+            main(bad)
+        assert exc.value.code == 2
+    assert 'unknown rate' in capsys.readouterr().err
 
 
 def test_learning_keeps_the_paper_rule_base_balancing():
