@@ -1,8 +1,8 @@
 """``biped_cartpole``: GARIC on the cart-pole, trials needed to balance per seed.
 
 Usage: ``biped_cartpole [--seeds N] [--max-trials M] [--rules paper|weak|biased]
-[--no-learning] [--success-steps S] [--rate NAME=VALUE ...] [--config FILE]``. Prints one line per seed, then a JSON line with the
-per-seed trial counts (null where a seed never balanced).
+[--no-learning] [--success-steps S] [--rate NAME=VALUE ...] [--config FILE]``. Prints one line
+per seed, then a JSON line with the per-seed trial counts (null where a seed never balanced).
 """
 
 import argparse
