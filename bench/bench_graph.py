@@ -2,7 +2,9 @@
 
     .venv/bin/python bench/bench_graph.py [--seconds 9.5]
 
-In-process (one executor, lockstep) and as four separate processes over DDS on loopback.
+In-process (one executor, lockstep) and as four separate processes over DDS on loopback, once
+per executor (the shared `executor` parameter). For the separate processes it also prints each
+process's CPU time per 2 ms control period (from /proc, Linux).
 """
 
 import argparse
@@ -10,6 +12,7 @@ import os
 import subprocess
 import sys
 import time
+from typing import Dict, Tuple
 
 from biped_control.mux_node import TorqueMuxNode
 from biped_control.tracking_node import TrackingNode
@@ -19,6 +22,9 @@ from biped_sim.harness import GraphHarness, keep_dds_local
 from biped_sim.ros_messages import stamp_ns
 from biped_sim.sim_node import SimNode
 from sensor_msgs.msg import JointState
+
+NODES = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'torque_mux')
+CONTROL_PERIOD_S = 0.002
 
 
 def in_process(seconds: float) -> float:
@@ -33,13 +39,21 @@ def in_process(seconds: float) -> float:
         return (sim.t_ns - s0) * 1e-9 / (time.perf_counter() - t0)
 
 
-def separate_processes(seconds: float) -> float:
-    """Return the real-time factor with each node in its own process."""
+def _cpu_s(pid: int) -> float:
+    """Return the user + system CPU time of process `pid` [s]."""
+    with open(f'/proc/{pid}/stat', encoding='ascii') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def separate_processes(seconds: float, executor: str) -> Tuple[float, Dict[str, float]]:
+    """Return the real-time factor and each process's CPU ms per control period."""
     keep_dds_local()
     exe = os.path.dirname(sys.executable)
-    procs = [subprocess.Popen([os.path.join(exe, n)], stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL)
-             for n in ('biped_sim', 'zmp_estimator', 'tracking_controller', 'torque_mux')]
+    procs = [subprocess.Popen([os.path.join(exe, n), '--ros-args', '-p',
+                               f'executor:={executor}'],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+             for n in NODES]
     try:
         with GraphHarness() as h:
             stamps = []
@@ -48,24 +62,34 @@ def separate_processes(seconds: float) -> float:
                 lambda m: stamps.append((time.perf_counter(), stamp_ns(m.header.stamp))), 100)
             h.spin_until(lambda: stamps and stamps[-1][1] > 0.5e9, 120)
             w0, s0 = stamps[-1]
+            c0 = [_cpu_s(p.pid) for p in procs]
             h.spin_until(lambda: stamps[-1][1] >= seconds * 1e9, 600)
             w1, s1 = stamps[-1]
-            return (s1 - s0) * 1e-9 / (w1 - w0)
+            c1 = [_cpu_s(p.pid) for p in procs]
+            periods = (s1 - s0) * 1e-9 / CONTROL_PERIOD_S
+            cpu = {n: (b - a) / periods * 1e3 for n, a, b in zip(NODES, c0, c1)}
+            return (s1 - s0) * 1e-9 / (w1 - w0), cpu
     finally:
         for p in procs:
             p.terminate()
         for p in procs:
-            p.wait(timeout=20)
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
 
 
 def main() -> None:
-    """Print both figures."""
+    """Print the figures."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seconds', type=float, default=9.5)
     args = ap.parse_args()
     print(f'in-process graph (4 nodes, one executor): {in_process(args.seconds):.2f}x real time')
-    print(f'separate processes (4, DDS on loopback): {separate_processes(args.seconds):.2f}x '
-          'real time')
+    for executor in ('single_threaded', 'events'):
+        rtf, cpu = separate_processes(args.seconds, executor)
+        per = ', '.join(f'{n} {ms:.2f}' for n, ms in cpu.items())
+        print(f'separate processes (4, DDS on loopback, executor {executor}): {rtf:.2f}x real '
+              f'time; CPU ms per control period: {per}')
 
 
 if __name__ == '__main__':

@@ -96,6 +96,10 @@ SHARED_PARAMS: Tuple[ParamSpec, ...] = (
               -10.0, 10.0),
     ParamSpec('slope_frontal_deg', 0.0, 'float', 'Ground slope, rising along +y [deg].',
               -10.0, 10.0),
+    ParamSpec('executor', 'single_threaded', 'str',
+              "The executor `ros2 run` spins the node with: rclpy's SingleThreadedExecutor, or "
+              "rclpy's experimental C++ EventsExecutor (less overhead per message).",
+              choices=('single_threaded', 'events')),
     # The nominal gait (biped_control.footsteps.GaitParams): every node must see the same one.
     ParamSpec('step_length_m', 0.40, 'float', 'Step length, the half-step of the paper [m].',
               0.05, 0.6),

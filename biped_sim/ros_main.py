@@ -10,12 +10,18 @@ from rclpy.node import Node
 
 
 def run_node(make_node: Callable[[], Node], name: str, args=None) -> int:
-    """Spin the node `make_node()` until shutdown; a bad parameter exits with code 2."""
+    """Spin the node `make_node()` until shutdown; a bad parameter exits with code 2.
+
+    The node's `executor` parameter (shared, config/biped.yaml) picks the executor.
+    """
     rclpy.init(args=args)
     node = None
     try:
         node = make_node()
-        rclpy.spin(node)
+        if node.has_parameter('executor') and node.get_parameter('executor').value == 'events':
+            spin_with_events_executor(node)
+        else:
+            rclpy.spin(node)
     except ParameterError as err:
         print(f'{name}: {err}', file=sys.stderr)
         return 2
@@ -26,3 +32,15 @@ def run_node(make_node: Callable[[], Node], name: str, args=None) -> int:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def spin_with_events_executor(node: Node) -> None:
+    """Spin `node` with rclpy's experimental EventsExecutor until the context shuts down."""
+    from rclpy.experimental import EventsExecutor
+    executor = EventsExecutor()
+    executor.add_node(node)
+    node.get_logger().info("spinning with rclpy's experimental EventsExecutor")
+    # Not `executor.spin()`: with rclpy 7.1.6 it starved the simulator's steady-clock timers
+    # (one state published, then nothing) and ignored SIGTERM; short spin_once calls do neither.
+    while rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)

@@ -140,13 +140,13 @@ class SimNode(Node):
     def _publish_state(self) -> None:
         state = self.physics.state()
         t = self.t_ns
-        self.pub_clock.publish(rm.clock_msg(t))
         for side, msg in rm.wrench_msgs(state, t).items():
             self.pub_wrench[side].publish(msg)
         self.pub_imu.publish(rm.imu_msg(state, t))
-        self.pub_odom.publish(rm.odom_msg(state, t))
-        # Last: controllers act on /joint_states, the rest of this instant is already out.
         self.pub_joints.publish(rm.joint_state_msg(state, t))
+        # After what the tracking controller waits for (it closes the loop): the rest.
+        self.pub_odom.publish(rm.odom_msg(state, t))
+        self.pub_clock.publish(rm.clock_msg(t))
         self.published_wall_s = time.monotonic()
         if state.fallen and not self.reported_fall:
             self.reported_fall = True

@@ -9,6 +9,7 @@
     deviation_max_deg: 0.0      # initial joint deviations, uniform in +/- this [deg]
     slope_sagittal_deg: 0.0     # ground rising along +x [deg]
     slope_frontal_deg: 0.0      # ground rising along +y [deg]
+    executor: single_threaded   # single_threaded | events (rclpy's experimental EventsExecutor)
     # The nominal gait (cached under ~/.cache/biped_garic, keyed by these values)
     step_length_m: 0.40         # the paper's half-step
     step_time_s: 0.75

@@ -115,12 +115,14 @@ def test_zmp_estimator_publishes_nothing_without_contact(harness):
     assert abs(log.messages[topics.ZMP][0].point.y) < 1e-9
 
 
-def test_the_graph_walks_as_separate_processes():
+@pytest.mark.parametrize('executor', ['single_threaded', 'events'])
+def test_the_graph_walks_as_separate_processes(executor):
     env = dict(os.environ)
     exe = os.path.dirname(sys.executable)
     names = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'garic_compensator',
              'torque_mux')
-    procs = [subprocess.Popen([os.path.join(exe, n)], env=env, stdout=subprocess.DEVNULL,
+    args = ['--ros-args', '-p', f'executor:={executor}']
+    procs = [subprocess.Popen([os.path.join(exe, n)] + args, env=env, stdout=subprocess.DEVNULL,
                               stderr=subprocess.PIPE, text=True) for n in names]
     try:
         with GraphHarness() as h:
