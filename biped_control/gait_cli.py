@@ -85,6 +85,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--solver-iterations', type=int, metavar='N',
                     help="--check-pybullet: Bullet's solver iterations (default: "
                          'playback.PLAYBACK_SOLVER_ITERATIONS)')
+    ap.add_argument('--sole-stiffness', type=float, metavar='N_PER_M',
+                    help='--check-pybullet: per sole contact point, 0 = rigid (default: '
+                         'playback.PLAYBACK_SOLE)')
+    ap.add_argument('--sole-damping', type=float, metavar='N_S_PER_M',
+                    help='--check-pybullet: per sole contact point (default: '
+                         'playback.PLAYBACK_SOLE)')
     args = ap.parse_args(argv)
     if args.steps < 1:
         ap.error('--steps must be at least 1')
@@ -92,6 +98,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         ap.error('--servo-gain must be in (0, 1]')
     if args.solver_iterations is not None and args.solver_iterations < 1:
         ap.error('--solver-iterations must be at least 1')
+    for name in ('sole_stiffness', 'sole_damping'):
+        if getattr(args, name) is not None and getattr(args, name) < 0:
+            ap.error(f"--{name.replace('_', '-')} must be >= 0")
     p = gait_params(args.scenario, args.steps, fs.GaitParams(
         com_height_m=args.com_height, step_length_m=args.step_length,
         step_time_s=args.step_time, double_support_fraction=args.double_support))
@@ -108,11 +117,16 @@ def main(argv: Optional[List[str]] = None) -> int:
         plot(gait, args.plot)
         print(f'wrote {args.plot}')
     if args.check_pybullet:
-        from biped_control.playback import play_back, PLAYBACK_SOLVER_ITERATIONS
-        from biped_sim.physics import SimConfig
-        iterations = args.solver_iterations or PLAYBACK_SOLVER_ITERATIONS
-        res = play_back(gait, position_gain=args.servo_gain,
-                        config=SimConfig(solver_iterations=iterations))
+        from biped_control.playback import play_back, playback_config
+        overrides = {k: v for k, v in (('solver_iterations', args.solver_iterations),
+                                       ('sole_stiffness_n_m', args.sole_stiffness),
+                                       ('sole_damping_n_s_m', args.sole_damping))
+                     if v is not None}
+        config = playback_config(**overrides)
+        print(f'playback: servo gain {args.servo_gain:g}, {config.solver_iterations} solver '
+              f'iterations, sole contact points {config.sole_stiffness_n_m:g} N/m, '
+              f'{config.sole_damping_n_s_m:g} N s/m (0: rigid)')
+        res = play_back(gait, position_gain=args.servo_gain, config=config)
         outcome = 'did not fall' if res.fell_at_s is None else f'fell at t = {res.fell_at_s:.2f} s'
         print(f'PyBullet position-servo playback: {outcome}, {res.steps_completed} of {p.steps} '
               f'steps, {res.distance_m:.2f} m, ZMP RMS error {res.rms_zmp_error_m * 100:.1f} cm '

@@ -8,7 +8,10 @@ and double support.
 
 Bullet's motors are constraints solved together with the contacts; with the default 50 solver
 iterations the stiff servos of 18 joints do not converge and the robot falls after 5 steps, so
-the check runs the solver with `PLAYBACK_SOLVER_ITERATIONS`.
+the check runs the solver with `PLAYBACK_SOLVER_ITERATIONS`. With rigid contacts, double
+support under stiff servos is a statically indeterminate closed chain (the robot rocks from the
+rear heel to the front toe), so by default the check gives the soles the compliance of a rubber
+sole (`PLAYBACK_SOLE`: per contact point, four per sole, about 12 MN/m per foot).
 """
 
 from dataclasses import dataclass
@@ -20,6 +23,13 @@ from biped_sim.sole_wrench import measured_zmp_world_m
 import numpy as np
 
 PLAYBACK_SOLVER_ITERATIONS = 500
+PLAYBACK_SOLE = {'sole_stiffness_n_m': 3e6, 'sole_damping_n_s_m': 3e4}
+
+
+def playback_config(**overrides) -> SimConfig:
+    """Return the simulation settings of the check (flat ground), with `overrides`."""
+    return SimConfig(**{'solver_iterations': PLAYBACK_SOLVER_ITERATIONS, **PLAYBACK_SOLE,
+                        **overrides})
 
 
 @dataclass
@@ -42,7 +52,7 @@ class PlaybackResult:
 def play_back(gait: NominalGait, position_gain: float = 0.05, velocity_gain: float = 1.0,
               config: Optional[SimConfig] = None) -> PlaybackResult:
     """Drive a fresh simulation along `gait` with Bullet's position servo; see the module doc."""
-    sim = BipedPhysics(config or SimConfig(solver_iterations=PLAYBACK_SOLVER_ITERATIONS))
+    sim = BipedPhysics(config or playback_config())
     try:
         sim.reset(InitialState(q_rad=gait.q[0], qd_rad_s=gait.qd[0], anchor='mid'), t_s=0.0)
         zmp, fell = [], None

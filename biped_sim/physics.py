@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Dict, Optional
 
 from biped_sim import description as desc
+from biped_sim.contact_model import configure_contacts
 from biped_sim.initial_state import InitialState, standing_initial_state
 from biped_sim.perturbation import perturb_joints
 from biped_sim.robot_state import RobotState, SoleWrench
@@ -35,6 +36,8 @@ class SimConfig:
     fall_tilt_deg: float = 45.0       # trunk tilted further from the plane normal: fallen
     settle_steps: int = 20            # physics steps that let a static start load its soles
     solver_iterations: int = 50       # Bullet's constraint-solver iterations (its default: 50)
+    sole_stiffness_n_m: float = 0.0   # per sole contact point; 0: Bullet's rigid contact
+    sole_damping_n_s_m: float = 0.0   # per sole contact point, with a stiffness
 
     @property
     def substeps(self) -> int:
@@ -73,12 +76,8 @@ class BipedPhysics:
             [c.getJointInfo(self.robot_id, j)[8:10] for j in self.joint_ids])
         self.foot_links = {s: self.link_index[n] for s, n in desc.FOOT_LINKS.items()}
         self.sole_links = {s: self.link_index[n] for s, n in desc.SOLE_FRAMES.items()}
-        for link in [-1] + list(range(c.getNumJoints(self.robot_id))):
-            # Bullet's default link damping is not part of the rigid-body model: remove it.
-            c.changeDynamics(self.robot_id, link, linearDamping=0.0, angularDamping=0.0,
-                             jointDamping=0.0, lateralFriction=config.friction,
-                             spinningFriction=0.0, rollingFriction=0.0, restitution=0.0)
-        c.changeDynamics(self.ground_id, -1, lateralFriction=config.friction, restitution=0.0)
+        configure_contacts(c, self.robot_id, self.ground_id, list(self.foot_links.values()),
+                           config)
         self.t_s = 0.0
         self.applied_tau_nm = np.zeros(desc.NUM_JOINTS)
         self.fallen = False

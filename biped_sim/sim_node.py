@@ -48,7 +48,8 @@ def config_from_params(p: dict) -> SimConfig:
         physics_dt_s=p['physics_dt_s'], control_period_s=p['control_period_s'],
         slope_sagittal_deg=p['slope_sagittal_deg'], slope_frontal_deg=p['slope_frontal_deg'],
         friction=p['friction'], fall_height_m=p['fall_height_m'], fall_tilt_deg=p['fall_tilt_deg'],
-        solver_iterations=p['solver_iterations'])
+        solver_iterations=p['solver_iterations'], sole_stiffness_n_m=p['sole_stiffness_n_m'],
+        sole_damping_n_s_m=p['sole_damping_n_s_m'])
 
 
 def scenario_from_params(p: dict):

@@ -26,6 +26,8 @@ biped_sim:
     hold_until_first_command: true
     fallback_effort_fraction: 0.3
     solver_iterations: 50       # Bullet's constraint-solver iterations per physics step
+    sole_stiffness_n_m: 0.0     # per sole contact point; 0: rigid (Bullet's default contact)
+    sole_damping_n_s_m: 0.0     # per sole contact point [N s/m]
     friction: 1.0
     fall_height_m: 0.55
     fall_tilt_deg: 45.0

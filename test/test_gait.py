@@ -136,18 +136,20 @@ def test_support_margin_of_known_points():
 
 
 def test_position_servo_playback_walks_all_ten_steps(walk):
-    # Issue 3's independent check: Bullet's own position servo, no project controller. The
-    # walk itself is met; the 3 cm RMS ZMP target is not (double support; README, "Open
-    # problems"), so the ZMP bound here only guards against a regression.
+    # Issue 3's independent check: Bullet's own position servo, no project controller, soles
+    # with a rubber sole's compliance (playback.PLAYBACK_SOLE). The walk is met; the 3 cm RMS
+    # ZMP target is missed by about 0.5 cm (README, "Open problems"): the bound here only
+    # guards against a regression (rigid soles give 8 cm).
     res = play_back(walk)
     assert res.fell_at_s is None
     assert res.steps_completed == 10
     assert res.distance_m >= 3.6
-    assert res.rms_zmp_error_m < 0.12
+    assert res.rms_zmp_error_m < 0.04
 
 
 @pytest.mark.parametrize('args', [['--servo-gain', '0'], ['--servo-gain', '1.5'],
-                                  ['--solver-iterations', '0'], ['--steps', '0']])
+                                  ['--solver-iterations', '0'], ['--steps', '0'],
+                                  ['--sole-stiffness', '-1'], ['--sole-damping', '-1']])
 def test_gait_command_refuses_bad_arguments(args, capsys):
     from biped_control.gait_cli import main
     with pytest.raises(SystemExit) as exc:

@@ -165,3 +165,24 @@ def test_a_deviation_never_starts_the_other_leg_inside_the_ground():
         assert np.allclose(sim.state().q_rad - q0, applied, atol=1e-9)
     finally:
         sim.close()
+
+
+def test_a_compliant_sole_sinks_by_its_load_over_its_stiffness():
+    # Four contact points per sole, each a spring of k [N/m]: standing on both soles, each point
+    # carries about m g / 8 and sinks by that over k (rigid contact: a few micrometres). The
+    # deepest point is measured, and the corners do not share the load exactly: 30 %.
+    from biped_sim.ground_clearance import penetration_m
+    depth = {}
+    for k in (0.0, 1e5):
+        sim = BipedPhysics(SimConfig(sole_stiffness_n_m=k, sole_damping_n_s_m=1e4))
+        try:
+            q_ref = standing_initial_state(0.0).q_rad
+            for _ in range(1000):          # 2 s at 2 ms
+                sim.step(pd(sim, q_ref))
+            assert not sim.state().fallen
+            depth[k] = -penetration_m(sim.client, sim.robot_id, sim.ground_id,
+                                      list(sim.foot_links.values()))
+        finally:
+            sim.close()
+    assert depth[0.0] < 1e-4
+    assert depth[1e5] == pytest.approx(70.0 * GRAVITY_M_S2 / 8 / 1e5, rel=0.3)
