@@ -25,7 +25,7 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
               "Iterations of Bullet's constraint solver per physics step (Bullet's default: "
               '50; stiff position servos need more).', 1, 5000),
     ParamSpec('sole_stiffness_n_m', 0.0, 'float',
-              'Stiffness of each sole contact point (0: rigid contact, Bullet\'s default) [N/m].',
+              "Stiffness of each sole contact point (0: rigid contact, Bullet's default) [N/m].",
               0.0, 1e9),
     ParamSpec('sole_damping_n_s_m', 0.0, 'float',
               'Damping of each sole contact point, with a stiffness [N s/m].', 0.0, 1e8),
