@@ -88,6 +88,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--sole-stiffness', type=float, metavar='N_PER_M',
                     help='--check-pybullet: per sole contact point, 0 = rigid (default: '
                          'playback.PLAYBACK_SOLE)')
+    ap.add_argument('--hold-reference', action='store_true',
+                    help='--check-pybullet: hold each 2 ms sample instead of interpolating the '
+                         'reference at every physics step')
     ap.add_argument('--sole-damping', type=float, metavar='N_S_PER_M',
                     help='--check-pybullet: per sole contact point (default: '
                          'playback.PLAYBACK_SOLE)')
@@ -125,8 +128,10 @@ def main(argv: Optional[List[str]] = None) -> int:
         config = playback_config(**overrides)
         print(f'playback: servo gain {args.servo_gain:g}, {config.solver_iterations} solver '
               f'iterations, sole contact points {config.sole_stiffness_n_m:g} N/m, '
-              f'{config.sole_damping_n_s_m:g} N s/m (0: rigid)')
-        res = play_back(gait, position_gain=args.servo_gain, config=config)
+              f'{config.sole_damping_n_s_m:g} N s/m (0: rigid), reference '
+              f"{'held per sample' if args.hold_reference else 'interpolated'}")
+        res = play_back(gait, position_gain=args.servo_gain, config=config,
+                        interpolate=not args.hold_reference)
         outcome = 'did not fall' if res.fell_at_s is None else f'fell at t = {res.fell_at_s:.2f} s'
         print(f'PyBullet position-servo playback: {outcome}, {res.steps_completed} of {p.steps} '
               f'steps, {res.distance_m:.2f} m, ZMP RMS error {res.rms_zmp_error_m * 100:.1f} cm '

@@ -11,9 +11,12 @@ iterations the stiff servos of 18 joints do not converge and the robot falls aft
 the check runs the solver with `PLAYBACK_SOLVER_ITERATIONS`. With rigid contacts, double
 support under stiff servos is a statically indeterminate closed chain (the robot rocks from the
 rear heel to the front toe), so by default the check gives the soles the compliance of a rubber
-sole (`PLAYBACK_SOLE`: per contact point, four per sole, about 12 MN/m per foot).
+sole (`PLAYBACK_SOLE`: per contact point, four per sole, about 12 MN/m per foot). The servo
+gets the nominal at every physics step (interpolated between the control-period samples).
+Sweep and reasoning: bench/RESULTS.md.
 """
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Optional
 
@@ -50,30 +53,48 @@ class PlaybackResult:
 
 
 def play_back(gait: NominalGait, position_gain: float = 0.05, velocity_gain: float = 1.0,
-              config: Optional[SimConfig] = None) -> PlaybackResult:
-    """Drive a fresh simulation along `gait` with Bullet's position servo; see the module doc."""
-    sim = BipedPhysics(config or playback_config())
+              config: Optional[SimConfig] = None, interpolate: bool = True) -> PlaybackResult:
+    """Drive a fresh simulation along `gait` with Bullet's position servo; see the module doc.
+
+    With `interpolate` the servo gets its reference at every physics step, the nominal (sampled
+    at the control period) interpolated linearly; without, each sample is held for a control
+    period (2 ms, i.e. two physics steps with the reference of the period's end).
+    """
+    config = config or playback_config()
+    if interpolate:
+        config = dataclasses.replace(config, control_period_s=config.physics_dt_s)
+    period = config.substeps * config.physics_dt_s
+    t = np.arange(1, int(round(gait.t[-1] / period)) + 1) * period
+    q_ref, qd_ref, zmp_ref = (_sample(gait.t, a, t) for a in (gait.q, gait.qd, gait.zmp_nominal))
+    stance = gait.stance[np.clip(np.searchsorted(gait.t, t - 1e-9), 0, gait.t.size - 1)]
+    sim = BipedPhysics(config)
     try:
         sim.reset(InitialState(q_rad=gait.q[0], qd_rad_s=gait.qd[0], anchor='mid'), t_s=0.0)
         zmp, fell = [], None
         start = sim.state().base_position_world_m.copy()
-        for k in range(1, gait.t.size):
-            sim.servo(gait.q[k], gait.qd[k], position_gain, velocity_gain)
+        for k in range(t.size):
+            sim.servo(q_ref[k], qd_ref[k], position_gain, velocity_gain)
             state = sim.state()
             zmp.append(measured_zmp_world_m(state))
             if state.fallen:
-                fell = float(gait.t[k])
+                fell = float(t[k])
                 break
         zmp = np.array(zmp)
-        err = zmp - gait.zmp_nominal[1:len(zmp) + 1]
-        double = gait.stance[1:len(zmp) + 1] == 0
+        n = len(zmp)
+        err = zmp - zmp_ref[:n]
+        double = stance[:n] == 0
         touchdowns = np.flatnonzero((gait.stance[1:] == 0) & (gait.stance[:-1] != 0)) + 1
-        done = int(np.sum(gait.t[touchdowns] <= gait.t[len(zmp)]))
+        done = int(np.sum(gait.t[touchdowns] <= t[n - 1] + 1e-9))
         return PlaybackResult(fell, done, float(state.base_position_world_m[0] - start[0]),
                               _rms_norm(err), _rms_norm(err[~double]), _rms_norm(err[double]),
                               zmp)
     finally:
         sim.close()
+
+
+def _sample(t_samples_s: np.ndarray, values: np.ndarray, t_s: np.ndarray) -> np.ndarray:
+    """Return the rows of `values` (one per sample time) linearly interpolated at `t_s`."""
+    return np.stack([np.interp(t_s, t_samples_s, col) for col in values.T], axis=1)
 
 
 def _rms_norm(err_m: np.ndarray) -> float:

@@ -136,15 +136,22 @@ def test_support_margin_of_known_points():
 
 
 def test_position_servo_playback_walks_all_ten_steps(walk):
-    # Issue 3's independent check: Bullet's own position servo, no project controller, soles
-    # with a rubber sole's compliance (playback.PLAYBACK_SOLE). The walk is met; the 3 cm RMS
-    # ZMP target is missed by about 0.5 cm (README, "Open problems"): the bound here only
-    # guards against a regression (rigid soles give 8 cm).
+    # Issue 3's independent check of the nominal: Bullet's own position servo, no project
+    # controller, soles with a rubber sole's compliance (playback.PLAYBACK_SOLE): all 10 steps
+    # and the sole-wrench ZMP within 3 cm RMS of the nominal.
     res = play_back(walk)
     assert res.fell_at_s is None
     assert res.steps_completed == 10
     assert res.distance_m >= 3.6
-    assert res.rms_zmp_error_m < 0.04
+    assert res.rms_zmp_error_m <= 0.03
+
+
+def test_playback_reference_is_the_nominal_at_every_physics_step():
+    from biped_control.playback import _sample
+    t = np.array([0.0, 0.002, 0.004])
+    values = np.array([[0.0, 1.0], [2.0, 3.0], [4.0, 7.0]])
+    out = _sample(t, values, np.array([0.001, 0.002, 0.003]))
+    assert np.allclose(out, [[1.0, 2.0], [2.0, 3.0], [3.0, 5.0]])
 
 
 @pytest.mark.parametrize('args', [['--servo-gain', '0'], ['--servo-gain', '1.5'],
