@@ -9,6 +9,7 @@ import argparse
 
 from biped_control.scenarios import build
 from biped_control.trials import run_trial
+from biped_sim.description import JOINT_NAMES
 import numpy as np
 
 SLOPE = (3.0, 2.0)
@@ -35,8 +36,9 @@ def main() -> None:
     ap.add_argument('--seeds', type=int, default=10)
     args = ap.parse_args()
     print('| case | ground | falls | distance [m] | RMS ZMP err x / y [cm] | max [cm] '
-          '| periods with scaled PD | errors < 0.5 deg within 0.3 s |')
-    print('| --- | --- | --- | --- | --- | --- | --- | --- |')
+          '| periods with scaled PD | errors < 0.5 deg within 0.3 s '
+          '| not fallen, a joint > 10 deg off at the end |')
+    print('| --- | --- | --- | --- | --- | --- | --- | --- | --- |')
     for name, slope in (('walk', (0.0, 0.0)), ('walk', SLOPE), ('paper_half_step', (0.0, 0.0)),
                         ('paper_half_step', SLOPE)):
         sc = build(name, slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
@@ -46,17 +48,24 @@ def main() -> None:
         ground = 'flat' if slope == (0.0, 0.0) else f'{slope[0]:g}/{slope[1]:g} deg'
         print(f'| {name} | {ground} | {int(log.fell_at_s is not None)}/1 | {dist:.2f} | '
               f'{rms[0] * 100:.2f} / {rms[1] * 100:.2f} | {worst * 100:.1f} | '
-              f'{log.feedback_scaled} of {len(log.t_s)} | |')
+              f'{log.feedback_scaled} of {len(log.t_s)} | | |')
     for dev in (0.5, 2.0, 10.0):
-        falls = settled = 0
+        falls = settled = astray = 0
+        worst = []
         for seed in range(args.seeds):
             sc = build('paper_half_step', seed=seed, deviation_max_deg=dev,
                        slope_sagittal_deg=SLOPE[0], slope_frontal_deg=SLOPE[1])
             log = run_trial(sc, SLOPE)
             falls += log.fell_at_s is not None
             settled += log.fell_at_s is None and settle_time(sc, log) <= 0.3
+            if log.fell_at_s is None:
+                end_err = np.degrees(np.abs(log.joint_error_rad[-1]))
+                if end_err.max() > 10.0:
+                    astray += 1
+                    worst.append(f'{JOINT_NAMES[int(np.argmax(end_err))]} {end_err.max():.0f}')
         print(f'| paper_half_step, deviations <= {dev:g} deg | 3/2 deg | {falls}/{args.seeds} '
-              f'| | | | | {settled}/{args.seeds} |')
+              f'| | | | | {settled}/{args.seeds} | {astray}/{args.seeds} '
+              f"{'(' + ', '.join(worst) + ' deg)' if worst else ''} |")
 
 
 if __name__ == '__main__':
