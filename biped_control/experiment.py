@@ -61,6 +61,7 @@ def aggregate(results: List[study.TrialResult]) -> dict:
             'rms_zmp_y_m': float(rms[:, 1].mean()) if len(rms) else None,
             'max_zmp_m': float(max(maxes)) if maxes else None,
             'falls': sum(r.fell for r in results), 'trials': len(results),
+            'ended_astray': sum(r.astray for r in results),
             'trials_with_zmp': int(len(rms)),
             'rms_joint_error_deg': (np.degrees(joints.mean(axis=0)).round(3).tolist()
                                     if len(joints) else None)}

@@ -23,6 +23,9 @@ import numpy as np
 import yaml
 
 CASES = ('tracking', 'fuzzy', 'garic')
+#: A trial that did not fall but ends its window with a joint further than this from its
+#: reference has not recovered either (the fall criteria do not see a folded swing leg).
+ASTRAY_DEG = 10.0
 
 
 @dataclass
@@ -42,11 +45,22 @@ class TrialResult:
     learning: np.ndarray              # (L, len(garic_trials.LOG_COLUMNS)); empty for tracking
     compensation_joints: Tuple[str, ...]
     recorder: Recorder
+    end_joint_error_rad: float = float('nan')   # largest |q0 - q| of any joint, window's end
 
     @property
     def fell(self) -> bool:
         """Return whether the robot fell during the trial."""
         return self.fell_at_s is not None
+
+    @property
+    def astray(self) -> bool:
+        """Return whether the trial did not fall but ended with a joint > ASTRAY_DEG off."""
+        return ended_astray(self.fell_at_s, self.end_joint_error_rad)
+
+
+def ended_astray(fell_at_s: Optional[float], end_joint_error_rad: float) -> bool:
+    """Return whether a trial that did not fall ended with a joint > `ASTRAY_DEG` off."""
+    return fell_at_s is None and bool(end_joint_error_rad > np.radians(ASTRAY_DEG))
 
 
 def load_rules(path: Optional[Path] = None) -> dict:
@@ -97,7 +111,8 @@ def measure(case: str, seed: int, sc: scenarios.Scenario, rec: Recorder,
     good = err[np.all(np.isfinite(err), axis=1)]
     stance = window_stance(sc)
     names, idx = compensation_joints(stance), comp.compensation_indices(stance)
-    jerr = np.array(rec.q_error_rad).reshape(-1, len(JOINT_NAMES))[mask][:, idx]
+    q_err = np.array(rec.q_error_rad).reshape(-1, len(JOINT_NAMES))[mask]
+    jerr = q_err[:, idx]
     base = np.array(rec.base_m).reshape(-1, 3)
     learning = rec.hook.log if rec.hook is not None else np.zeros((0, len(LOG_COLUMNS)))
     return TrialResult(
@@ -105,7 +120,8 @@ def measure(case: str, seed: int, sc: scenarios.Scenario, rec: Recorder,
         float(np.max(np.abs(good))) if len(good) else float('nan'), fell_at_s,
         np.sqrt(np.mean(jerr**2, axis=0)) if len(jerr) else np.full(6, np.nan),
         float(base[-1, 0] - base[0, 0]) if len(base) else 0.0,
-        t[mask], err, jerr, learning, tuple(names), rec)
+        t[mask], err, jerr, learning, tuple(names), rec,
+        float(np.max(np.abs(q_err[-1]))) if len(q_err) else float('nan'))
 
 
 def train_trial(compensator: comp.ZmpCompensator, sc: scenarios.Scenario,

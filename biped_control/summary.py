@@ -24,15 +24,17 @@ def markdown(summary: dict) -> str:
              f"Walks: {s['walk_steps']} steps. GARIC: {summary['weights']}. "
              f"Run time {summary['elapsed_s']:.0f} s.", '',
              '| case | mean RMS ZMP error x [cm] | y [cm] | max [cm] | falls / trials '
-             '| walk flat [m] | walk slope [m] |',
-             '| --- | --- | --- | --- | --- | --- | --- |']
+             '| ended astray | walk flat [m] | walk slope [m] |',
+             '| --- | --- | --- | --- | --- | --- | --- | --- |']
     for case, c in summary['cases'].items():
         lines.append(f"| {CASE_NAMES.get(case, case)} | {_cm(c['rms_zmp_x_m'])} | "
                      f"{_cm(c['rms_zmp_y_m'])} | {_cm(c['max_zmp_m'])} | "
-                     f"{c['falls']} / {c['trials']} | {_m(c.get('walk_distance_flat_m'))} | "
+                     f"{c['falls']} / {c['trials']} | {c.get('ended_astray', '-')} | "
+                     f"{_m(c.get('walk_distance_flat_m'))} | "
                      f"{_m(c.get('walk_distance_slope_m'))} |")
     lines += ['', "RMS over each trial's evaluated window up to a fall, averaged over the trials "
-              'that have ZMP samples in it; max over all trials.', '']
+              'that have ZMP samples in it; max over all trials. "Ended astray": did not fall but '
+              'ended the window with a joint more than 10 deg from its reference.', '']
     for run, by_case in summary['extra'].items():
         seeds = next(iter(by_case.values()), {}).get('seeds')
         lines += [f'## {run}', '']

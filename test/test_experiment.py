@@ -31,8 +31,16 @@ def test_quick_run_writes_every_figure_and_the_summary(quick_report, capsys):
     for case in study.CASES:
         assert KEYS <= set(summary['cases'][case])
         assert summary['cases'][case]['trials'] == Settings.quick().eval_seeds
+        c = summary['cases'][case]
+        assert 0 <= c['ended_astray'] <= c['trials'] - c['falls']
     md = (quick_report / 'summary.md').read_text()
-    assert '(ii-b) tracking + trained GARIC' in md
+    assert '(ii-b) tracking + trained GARIC' in md and 'ended astray' in md
+
+
+def test_a_trial_that_falls_is_not_astray_and_ten_degrees_is_the_line():
+    assert study.ended_astray(None, np.radians(10.5))
+    assert not study.ended_astray(None, np.radians(9.5))
+    assert not study.ended_astray(1.2, np.radians(80.0))
 
 
 def test_summary_numbers_match_the_bags(quick_report):
