@@ -19,12 +19,13 @@ from biped_control.tracking_node import TrackingNode
 from biped_control.zmp_node import ZmpEstimatorNode
 from biped_sim import topics
 from biped_sim.harness import GraphHarness, keep_dds_local
+from biped_sim.physics import SimConfig
 from biped_sim.ros_messages import stamp_ns
 from biped_sim.sim_node import SimNode
 from sensor_msgs.msg import JointState
 
 NODES = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'torque_mux')
-CONTROL_PERIOD_S = 0.002
+CONTROL_PERIOD_S = SimConfig().control_period_s    # the node's default, config/biped.yaml
 
 
 def in_process(seconds: float) -> float:

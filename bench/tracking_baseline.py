@@ -8,6 +8,7 @@ Runs the in-process trial loop (biped_control.trials, no ROS) and prints a Markd
 import argparse
 
 from biped_control.scenarios import build
+from biped_control.study import ASTRAY_DEG, ended_astray
 from biped_control.trials import run_trial
 from biped_sim.description import JOINT_NAMES
 import numpy as np
@@ -37,7 +38,7 @@ def main() -> None:
     args = ap.parse_args()
     print('| case | ground | falls | distance [m] | RMS ZMP err x / y [cm] | max [cm] '
           '| periods with scaled PD | errors < 0.5 deg within 0.3 s '
-          '| not fallen, a joint > 10 deg off at the end |')
+          f'| not fallen, a joint > {ASTRAY_DEG:g} deg off at the end |')
     print('| --- | --- | --- | --- | --- | --- | --- | --- | --- |')
     for name, slope in (('walk', (0.0, 0.0)), ('walk', SLOPE), ('paper_half_step', (0.0, 0.0)),
                         ('paper_half_step', SLOPE)):
@@ -58,11 +59,10 @@ def main() -> None:
             log = run_trial(sc, SLOPE)
             falls += log.fell_at_s is not None
             settled += log.fell_at_s is None and settle_time(sc, log) <= 0.3
-            if log.fell_at_s is None:
-                end_err = np.degrees(np.abs(log.joint_error_rad[-1]))
-                if end_err.max() > 10.0:
-                    astray += 1
-                    worst.append(f'{JOINT_NAMES[int(np.argmax(end_err))]} {end_err.max():.0f}')
+            end_err = np.degrees(np.abs(log.joint_error_rad[-1]))
+            if ended_astray(log.fell_at_s, np.radians(end_err.max())):
+                astray += 1
+                worst.append(f'{JOINT_NAMES[int(np.argmax(end_err))]} {end_err.max():.0f}')
         print(f'| paper_half_step, deviations <= {dev:g} deg | 3/2 deg | {falls}/{args.seeds} '
               f'| | | | | {settled}/{args.seeds} | {astray}/{args.seeds} '
               f"{'(' + ', '.join(worst) + ' deg)' if worst else ''} |")

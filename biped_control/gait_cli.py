@@ -80,24 +80,25 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--plot', help='write a PNG of the ZMP, CoM and joint angles')
     ap.add_argument('--check-pybullet', action='store_true',
                     help="play the gait back open loop with Bullet's position servo")
-    ap.add_argument('--servo-gain', type=float, default=0.05, metavar='G',
-                    help="--check-pybullet: Bullet's positionGain (per physics step)")
+    ap.add_argument('--servo-gain', type=float, metavar='G',
+                    help="--check-pybullet: Bullet's positionGain, per physics step (default: "
+                         'playback.PLAYBACK_SERVO_GAIN)')
     ap.add_argument('--solver-iterations', type=int, metavar='N',
                     help="--check-pybullet: Bullet's solver iterations (default: "
                          'playback.PLAYBACK_SOLVER_ITERATIONS)')
     ap.add_argument('--sole-stiffness', type=float, metavar='N_PER_M',
                     help='--check-pybullet: per sole contact point, 0 = rigid (default: '
                          'playback.PLAYBACK_SOLE)')
-    ap.add_argument('--hold-reference', action='store_true',
-                    help='--check-pybullet: hold each 2 ms sample instead of interpolating the '
-                         'reference at every physics step')
     ap.add_argument('--sole-damping', type=float, metavar='N_S_PER_M',
                     help='--check-pybullet: per sole contact point (default: '
                          'playback.PLAYBACK_SOLE)')
+    ap.add_argument('--hold-reference', action='store_true',
+                    help='--check-pybullet: hold each 2 ms sample instead of interpolating the '
+                         'reference at every physics step')
     args = ap.parse_args(argv)
     if args.steps < 1:
         ap.error('--steps must be at least 1')
-    if not 0.0 < args.servo_gain <= 1.0:
+    if args.servo_gain is not None and not 0.0 < args.servo_gain <= 1.0:
         ap.error('--servo-gain must be in (0, 1]')
     if args.solver_iterations is not None and args.solver_iterations < 1:
         ap.error('--solver-iterations must be at least 1')
@@ -120,17 +121,18 @@ def main(argv: Optional[List[str]] = None) -> int:
         plot(gait, args.plot)
         print(f'wrote {args.plot}')
     if args.check_pybullet:
-        from biped_control.playback import play_back, playback_config
+        from biped_control.playback import play_back, PLAYBACK_SERVO_GAIN, playback_config
+        gain = PLAYBACK_SERVO_GAIN if args.servo_gain is None else args.servo_gain
         overrides = {k: v for k, v in (('solver_iterations', args.solver_iterations),
                                        ('sole_stiffness_n_m', args.sole_stiffness),
                                        ('sole_damping_n_s_m', args.sole_damping))
                      if v is not None}
         config = playback_config(**overrides)
-        print(f'playback: servo gain {args.servo_gain:g}, {config.solver_iterations} solver '
+        print(f'playback: servo gain {gain:g}, {config.solver_iterations} solver '
               f'iterations, sole contact points {config.sole_stiffness_n_m:g} N/m, '
               f'{config.sole_damping_n_s_m:g} N s/m (0: rigid), reference '
               f"{'held per sample' if args.hold_reference else 'interpolated'}")
-        res = play_back(gait, position_gain=args.servo_gain, config=config,
+        res = play_back(gait, position_gain=gain, config=config,
                         interpolate=not args.hold_reference)
         outcome = 'did not fall' if res.fell_at_s is None else f'fell at t = {res.fell_at_s:.2f} s'
         print(f'PyBullet position-servo playback: {outcome}, {res.steps_completed} of {p.steps} '

@@ -25,6 +25,7 @@ from biped_sim.physics import BipedPhysics, InitialState, SimConfig
 from biped_sim.sole_wrench import measured_zmp_world_m
 import numpy as np
 
+PLAYBACK_SERVO_GAIN = 0.05          # Bullet's positionGain, per physics step
 PLAYBACK_SOLVER_ITERATIONS = 500
 PLAYBACK_SOLE = {'sole_stiffness_n_m': 3e6, 'sole_damping_n_s_m': 3e4}
 
@@ -52,7 +53,8 @@ class PlaybackResult:
     zmp_measured: np.ndarray
 
 
-def play_back(gait: NominalGait, position_gain: float = 0.05, velocity_gain: float = 1.0,
+def play_back(gait: NominalGait, position_gain: float = PLAYBACK_SERVO_GAIN,
+              velocity_gain: float = 1.0,
               config: Optional[SimConfig] = None, interpolate: bool = True) -> PlaybackResult:
     """Drive a fresh simulation along `gait` with Bullet's position servo; see the module doc.
 

@@ -2,6 +2,8 @@
 
 from typing import Optional
 
+from biped_control.study import ASTRAY_DEG
+
 CASE_NAMES = {'tracking': '(i) tracking only', 'fuzzy': '(ii-a) tracking + fuzzy, no learning',
               'garic': '(ii-b) tracking + trained GARIC'}
 
@@ -34,7 +36,8 @@ def markdown(summary: dict) -> str:
                      f"{_m(c.get('walk_distance_slope_m'))} |")
     lines += ['', "RMS over each trial's evaluated window up to a fall, averaged over the trials "
               'that have ZMP samples in it; max over all trials. "Ended astray": did not fall but '
-              'ended the window with a joint more than 10 deg from its reference.', '']
+              f'ended the window with a joint more than {ASTRAY_DEG:g} deg from its '
+              'reference.', '']
     for run, by_case in summary['extra'].items():
         seeds = next(iter(by_case.values()), {}).get('seeds')
         lines += [f'## {run}', '']
