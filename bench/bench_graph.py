@@ -3,8 +3,10 @@
     .venv/bin/python bench/bench_graph.py [--seconds 9.5]
 
 In-process (one executor, lockstep) and as four separate processes over DDS on loopback, once
-per executor (the shared `executor` parameter). For the separate processes it also prints each
-process's CPU time per 2 ms control period (from /proc, Linux).
+per executor (the shared `executor` parameter) and simulator stepping (`lockstep`, `realtime`).
+For the separate processes it also prints each process's CPU time per 2 ms control period (from
+/proc, Linux), whether the robot was still upright at the end (the 10-step walk), and, for
+realtime stepping, how old the applied commands were (the simulator's diagnostics).
 """
 
 import argparse
@@ -21,11 +23,14 @@ from biped_sim import topics
 from biped_sim.harness import GraphHarness, keep_dds_local
 from biped_sim.physics import SimConfig
 from biped_sim.ros_messages import stamp_ns
-from biped_sim.sim_node import SimNode
+from biped_sim.sim_node import DIAGNOSTIC_NAME, SimNode
+from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
 
 NODES = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'torque_mux')
 CONTROL_PERIOD_S = SimConfig().control_period_s    # the node's default, config/biped.yaml
+REALTIME_TIMEOUT_S = 0.02     # realtime stepping: a command 10 periods old is stale [s]
+AGES = ('0', '1', '2+')
 
 
 def in_process(seconds: float) -> float:
@@ -40,6 +45,12 @@ def in_process(seconds: float) -> float:
         return (sim.t_ns - s0) * 1e-9 / (time.perf_counter() - t0)
 
 
+def _keep_sim_status(msg: DiagnosticArray, into: Dict[str, str]) -> None:
+    for status in msg.status:
+        if status.name == DIAGNOSTIC_NAME:
+            into.update({kv.key: kv.value for kv in status.values})
+
+
 def _cpu_s(pid: int) -> float:
     """Return the user + system CPU time of process `pid` [s]."""
     with open(f'/proc/{pid}/stat', encoding='ascii') as f:
@@ -47,20 +58,27 @@ def _cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
-def separate_processes(seconds: float, executor: str) -> Tuple[float, Dict[str, float]]:
-    """Return the real-time factor and each process's CPU ms per control period."""
+def separate_processes(seconds: float, executor: str, stepping: str
+                       ) -> Tuple[float, Dict[str, float], Dict[str, str]]:
+    """Return the real-time factor, each process's CPU ms per period, the sim's diagnostics."""
     keep_dds_local()
     exe = os.path.dirname(sys.executable)
+    sim_args = ['-p', f'stepping:={stepping}']
+    if stepping == 'realtime':
+        sim_args += ['-p', f'command_timeout_s:={REALTIME_TIMEOUT_S}']
     procs = [subprocess.Popen([os.path.join(exe, n), '--ros-args', '-p',
-                               f'executor:={executor}'],
+                               f'executor:={executor}'] + (sim_args if n == 'biped_sim' else []),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
              for n in NODES]
     try:
         with GraphHarness() as h:
-            stamps = []
-            h.helper('bench_observer').create_subscription(
+            stamps, diag = [], {}
+            observer = h.helper('bench_observer')
+            observer.create_subscription(
                 JointState, topics.JOINT_STATES,
                 lambda m: stamps.append((time.perf_counter(), stamp_ns(m.header.stamp))), 100)
+            observer.create_subscription(DiagnosticArray, topics.DIAGNOSTICS,
+                                         lambda m: _keep_sim_status(m, diag), 10)
             h.spin_until(lambda: stamps and stamps[-1][1] > 0.5e9, 120)
             w0, s0 = stamps[-1]
             c0 = [_cpu_s(p.pid) for p in procs]
@@ -69,7 +87,8 @@ def separate_processes(seconds: float, executor: str) -> Tuple[float, Dict[str, 
             c1 = [_cpu_s(p.pid) for p in procs]
             periods = (s1 - s0) * 1e-9 / CONTROL_PERIOD_S
             cpu = {n: (b - a) / periods * 1e3 for n, a, b in zip(NODES, c0, c1)}
-            return (s1 - s0) * 1e-9 / (w1 - w0), cpu
+            h.spin_for(1.5)                      # one more diagnostics message
+            return (s1 - s0) * 1e-9 / (w1 - w0), cpu, diag
     finally:
         for p in procs:
             p.terminate()
@@ -86,11 +105,19 @@ def main() -> None:
     ap.add_argument('--seconds', type=float, default=9.5)
     args = ap.parse_args()
     print(f'in-process graph (4 nodes, one executor): {in_process(args.seconds):.2f}x real time')
-    for executor in ('single_threaded', 'events'):
-        rtf, cpu = separate_processes(args.seconds, executor)
-        per = ', '.join(f'{n} {ms:.2f}' for n, ms in cpu.items())
-        print(f'separate processes (4, DDS on loopback, executor {executor}): {rtf:.2f}x real '
-              f'time; CPU ms per control period: {per}')
+    for stepping in ('lockstep', 'realtime'):
+        for executor in ('single_threaded', 'events'):
+            rtf, cpu, diag = separate_processes(args.seconds, executor, stepping)
+            per = ', '.join(f'{n} {ms:.2f}' for n, ms in cpu.items())
+            print(f'separate processes (4, DDS on loopback, {stepping} stepping, executor '
+                  f'{executor}): {rtf:.2f}x real time; fallen: {diag.get("fallen", "?")}; '
+                  f'CPU ms per control period: {per}')
+            if stepping == 'realtime':
+                ages = [int(diag.get(f'applied_command_age_{a}_periods', 0)) for a in AGES]
+                shares = ', '.join(f'{a}: {100 * n / max(1, sum(ages)):.0f} %'
+                                   for a, n in zip(AGES, ages))
+                print(f'    applied commands by age in control periods: {shares}; fallback '
+                      f'steps {diag.get("fallback_steps", "?")}')
 
 
 if __name__ == '__main__':

@@ -31,6 +31,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_srvs.srv import Trigger
 
 DIAGNOSTIC_NAME = 'biped_sim: safety'
+HOLD_REPUBLISH_S = 0.05     # how often a held state is republished while waiting [s, wall]
 
 
 def config_from_params(p: dict) -> SimConfig:
@@ -128,6 +129,9 @@ class SimNode(Node):
         self.reported_fall = False
         self.held_tau: Optional[np.ndarray] = None
         self.held_stamp_ns = -1
+        # Realtime: the age of each applied command in control periods (0: it answers the state
+        # being stepped, 1: the one before, as when the controllers need more than a period).
+        self.command_age_counts = {'0': 0, '1': 0, '2+': 0}
         self.episode_start_ns = 0
         self.deviation_pending = self._has_scheduled_deviation()
         self.physics.reset(self.initial, t_s=0.0)
@@ -198,6 +202,8 @@ class SimNode(Node):
             self.held_tau, self.held_stamp_ns = tau, stamp
 
     def _watchdog(self) -> None:
+        if not self.context.ok():
+            return
         if self.state_deferred:
             self.state_deferred = False
             self._publish_state()
@@ -214,10 +220,22 @@ class SimNode(Node):
         self._advance(None)
 
     def _realtime_tick(self) -> None:
+        if not self.context.ok():       # shutting down (SIGINT/SIGTERM): publish nothing more
+            return
+        if not self.any_command and self.p['hold_until_first_command']:
+            # As in lockstep: wait, unstepped, for the controllers to start answering.
+            if (self.state_deferred
+                    or time.monotonic() - self.published_wall_s >= HOLD_REPUBLISH_S):
+                self.state_deferred = False
+                self._publish_state()
+            return
         self.state_deferred = False
         fresh = (self.held_tau is not None
                  and self.t_ns - self.held_stamp_ns <= rm.seconds_to_ns(self.timeout_s))
-        if not fresh and self.any_command:
+        if fresh:
+            age = (self.t_ns - self.held_stamp_ns) // self.period_ns
+            self.command_age_counts['2+' if age >= 2 else str(age)] += 1
+        elif self.any_command:
             self.get_logger().warning('torque command stale: braking the joints',
                                       throttle_duration_sec=1.0)
         self._advance(self.held_tau if fresh else None)
@@ -253,6 +271,9 @@ class SimNode(Node):
             warnings.append(f'{rejected} malformed commands rejected')
         extra = {'fallen': str(self.physics.fallen).lower(),
                  'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'stepping': self.p['stepping']}
+        if not self.lockstep:
+            extra.update({f'applied_command_age_{k}_periods': str(n)
+                          for k, n in self.command_age_counts.items()})
         self.pub_diag.publish(rm.diagnostics_msg(self.t_ns, DIAGNOSTIC_NAME, c, extra, warnings))
 
     def destroy_node(self) -> None:

@@ -16,8 +16,8 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
               'lockstep: wall time to wait for a command before the safe fallback; realtime: '
               'age in sim time after which the held command is stale [s].', 1e-3, 60.0),
     ParamSpec('hold_until_first_command', True, 'bool',
-              'lockstep: republish the initial state, without stepping, until a first command '
-              'arrives (so a sim started before its controllers does not fall).'),
+              'Republish the initial state, without stepping, until a first command arrives '
+              '(so a sim started before its controllers does not fall); both steppings.'),
     ParamSpec('fallback_effort_fraction', 0.3, 'float',
               'Safe fallback: each joint is braked towards zero velocity with at most this '
               'fraction of its effort limit.', 0.0, 1.0),

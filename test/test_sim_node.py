@@ -195,10 +195,14 @@ def test_a_missing_command_brakes_the_joints_within_one_timeout(harness):
     harness.executor.add_node(pd)
 
 
-def test_held_initial_state_waits_for_the_first_command(harness):
-    sim = harness.add(SimNode, {'command_timeout_s': 0.05})
+@pytest.mark.parametrize('stepping', ['lockstep', 'realtime'])
+def test_held_initial_state_waits_for_the_first_command(harness, stepping):
+    sim = harness.add(SimNode, {'command_timeout_s': 0.05, 'stepping': stepping})
+    log = TopicLog(harness.helper(), {topics.JOINT_STATES: JointState}, depth=1000)
     harness.spin_for(0.3)
     assert sim.t_ns == 0 and sim.gate.counters['fallback_steps'] == 0
+    held = log.messages[topics.JOINT_STATES]
+    assert held and all(stamp_ns(m.header.stamp) == 0 for m in held)   # republished, unstepped
 
 
 def test_reset_service_restores_the_initial_state_and_time_moves_on(harness):
@@ -222,6 +226,9 @@ def test_realtime_mode_holds_the_command_and_brakes_when_it_goes_stale(harness):
     pd = harness.add(PDHoldNode)
     assert harness.spin_until(lambda: sim.t_ns >= 0.2 * SECOND_NS, 30)
     assert pd.answered > 0 and sim.gate.counters['accepted'] > 0
+    # In one executor the answer comes before the next tick: nearly every command is current.
+    ages = sim.command_age_counts
+    assert ages['0'] > 0.5 * sum(ages.values())
     harness.executor.remove_node(pd)
     before = sim.gate.counters['fallback_steps']
     t_stop = sim.t_ns
