@@ -66,14 +66,20 @@ def rule_base(config: dict, variant: str) -> RuleBase:
 
 
 def run_seed(config: dict, variant: str, seed: int, max_trials: int, learning: bool = True,
-             success_steps: int = 100_000, rates: Optional[dict] = None) -> Result:
+             success_steps: int = 100_000, rates: Optional[dict] = None,
+             explore: Optional[bool] = None) -> Result:
     """Run trials until one balances `success_steps` or `max_trials` failures happen.
 
     `rates` overrides entries of the configured rates (unknown names raise TypeError).
+    `explore` switches the SAM's exploration (default: on exactly when learning). Without it
+    the cart-pole starts at rest in an equilibrium of any rule base, so a frozen controller
+    is only put to the test with the exploration it would learn under.
     """
     agent = Garic(rule_base(config, variant), n_critic_inputs=4,
                   rates=Rates(**{**config.get('rates', {}), **(rates or {})}), seed=seed,
                   learning=learning)
+    if explore is not None:
+        agent.explore = explore
     lengths = []
     for trial in range(max_trials + 1):
         state = np.zeros(4)

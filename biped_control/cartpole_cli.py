@@ -1,7 +1,8 @@
 """``biped_cartpole``: GARIC on the cart-pole, trials needed to balance per seed.
 
 Usage: ``biped_cartpole [--seeds N] [--max-trials M] [--rules paper|weak|biased]
-[--no-learning] [--success-steps S] [--rate NAME=VALUE ...] [--config FILE]``. Prints one line
+[--weak-scale X] [--no-learning [--explore]] [--success-steps S] [--rate NAME=VALUE ...]
+[--config FILE]``. Prints one line
 per seed, then a JSON line with the per-seed trial counts (null where a seed never balanced).
 """
 
@@ -24,6 +25,11 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--max-trials', type=int, default=100)
     ap.add_argument('--rules', choices=RULE_VARIANTS, default='paper')
     ap.add_argument('--no-learning', action='store_true')
+    ap.add_argument('--explore', action='store_true',
+                    help="with --no-learning: keep the SAM's exploration (the same stochastic "
+                    'controller, frozen); without it the frozen controller is deterministic')
+    ap.add_argument('--weak-scale', type=float, default=None,
+                    help="the weak variant's consequent scale (default: weak_scale of the config)")
     ap.add_argument('--success-steps', type=int, default=100_000)
     ap.add_argument('--rate', action='append', default=[], metavar='NAME=VALUE',
                     help='override one of the configured rates (e.g. eta=0.1); repeatable')
@@ -42,17 +48,22 @@ def main(argv: Optional[List[str]] = None) -> int:
     if not args.config.is_file():
         ap.error(f'no rule-base file {args.config} (installed under share/biped_garic/config)')
     config = yaml.safe_load(args.config.read_text(encoding='utf-8'))
+    if args.weak_scale is not None:
+        if not 0.0 < args.weak_scale <= 1.0:
+            ap.error(f'--weak-scale {args.weak_scale}: expected a scale in (0, 1]')
+        config['weak_scale'] = args.weak_scale
     counts = {}
     for seed in range(args.seeds):
         res = run_seed(config, args.rules, seed, args.max_trials, not args.no_learning,
-                       args.success_steps, rates)
+                       args.success_steps, rates, True if args.explore else None)
         counts[seed] = res.trials_to_balance
         outcome = (f'balanced after {res.trials_to_balance} failed trials'
                    if res.trials_to_balance is not None
                    else f'not balanced in {args.max_trials + 1} trials')
         print(f'seed {seed}: {outcome} (longest trial {max(res.steps_per_trial)} steps)',
               flush=True)
-    print(json.dumps({'rules': args.rules, 'learning': not args.no_learning, 'rates': rates,
+    print(json.dumps({'rules': args.rules, 'learning': not args.no_learning,
+                      'explore': args.explore or not args.no_learning, 'rates': rates,
                       'trials_to_balance': counts}))
     return 0
 

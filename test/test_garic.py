@@ -123,8 +123,21 @@ def test_the_cartpole_command_reports_per_seed_counts(capsys):
                  '--no-learning']) == 0
     out = capsys.readouterr().out.strip().splitlines()
     assert out[0].startswith('seed 0: balanced after 0 failed trials')
-    assert json.loads(out[-1]) == {'rules': 'paper', 'learning': False, 'rates': {},
-                                   'trials_to_balance': {'0': 0, '1': 0}}
+    assert json.loads(out[-1]) == {'rules': 'paper', 'learning': False, 'explore': False,
+                                   'rates': {}, 'trials_to_balance': {'0': 0, '1': 0}}
+
+
+def test_a_frozen_controller_with_exploration_is_the_fair_baseline():
+    # At rest the cart-pole is an equilibrium of any rule base: only the SAM's noise tests it.
+    half = {**CONFIG, 'weak_scale': 0.5}
+    still = cartpole.run_seed(half, 'weak', seed=0, max_trials=0, learning=False,
+                              success_steps=5000)
+    noisy = cartpole.run_seed(half, 'weak', seed=0, max_trials=0, learning=False,
+                              success_steps=5000, explore=True)
+    paper = cartpole.run_seed(CONFIG, 'paper', seed=0, max_trials=0, learning=False,
+                              success_steps=5000, explore=True)
+    assert still.trials_to_balance == 0 and noisy.trials_to_balance is None
+    assert paper.trials_to_balance == 0
 
 
 def test_the_biased_rule_base_keeps_the_pole_up_but_loses_the_cart():
