@@ -1,4 +1,4 @@
-"""Does GARIC's estimate sign(dv/dF) carry the direction the ASN should move? (cart-pole)
+"""Cart-pole: does GARIC's estimate sign(dv/dF) carry the direction the ASN should move.
 
     .venv/bin/python bench/garic_sign_estimate.py [--trials 60] [--seed 0]
 
