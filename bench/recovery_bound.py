@@ -75,7 +75,8 @@ def main() -> None:
                       lipm_recoverable_m(omega, args.horizon, width_m / 2)])
     print(f'stance {stance}, CoM {100 * height_m:.1f} cm above the sole, omega {omega:.2f} rad/s; '
           f'sole {100 * length_m:.0f} x {100 * width_m:.0f} cm; largest CoM error the LIPM '
-          f'undoes within {args.horizon:g} s: x {100 * bound[0]:.2f} cm, y {100 * bound[1]:.2f} cm')
+          f'undoes within {args.horizon:g} s: x {100 * bound[0]:.2f} cm, '
+          f'y {100 * bound[1]:.2f} cm')
     for deviation_deg in (0.5, 2.0, 10.0):
         shifts = []
         for seed in range(args.seeds):
