@@ -51,20 +51,22 @@ def main() -> None:
               f'{rms[0] * 100:.2f} / {rms[1] * 100:.2f} | {worst * 100:.1f} | '
               f'{log.feedback_scaled} of {len(log.t_s)} | | |')
     for dev in (0.5, 2.0, 10.0):
-        falls = settled = astray = 0
-        worst = []
+        falls = astray = 0
+        worst, settled = [], []
         for seed in range(args.seeds):
             sc = build('paper_half_step', seed=seed, deviation_max_deg=dev,
                        slope_sagittal_deg=SLOPE[0], slope_frontal_deg=SLOPE[1])
             log = run_trial(sc, SLOPE)
             falls += log.fell_at_s is not None
-            settled += log.fell_at_s is None and settle_time(sc, log) <= 0.3
+            if log.fell_at_s is None and settle_time(sc, log) <= 0.3:
+                settled.append(str(seed))
             end_err = np.degrees(np.abs(log.joint_error_rad[-1]))
             if ended_astray(log.fell_at_s, np.radians(end_err.max())):
                 astray += 1
                 worst.append(f'{JOINT_NAMES[int(np.argmax(end_err))]} {end_err.max():.0f}')
         print(f'| paper_half_step, deviations <= {dev:g} deg | 3/2 deg | {falls}/{args.seeds} '
-              f'| | | | | {settled}/{args.seeds} | {astray}/{args.seeds} '
+              f"| | | | | {len(settled)}/{args.seeds} (seeds {', '.join(settled) or 'none'}) "
+              f'| {astray}/{args.seeds} '
               f"{'(' + ', '.join(worst) + ' deg)' if worst else ''} |")
 
 
