@@ -22,13 +22,12 @@ from biped_control.zmp_node import ZmpEstimatorNode
 from biped_sim import topics
 from biped_sim.harness import GraphHarness, keep_dds_local
 from biped_sim.physics import SimConfig
-from biped_sim.ros_messages import stamp_ns
 from biped_sim.sim_node import DIAGNOSTIC_NAME, SimNode
 from diagnostic_msgs.msg import DiagnosticArray
-from sensor_msgs.msg import JointState
 
 NODES = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'torque_mux')
 CONTROL_PERIOD_S = SimConfig().control_period_s    # the node's default, config/biped.yaml
+DIAG_PERIOD_S = 0.2          # the simulator's diagnostics period during the bench [s, wall]
 REALTIME_TIMEOUT_S = 0.02     # realtime stepping: a command 10 periods old is stale [s]
 AGES = ('0', '1', '2+')
 
@@ -45,10 +44,14 @@ def in_process(seconds: float) -> float:
         return (sim.t_ns - s0) * 1e-9 / (time.perf_counter() - t0)
 
 
-def _keep_sim_status(msg: DiagnosticArray, into: Dict[str, str]) -> None:
+def _keep_sim_status(msg: DiagnosticArray, into: Dict[str, str]) -> bool:
+    """Copy the simulator's key-values into `into`; return whether `msg` had them."""
+    found = False
     for status in msg.status:
         if status.name == DIAGNOSTIC_NAME:
             into.update({kv.key: kv.value for kv in status.values})
+            found = True
+    return found
 
 
 def _cpu_s(pid: int) -> float:
@@ -63,7 +66,9 @@ def separate_processes(seconds: float, executor: str, stepping: str
     """Return the real-time factor, each process's CPU ms per period, the sim's diagnostics."""
     keep_dds_local()
     exe = os.path.dirname(sys.executable)
-    sim_args = ['-p', f'stepping:={stepping}']
+    # The observer listens to the simulator's diagnostics only (5 Hz here): a 500 Hz
+    # subscription of its own would take CPU from the graph it measures.
+    sim_args = ['-p', f'stepping:={stepping}', '-p', f'diagnostics_period_s:={DIAG_PERIOD_S}']
     if stepping == 'realtime':
         sim_args += ['-p', f'command_timeout_s:={REALTIME_TIMEOUT_S}']
     procs = [subprocess.Popen([os.path.join(exe, n), '--ros-args', '-p',
@@ -72,23 +77,23 @@ def separate_processes(seconds: float, executor: str, stepping: str
              for n in NODES]
     try:
         with GraphHarness() as h:
-            stamps, diag = [], {}
-            observer = h.helper('bench_observer')
-            observer.create_subscription(
-                JointState, topics.JOINT_STATES,
-                lambda m: stamps.append((time.perf_counter(), stamp_ns(m.header.stamp))), 100)
-            observer.create_subscription(DiagnosticArray, topics.DIAGNOSTICS,
-                                         lambda m: _keep_sim_status(m, diag), 10)
-            h.spin_until(lambda: stamps and stamps[-1][1] > 0.5e9, 120)
-            w0, s0 = stamps[-1]
+            samples, diag = [], {}
+
+            def on_diagnostics(msg: DiagnosticArray) -> None:
+                if _keep_sim_status(msg, diag):
+                    samples.append((time.perf_counter(), float(diag['sim_time_s'])))
+
+            h.helper('bench_observer').create_subscription(
+                DiagnosticArray, topics.DIAGNOSTICS, on_diagnostics, 10)
+            h.spin_until(lambda: samples and samples[-1][1] > 0.5, 120)
+            w0, s0 = samples[-1]
             c0 = [_cpu_s(p.pid) for p in procs]
-            h.spin_until(lambda: stamps[-1][1] >= seconds * 1e9, 600)
-            w1, s1 = stamps[-1]
+            h.spin_until(lambda: samples[-1][1] >= seconds, 600)
+            w1, s1 = samples[-1]
             c1 = [_cpu_s(p.pid) for p in procs]
-            periods = (s1 - s0) * 1e-9 / CONTROL_PERIOD_S
+            periods = (s1 - s0) / CONTROL_PERIOD_S
             cpu = {n: (b - a) / periods * 1e3 for n, a, b in zip(NODES, c0, c1)}
-            h.spin_for(1.5)                      # one more diagnostics message
-            return (s1 - s0) * 1e-9 / (w1 - w0), cpu, diag
+            return (s1 - s0) / (w1 - w0), cpu, diag
     finally:
         for p in procs:
             p.terminate()
