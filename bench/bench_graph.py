@@ -24,6 +24,7 @@ from biped_sim.harness import GraphHarness, keep_dds_local
 from biped_sim.physics import SimConfig
 from biped_sim.sim_node import DIAGNOSTIC_NAME, SimNode
 from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
 
 NODES = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'torque_mux')
 CONTROL_PERIOD_S = SimConfig().control_period_s    # the node's default, config/biped.yaml
@@ -93,6 +94,13 @@ def separate_processes(seconds: float, executor: str, stepping: str
             c1 = [_cpu_s(p.pid) for p in procs]
             periods = (s1 - s0) / CONTROL_PERIOD_S
             cpu = {n: (b - a) / periods * 1e3 for n, a, b in zip(NODES, c0, c1)}
+            # Where the robot is now: one ground-truth message, subscribed only after the run.
+            odom = []
+            h.helper('bench_odom').create_subscription(
+                Odometry, topics.GROUND_TRUTH_ODOM, lambda m: odom.append(m.pose.pose.position),
+                1)
+            h.spin_until(lambda: odom, 10)
+            diag['x_m'] = f'{odom[0].x:.2f}' if odom else '?'
             return (s1 - s0) / (w1 - w0), cpu, diag
     finally:
         for p in procs:
@@ -115,14 +123,16 @@ def main() -> None:
             rtf, cpu, diag = separate_processes(args.seconds, executor, stepping)
             per = ', '.join(f'{n} {ms:.2f}' for n, ms in cpu.items())
             print(f'separate processes (4, DDS on loopback, {stepping} stepping, executor '
-                  f'{executor}): {rtf:.2f}x real time; fallen: {diag.get("fallen", "?")}; '
+                  f'{executor}): {rtf:.2f}x real time; fallen: {diag.get("fallen", "?")}, '
+                  f'x = {diag.get("x_m", "?")} m at {args.seconds:g} s; '
                   f'CPU ms per control period: {per}')
             if stepping == 'realtime':
                 ages = [int(diag.get(f'applied_command_age_{a}_periods', 0)) for a in AGES]
                 shares = ', '.join(f'{a}: {100 * n / max(1, sum(ages)):.0f} %'
                                    for a, n in zip(AGES, ages))
                 print(f'    applied commands by age in control periods: {shares}; fallback '
-                      f'steps {diag.get("fallback_steps", "?")}')
+                      f'steps {diag.get("fallback_steps", "?")}; periods dropped '
+                      f'{diag.get("realtime_periods_dropped", "?")}')
 
 
 if __name__ == '__main__':

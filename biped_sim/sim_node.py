@@ -12,6 +12,7 @@ from biped_sim import topics
 from biped_sim.command import CommandGate, CommandRejected
 from biped_sim.params import ParameterError
 from biped_sim.physics import BipedPhysics, InitialState, SimConfig, standing_initial_state
+from biped_sim.realtime_pacing import RealtimePacer
 from biped_sim.ros_io import make_publisher, make_subscription
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
@@ -132,6 +133,7 @@ class SimNode(Node):
         # Realtime: the age of each applied command in control periods (0: it answers the state
         # being stepped, 1: the one before, as when the controllers need more than a period).
         self.command_age_counts = {'0': 0, '1': 0, '2+': 0}
+        self.pacer = RealtimePacer(config.control_period_s)
         self.episode_start_ns = 0
         self.deviation_pending = self._has_scheduled_deviation()
         self.physics.reset(self.initial, t_s=0.0)
@@ -158,7 +160,7 @@ class SimNode(Node):
             self.get_logger().warning(f'the robot has fallen at t = {t * 1e-9:.3f} s')
             self.publish_diagnostics()
 
-    def _advance(self, tau: Optional[np.ndarray]) -> None:
+    def _advance(self, tau: Optional[np.ndarray], publish: bool = True) -> None:
         """Step one control period with `tau`, or the safe fallback when None; publish."""
         if tau is None:
             self.gate.counters['fallback_steps'] += 1
@@ -167,7 +169,8 @@ class SimNode(Node):
             self.physics.step(tau)
         self.t_ns += self.period_ns
         self._apply_deviation_if_due()
-        self._publish_state()
+        if publish:
+            self._publish_state()
 
     def _has_scheduled_deviation(self) -> bool:
         return self.scenario is not None and self.scenario.perturb_at_s is not None
@@ -224,21 +227,30 @@ class SimNode(Node):
             return
         if not self.any_command and self.p['hold_until_first_command']:
             # As in lockstep: wait, unstepped, for the controllers to start answering.
+            self.pacer.restart(time.monotonic())
             if (self.state_deferred
                     or time.monotonic() - self.published_wall_s >= HOLD_REPUBLISH_S):
                 self.state_deferred = False
                 self._publish_state()
             return
         self.state_deferred = False
-        fresh = (self.held_tau is not None
-                 and self.t_ns - self.held_stamp_ns <= rm.seconds_to_ns(self.timeout_s))
-        if fresh:
-            age = (self.t_ns - self.held_stamp_ns) // self.period_ns
-            self.command_age_counts['2+' if age >= 2 else str(age)] += 1
-        elif self.any_command:
-            self.get_logger().warning('torque command stale: braking the joints',
-                                      throttle_duration_sec=1.0)
-        self._advance(self.held_tau if fresh else None)
+        # A late tick catches up the periods it missed; only the last state is published.
+        dropped = self.pacer.dropped
+        due = self.pacer.due(time.monotonic())
+        if self.pacer.dropped > dropped:
+            self.get_logger().warning(
+                f'realtime stepping fell more than {self.pacer.max_catch_up} periods behind the '
+                'wall clock: that sim time is dropped', throttle_duration_sec=1.0)
+        for k in range(due):
+            fresh = (self.held_tau is not None
+                     and self.t_ns - self.held_stamp_ns <= rm.seconds_to_ns(self.timeout_s))
+            if fresh:
+                age = (self.t_ns - self.held_stamp_ns) // self.period_ns
+                self.command_age_counts['2+' if age >= 2 else str(age)] += 1
+            elif self.any_command:
+                self.get_logger().warning('torque command stale: braking the joints',
+                                          throttle_duration_sec=1.0)
+            self._advance(self.held_tau if fresh else None, publish=k == due - 1)
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response):
         # Sim time keeps increasing across resets so /clock never jumps backwards.
@@ -274,6 +286,7 @@ class SimNode(Node):
         if not self.lockstep:
             extra.update({f'applied_command_age_{k}_periods': str(n)
                           for k, n in self.command_age_counts.items()})
+            extra['realtime_periods_dropped'] = str(self.pacer.dropped)
         self.pub_diag.publish(rm.diagnostics_msg(self.t_ns, DIAGNOSTIC_NAME, c, extra, warnings))
 
     def destroy_node(self) -> None:
