@@ -21,11 +21,13 @@ foot (README).
 Support: the nominal schedule says which foot stands. A stance foot that is not loaded (a late
 touchdown, or a foot lifted early) hands over to the loaded one. In double support the ground
 reaction is shared between the feet by the nominal ZMP's place between them
-(`dynamics.double_support_inverse_dynamics`).
+(`dynamics.double_support_inverse_dynamics`), with its own (lower) gains if configured: with the
+single-support gains (wn = 20 rad/s) a command that arrives two control periods late makes the
+closed chain oscillate after the model's base foot switches (bench/RESULTS.md).
 """
 
 from dataclasses import dataclass
-from typing import Dict, Optional
+from typing import Dict, Optional, Tuple
 
 from biped_control import dynamics as dyn
 from biped_control import footsteps as fs
@@ -38,20 +40,32 @@ import pinocchio as pin
 
 @dataclass(frozen=True)
 class TrackingGains:
-    """Diagonal Kp = wn^2, Kv = 2 zeta wn, the same for every joint (decoupled second order)."""
+    """Diagonal Kp = wn^2, Kv = 2 zeta wn, the same for every joint (decoupled second order).
+
+    `double_support_natural_frequency_rad_s` (None: the same wn) applies while both soles carry
+    the body: the closed chain then tolerates less loop delay at the single-support gains.
+    """
 
     natural_frequency_rad_s: float = 20.0
     damping_ratio: float = 1.0
+    double_support_natural_frequency_rad_s: Optional[float] = None
 
     @property
     def kp(self) -> float:
-        """Position gain [1/s^2]."""
+        """Position gain [1/s^2] (single support)."""
         return self.natural_frequency_rad_s ** 2
 
     @property
     def kv(self) -> float:
-        """Velocity gain [1/s]."""
+        """Velocity gain [1/s] (single support)."""
         return 2.0 * self.damping_ratio * self.natural_frequency_rad_s
+
+    def for_support(self, support: str) -> Tuple[float, float]:
+        """Return (Kp [1/s^2], Kv [1/s]) for `support` ('left', 'right', 'double', 'none')."""
+        wn = self.double_support_natural_frequency_rad_s
+        if support != 'double' or wn is None:
+            return self.kp, self.kv
+        return wn ** 2, 2.0 * self.damping_ratio * wn
 
 
 @dataclass
@@ -133,8 +147,8 @@ class TrackingController:
         ref = reference_at(self.gait, t_s)
         support, stance = self._support(ref, in_contact)
         q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance)
-        g = self.gains
-        qdd = ref.qdd + g.kp * (ref.q - q_joints) + g.kv * (ref.qd - qd_joints)
+        kp, kv = self.gains.for_support(support)
+        qdd = ref.qdd + kp * (ref.q - q_joints) + kv * (ref.qd - qd_joints)
         if support == 'none':
             tau = dyn.floating_inverse_dynamics(self.rm, self.data, q, v, qdd)
         elif support == 'double':

@@ -198,6 +198,8 @@ class SimNode(Node):
                                     throttle_duration_sec=1.0)
             self.publish_diagnostics()
             return
+        if not self.any_command:
+            self.pacer.restart(time.monotonic())     # realtime: the clock starts now
         self.any_command = True
         if self.lockstep:
             self._advance(tau)

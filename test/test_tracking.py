@@ -1,7 +1,7 @@
 """Computed-torque tracking (P1 alone) against the PyBullet simulation, without ROS."""
 
 from biped_control.scenarios import build
-from biped_control.tracking import reference_at, TrackingController
+from biped_control.tracking import reference_at, TrackingController, TrackingGains
 from biped_control.trials import run_trial
 import numpy as np
 import pytest
@@ -64,3 +64,29 @@ def test_half_steps_with_two_degree_deviations_do_not_fall():
         sc = build('paper_half_step', seed=seed, deviation_max_deg=2.0, slope_sagittal_deg=3.0,
                    slope_frontal_deg=2.0)
         assert run_trial(sc, slope=(3.0, 2.0)).fell_at_s is None, seed
+
+
+def test_double_support_gains_apply_only_with_both_soles_loaded():
+    gains = TrackingGains(20.0, 1.0, double_support_natural_frequency_rad_s=10.0)
+    assert gains.for_support('left') == (400.0, 40.0)
+    assert gains.for_support('double') == (100.0, 20.0)
+    assert TrackingGains().for_support('double') == (400.0, 40.0)    # None: the same gains
+
+
+def test_lower_double_support_gains_tolerate_commands_two_periods_late():
+    # The walk with every torque applied two control periods (4 ms) late: with the
+    # single-support gains in double support it falls at the first double support after a step
+    # (bench/RESULTS.md), with wn = 10 rad/s there it walks on.
+    def delayed(history):
+        def delay_torque(t, state, out):
+            history.insert(0, out.tau_nm.copy())
+            del history[3:]
+            return history[-1] - out.tau_nm
+        return delay_torque
+
+    sc = build('walk', steps=10)
+    stiff = run_trial(sc, duration_s=3.5, extra_torque=delayed([]))
+    soft = run_trial(sc, duration_s=3.5, extra_torque=delayed([]),
+                     gains=TrackingGains(double_support_natural_frequency_rad_s=10.0))
+    assert stiff.fell_at_s is not None
+    assert soft.fell_at_s is None and soft.base_position_m[-1, 0] > 0.9
