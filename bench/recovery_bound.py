@@ -12,7 +12,8 @@ frame (Pinocchio, the sole kept in place as the simulator does; the swing leg's 
 lift is left out) and the largest shift the LIPM can undo within the horizon, ending at rest,
 with dp anywhere in the sole (|dp_x| <= half the sole length, |dp_y| <= half its width: the most
 generous case, the nominal ZMP at the sole's centre). Angular momentum about the CoM (swinging
-the trunk and arms) is ignored; it can lend a few centimetres for a short time, not more.
+the trunk and arms, a flywheel) is left out: it can shift the ZMP by a few centimetres for a
+short time, so the bound is indicative, not a proof.
 """
 
 import argparse
