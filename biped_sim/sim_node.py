@@ -10,13 +10,13 @@ from typing import Optional
 from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.command import CommandGate, CommandRejected
-from biped_sim.params import ParameterError
-from biped_sim.physics import BipedPhysics, InitialState, SimConfig, standing_initial_state
+from biped_sim.physics import BipedPhysics
 from biped_sim.realtime_pacing import RealtimePacer
 from biped_sim.ros_io import make_publisher, make_subscription
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
-from biped_sim.sim_params import SIM_PARAMS
+from biped_sim.sim_params import (config_from_params, initial_state_from_params,
+                                  scenario_from_params, SIM_PARAMS)
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
@@ -33,54 +33,6 @@ from std_srvs.srv import Trigger
 
 DIAGNOSTIC_NAME = 'biped_sim: safety'
 HOLD_REPUBLISH_S = 0.05     # how often a held state is republished while waiting [s, wall]
-
-
-def config_from_params(p: dict) -> SimConfig:
-    """Build the physics configuration from validated parameters.
-
-    Raises:
-        ParameterError: if the control period is not a whole number of physics steps.
-    """
-    ratio = p['control_period_s'] / p['physics_dt_s']
-    if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
-        raise ParameterError(
-            f"parameter 'control_period_s' = {p['control_period_s']} is not allowed: expected a "
-            f"whole multiple of physics_dt_s = {p['physics_dt_s']}")
-    return SimConfig(
-        physics_dt_s=p['physics_dt_s'], control_period_s=p['control_period_s'],
-        slope_sagittal_deg=p['slope_sagittal_deg'], slope_frontal_deg=p['slope_frontal_deg'],
-        friction=p['friction'], fall_height_m=p['fall_height_m'], fall_tilt_deg=p['fall_tilt_deg'],
-        solver_iterations=p['solver_iterations'], sole_stiffness_n_m=p['sole_stiffness_n_m'],
-        sole_damping_n_s_m=p['sole_damping_n_s_m'])
-
-
-def scenario_from_params(p: dict):
-    """Return the scenario the shared parameters name (a `biped_control.scenarios.Scenario`)."""
-    # Imported here: the simulator needs the controllers' gait only to start where they do and
-    # to apply the scenario's scheduled deviation.
-    from biped_control.scenarios import from_params
-    return from_params(p)
-
-
-def initial_state_from_params(p: dict, config: SimConfig) -> InitialState:
-    """Build the initial state from validated parameters (empty lists take the defaults)."""
-    if p['initial_state'] == 'scenario':
-        ic = scenario_from_params(p).initial
-        return InitialState(q_rad=ic.q_rad, qd_rad_s=ic.qd_rad_s, anchor=ic.anchor,
-                            anchor_xy_m=tuple(ic.anchor_xy_m),
-                            base_twist_world=ic.base_twist_world)
-    init = standing_initial_state(config.slope_sagittal_deg)
-    if p['initial_state'] == 'standing':
-        return init
-    if p['initial_joint_positions_rad']:
-        init.q_rad = np.array(p['initial_joint_positions_rad'])
-    if p['initial_joint_velocities_rad_s']:
-        init.qd_rad_s = np.array(p['initial_joint_velocities_rad_s'])
-    if p['initial_base_twist']:
-        init.base_twist_world = np.array(p['initial_base_twist'])
-    init.anchor = p['initial_anchor']
-    init.anchor_xy_m = tuple(p['initial_anchor_xy_m'])
-    return init
 
 
 class SimNode(Node):

@@ -1,9 +1,15 @@
-"""Parameters of the simulator node (`biped_sim: ros__parameters:` in config/biped.yaml)."""
+"""Parameters of the simulator node (`biped_sim: ros__parameters:` in config/biped.yaml).
+
+The parameter table, and the pure functions that turn validated values into the physics
+configuration, the scenario and the initial state.
+"""
 
 from typing import Tuple
 
 from biped_sim.description import NUM_JOINTS
-from biped_sim.params import ParamSpec, SHARED_PARAMS
+from biped_sim.params import ParameterError, ParamSpec, SHARED_PARAMS
+from biped_sim.physics import InitialState, SimConfig, standing_initial_state
+import numpy as np
 
 SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
     ParamSpec('physics_dt_s', 0.001, 'float', 'Physics time step [s].', 1e-4, 0.01),
@@ -57,3 +63,51 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
               0.05, 60.0),
     ParamSpec('gui', False, 'bool', 'Open the PyBullet window (needs a display).'),
 )
+
+
+def config_from_params(p: dict) -> SimConfig:
+    """Build the physics configuration from validated parameters.
+
+    Raises:
+        ParameterError: if the control period is not a whole number of physics steps.
+    """
+    ratio = p['control_period_s'] / p['physics_dt_s']
+    if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
+        raise ParameterError(
+            f"parameter 'control_period_s' = {p['control_period_s']} is not allowed: expected a "
+            f"whole multiple of physics_dt_s = {p['physics_dt_s']}")
+    return SimConfig(
+        physics_dt_s=p['physics_dt_s'], control_period_s=p['control_period_s'],
+        slope_sagittal_deg=p['slope_sagittal_deg'], slope_frontal_deg=p['slope_frontal_deg'],
+        friction=p['friction'], fall_height_m=p['fall_height_m'], fall_tilt_deg=p['fall_tilt_deg'],
+        solver_iterations=p['solver_iterations'], sole_stiffness_n_m=p['sole_stiffness_n_m'],
+        sole_damping_n_s_m=p['sole_damping_n_s_m'])
+
+
+def scenario_from_params(p: dict):
+    """Return the scenario the shared parameters name (a `biped_control.scenarios.Scenario`)."""
+    # Imported here: the simulator needs the controllers' gait only to start where they do and
+    # to apply the scenario's scheduled deviation.
+    from biped_control.scenarios import from_params
+    return from_params(p)
+
+
+def initial_state_from_params(p: dict, config: SimConfig) -> InitialState:
+    """Build the initial state from validated parameters (empty lists take the defaults)."""
+    if p['initial_state'] == 'scenario':
+        ic = scenario_from_params(p).initial
+        return InitialState(q_rad=ic.q_rad, qd_rad_s=ic.qd_rad_s, anchor=ic.anchor,
+                            anchor_xy_m=tuple(ic.anchor_xy_m),
+                            base_twist_world=ic.base_twist_world)
+    init = standing_initial_state(config.slope_sagittal_deg)
+    if p['initial_state'] == 'standing':
+        return init
+    if p['initial_joint_positions_rad']:
+        init.q_rad = np.array(p['initial_joint_positions_rad'])
+    if p['initial_joint_velocities_rad_s']:
+        init.qd_rad_s = np.array(p['initial_joint_velocities_rad_s'])
+    if p['initial_base_twist']:
+        init.base_twist_world = np.array(p['initial_base_twist'])
+    init.anchor = p['initial_anchor']
+    init.anchor_xy_m = tuple(p['initial_anchor_xy_m'])
+    return init
