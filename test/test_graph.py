@@ -11,8 +11,9 @@ from biped_control.zmp_node import ZmpEstimatorNode
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES
 from biped_sim.harness import GraphHarness, TopicLog
-from biped_sim.ros_messages import stamp_ns
-from biped_sim.sim_node import SimNode
+from biped_sim.ros_messages import diagnostic_values, stamp_ns
+from biped_sim.sim_node import DIAGNOSTIC_NAME, SimNode
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -126,17 +127,30 @@ def test_the_graph_walks_as_separate_processes(executor):
                               stderr=subprocess.PIPE, text=True) for n in names]
     try:
         with GraphHarness() as h:
-            log = TopicLog(h.helper('observer'), {topics.GROUND_TRUTH_ODOM: Odometry,
-                                                  topics.GARIC_TORQUE: JointState},
-                           depth=20000)
-            last = log.messages[topics.GROUND_TRUTH_ODOM]
-            done = h.spin_until(lambda: last and stamp_ns(last[-1].header.stamp)
-                                >= WALK_END_S * 1e9, 600)
+            # The observer reads /diagnostics only (1 Hz): a 500 Hz subscription of its own
+            # would take CPU from the five processes it watches.
+            status = {}
+
+            def on_diagnostics(msg):
+                for name in (DIAGNOSTIC_NAME, 'torque_mux'):
+                    values = diagnostic_values(msg, name)
+                    if values:
+                        status[name] = values
+
+            h.helper('observer').create_subscription(DiagnosticArray, topics.DIAGNOSTICS,
+                                                     on_diagnostics, 50)
+            done = h.spin_until(lambda: float(status.get(DIAGNOSTIC_NAME, {}).get(
+                'sim_time_s', 0.0)) >= WALK_END_S, 600)
             assert done, 'the separate processes did not walk to the end in time'
-            odom = {stamp_ns(m.header.stamp): m.pose.pose.position for m in last}
-            end = odom[max(odom)]
+            assert status[DIAGNOSTIC_NAME]['fallen'] == 'false'
+            odom = []
+            h.helper('odom_once').create_subscription(
+                Odometry, topics.GROUND_TRUTH_ODOM, lambda m: odom.append(m), 1)
+            assert h.spin_until(lambda: odom, 10)
+            end = odom[0].pose.pose.position
             assert end.x >= 3.6 and end.z > 0.7          # walked, still upright
-            assert len(log.messages[topics.GARIC_TORQUE]) > 4000     # with P2 all along
+            mux = status['torque_mux']                   # with P2 all along
+            assert int(mux['sent']) - int(mux['sent_p1_only']) > 4000
     finally:
         for p in procs:
             p.terminate()
