@@ -91,6 +91,7 @@ class SimNode(Node):
         self.physics.reset(self.initial, t_s=0.0)
         self.pub_episode.publish(rm.time_msg(self.t_ns))
         self._publish_state()
+        self.pacer.restart(time.monotonic())
         self.get_logger().info(
             f"{self.p['stepping']} stepping, control period {config.control_period_s * 1e3:g} ms, "
             f'physics {config.physics_dt_s * 1e3:g} ms, slope {config.slope_sagittal_deg:g} deg '
@@ -212,6 +213,7 @@ class SimNode(Node):
         self.physics.reset(self.initial, t_s=self.t_ns * 1e-9)
         self.reported_fall = False
         self.held_tau, self.any_command = None, False
+        self.pacer.restart(time.monotonic())
         self.episode_start_ns = self.t_ns
         self.deviation_pending = self._has_scheduled_deviation()
         self.pub_episode.publish(rm.time_msg(self.t_ns))

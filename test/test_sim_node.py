@@ -4,6 +4,7 @@ import math
 import os
 import subprocess
 import sys
+import time
 
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES, NUM_JOINTS
@@ -235,6 +236,19 @@ def test_realtime_mode_holds_the_command_and_brakes_when_it_goes_stale(harness):
     assert harness.spin_until(lambda: sim.t_ns >= t_stop + 0.15 * SECOND_NS, 10)
     assert sim.gate.counters['fallback_steps'] > before
     harness.executor.add_node(pd)
+
+
+def test_realtime_without_holding_starts_its_clock_at_start_up(harness):
+    # No controller and no hold: the joints are braked from the first tick, at the wall
+    # clock's pace from the node's start (not from the machine's boot).
+    sim = harness.add(SimNode, {'stepping': 'realtime', 'hold_until_first_command': False})
+    started = time.monotonic()
+    harness.spin_for(0.3)
+    elapsed_periods = (time.monotonic() - started) * SECOND_NS / sim.period_ns
+    # A slow machine may drop some periods; a clock started at boot would drop millions.
+    assert sim.pacer.dropped + sim.t_ns // sim.period_ns <= elapsed_periods + 50
+    assert sim.t_ns > 0
+    assert sim.gate.counters['fallback_steps'] == sim.t_ns // sim.period_ns
 
 
 @pytest.mark.parametrize('name, value', [('friction', -1.0), ('stepping', 'fast'),
