@@ -4,6 +4,9 @@ rclpy gives every publisher and subscription default event handlers (incompatibl
 events) that the executor adds to its wait set on every spin; with ~40 endpoints per process they
 cost about a third of the closed loop's time (bench/RESULTS.md). Our endpoints use fixed, matching
 QoS, so the nodes go without them.
+
+Callbacks are also guarded against shutdown: SIGINT/SIGTERM can invalidate the context while a
+callback runs, and its next publish then raises; that is an ordinary end, not an error.
 """
 
 from typing import Any, Callable
@@ -18,8 +21,20 @@ def make_publisher(node: Node, msg_type: Any, topic: str, qos: Any = 10):
         msg_type, topic, qos, event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
 
 
+def quiet_at_shutdown(node: Node, callback: Callable) -> Callable:
+    """Return `callback` wrapped so that it ends silently once `node`'s context has shut down."""
+    def guarded(*args):
+        try:
+            return callback(*args)
+        except Exception:
+            if node.context.ok():
+                raise
+            return None
+    return guarded
+
+
 def make_subscription(node: Node, msg_type: Any, topic: str, callback: Callable, qos: Any = 10):
-    """Create a subscription on `node` without default event handlers."""
+    """Create a subscription on `node` without default event handlers (callback guarded)."""
     return node.create_subscription(
-        msg_type, topic, callback, qos,
+        msg_type, topic, quiet_at_shutdown(node, callback), qos,
         event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))

@@ -100,13 +100,19 @@ class SimNode(Node):
     def _publish_state(self) -> None:
         state = self.physics.state()
         t = self.t_ns
-        for side, msg in rm.wrench_msgs(state, t).items():
-            self.pub_wrench[side].publish(msg)
-        self.pub_imu.publish(rm.imu_msg(state, t))
-        self.pub_joints.publish(rm.joint_state_msg(state, t))
-        # After what the tracking controller waits for (it closes the loop): the rest.
-        self.pub_odom.publish(rm.odom_msg(state, t))
-        self.pub_clock.publish(rm.clock_msg(t))
+        try:
+            for side, msg in rm.wrench_msgs(state, t).items():
+                self.pub_wrench[side].publish(msg)
+            self.pub_imu.publish(rm.imu_msg(state, t))
+            self.pub_joints.publish(rm.joint_state_msg(state, t))
+            # After what the tracking controller waits for (it closes the loop): the rest.
+            self.pub_odom.publish(rm.odom_msg(state, t))
+            self.pub_clock.publish(rm.clock_msg(t))
+        except Exception:
+            # SIGINT/SIGTERM can invalidate the context in the middle of a tick: stop quietly.
+            if self.context.ok():
+                raise
+            return
         self.published_wall_s = time.monotonic()
         if state.fallen and not self.reported_fall:
             self.reported_fall = True
