@@ -22,7 +22,7 @@ from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.description import config_path, JOINT_NAMES
 from biped_sim.params import ParameterError, ParamSpec, SHARED_PARAMS
-from biped_sim.ros_io import make_publisher, make_subscription
+from biped_sim.ros_io import make_publisher, make_subscription, make_timer
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
 from builtin_interfaces.msg import Time
@@ -105,7 +105,7 @@ class GaricNode(Node):
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
                              reliability=ReliabilityPolicy.RELIABLE)
         make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
-        self.create_timer(1.0, self._publish_diagnostics)
+        make_timer(self, 1.0, self._publish_diagnostics)
         self.get_logger().info(f"GARIC compensator, rules {path}, learning {p['learning']}")
 
     def _on_episode(self, _msg: Time) -> None:

@@ -15,7 +15,7 @@ from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES
 from biped_sim.params import ParamSpec, SHARED_PARAMS
-from biped_sim.ros_io import make_publisher, make_subscription
+from biped_sim.ros_io import make_publisher, make_subscription, make_timer
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
 from diagnostic_msgs.msg import DiagnosticArray
@@ -47,8 +47,8 @@ class TorqueMuxNode(Node):
         make_subscription(self, JointState, topics.TRACKING_TORQUE, self._on_p1, 10)
         make_subscription(self, JointState, topics.GARIC_TORQUE, self._on_p2, 10)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(0.005, self._flush_late, clock=steady)
-        self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+        make_timer(self, 0.005, self._flush_late, steady)
+        make_timer(self, 1.0, self._publish_diagnostics, steady)
 
     def _garic_alive(self, stamp_ns: int) -> bool:
         last = self.mux.latest_p2_stamp()

@@ -16,7 +16,7 @@ from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES, SOLE_FRAMES
 from biped_sim.params import ParamSpec, SHARED_PARAMS
-from biped_sim.ros_io import make_publisher, make_subscription
+from biped_sim.ros_io import make_publisher, make_subscription, make_timer
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
 from diagnostic_msgs.msg import DiagnosticArray
@@ -53,7 +53,7 @@ class ZmpEstimatorNode(Node):
         for side, name in topics.FOOT_WRENCH.items():
             make_subscription(self, WrenchStamped, name,
                               lambda m, s=side: self._on(s, m), 10)
-        self.create_timer(1.0, self._publish_diagnostics)
+        make_timer(self, 1.0, self._publish_diagnostics)
 
     def _on(self, key: str, msg) -> None:
         stamp = rm.stamp_ns(msg.header.stamp)

@@ -12,7 +12,7 @@ from biped_sim import topics
 from biped_sim.command import CommandGate, CommandRejected
 from biped_sim.physics import BipedPhysics
 from biped_sim.realtime_pacing import RealtimePacer
-from biped_sim.ros_io import make_publisher, make_subscription
+from biped_sim.ros_io import make_publisher, make_subscription, make_timer
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
 from biped_sim.sim_params import (config_from_params, initial_state_from_params,
@@ -71,10 +71,10 @@ class SimNode(Node):
         # Timers run on the steady clock: the sim is the time source and must not wait on itself.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self.lockstep:
-            self.create_timer(min(self.timeout_s / 5.0, 0.05), self._watchdog, clock=steady)
+            make_timer(self, min(self.timeout_s / 5.0, 0.05), self._watchdog, steady)
         else:
-            self.create_timer(config.control_period_s, self._realtime_tick, clock=steady)
-        self.create_timer(self.p['diagnostics_period_s'], self.publish_diagnostics, clock=steady)
+            make_timer(self, config.control_period_s, self._realtime_tick, steady)
+        make_timer(self, self.p['diagnostics_period_s'], self.publish_diagnostics, steady)
 
         self.t_ns = 0
         self.state_deferred = False
@@ -100,19 +100,13 @@ class SimNode(Node):
     def _publish_state(self) -> None:
         state = self.physics.state()
         t = self.t_ns
-        try:
-            for side, msg in rm.wrench_msgs(state, t).items():
-                self.pub_wrench[side].publish(msg)
-            self.pub_imu.publish(rm.imu_msg(state, t))
-            self.pub_joints.publish(rm.joint_state_msg(state, t))
-            # After what the tracking controller waits for (it closes the loop): the rest.
-            self.pub_odom.publish(rm.odom_msg(state, t))
-            self.pub_clock.publish(rm.clock_msg(t))
-        except Exception:
-            # SIGINT/SIGTERM can invalidate the context in the middle of a tick: stop quietly.
-            if self.context.ok():
-                raise
-            return
+        for side, msg in rm.wrench_msgs(state, t).items():
+            self.pub_wrench[side].publish(msg)
+        self.pub_imu.publish(rm.imu_msg(state, t))
+        self.pub_joints.publish(rm.joint_state_msg(state, t))
+        # After what the tracking controller waits for (it closes the loop): the rest.
+        self.pub_odom.publish(rm.odom_msg(state, t))
+        self.pub_clock.publish(rm.clock_msg(t))
         self.published_wall_s = time.monotonic()
         if state.fallen and not self.reported_fall:
             self.reported_fall = True
@@ -157,8 +151,6 @@ class SimNode(Node):
                                     throttle_duration_sec=1.0)
             self.publish_diagnostics()
             return
-        if not self.any_command:
-            self.pacer.restart(time.monotonic())     # realtime: the clock starts now
         self.any_command = True
         if self.lockstep:
             self._advance(tau)
@@ -166,8 +158,6 @@ class SimNode(Node):
             self.held_tau, self.held_stamp_ns = tau, stamp
 
     def _watchdog(self) -> None:
-        if not self.context.ok():
-            return
         if self.state_deferred:
             self.state_deferred = False
             self._publish_state()
@@ -184,8 +174,6 @@ class SimNode(Node):
         self._advance(None)
 
     def _realtime_tick(self) -> None:
-        if not self.context.ok():       # shutting down (SIGINT/SIGTERM): publish nothing more
-            return
         if not self.any_command and self.p['hold_until_first_command']:
             # As in lockstep: wait, unstepped, for the controllers to start answering.
             self.pacer.restart(time.monotonic())

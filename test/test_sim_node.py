@@ -317,3 +317,19 @@ def test_paper_half_step_deviation_is_applied_once_at_its_time_and_rearmed_by_re
 def test_walk_has_no_scheduled_deviation(harness):
     sim = harness.add(SimNode, {'scenario': 'walk'})
     assert sim.scenario.perturb_at_s is None and not sim.deviation_pending
+
+
+def test_callbacks_end_quietly_only_once_the_context_has_shut_down():
+    from types import SimpleNamespace
+
+    from biped_sim.ros_io import quiet_at_shutdown
+
+    def publish_fails(*_):
+        raise RuntimeError("Failed to publish: publisher's context is invalid")
+
+    alive = SimpleNamespace(context=SimpleNamespace(ok=lambda: True))
+    stopped = SimpleNamespace(context=SimpleNamespace(ok=lambda: False))
+    with pytest.raises(RuntimeError):
+        quiet_at_shutdown(alive, publish_fails)('msg')
+    assert quiet_at_shutdown(stopped, publish_fails)('msg') is None
+    assert quiet_at_shutdown(alive, lambda m: m + 1)(1) == 2
