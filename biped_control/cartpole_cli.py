@@ -1,6 +1,6 @@
 """``biped_cartpole``: GARIC on the cart-pole, trials needed to balance per seed.
 
-Usage: ``biped_cartpole [--seeds N] [--max-trials M] [--rules paper|weak|biased]
+Usage: ``biped_cartpole [--seeds N] [--first-seed K] [--max-trials M] [--rules paper|weak|biased]
 [--weak-scale X] [--no-learning [--explore]] [--success-steps S] [--rate NAME=VALUE ...]
 [--config FILE]``. Prints one line
 per seed, then a JSON line with the per-seed trial counts (null where a seed never balanced).
@@ -22,6 +22,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     """Entry point of ``biped_cartpole``."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seeds', type=int, default=10)
+    ap.add_argument('--first-seed', type=int, default=0,
+                    help='seeds K .. K+N-1 (e.g. 10 for seeds held out from a sweep on 0-9)')
     ap.add_argument('--max-trials', type=int, default=100)
     ap.add_argument('--rules', choices=RULE_VARIANTS, default='paper')
     ap.add_argument('--no-learning', action='store_true')
@@ -53,7 +55,9 @@ def main(argv: Optional[List[str]] = None) -> int:
             ap.error(f'--weak-scale {args.weak_scale}: expected a scale in (0, 1]')
         config['weak_scale'] = args.weak_scale
     counts = {}
-    for seed in range(args.seeds):
+    if args.first_seed < 0:
+        ap.error(f'--first-seed {args.first_seed}: expected a seed >= 0')
+    for seed in range(args.first_seed, args.first_seed + args.seeds):
         res = run_seed(config, args.rules, seed, args.max_trials, not args.no_learning,
                        args.success_steps, rates, True if args.explore else None)
         counts[seed] = res.trials_to_balance

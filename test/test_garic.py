@@ -125,6 +125,10 @@ def test_the_cartpole_command_reports_per_seed_counts(capsys):
     assert out[0].startswith('seed 0: balanced after 0 failed trials')
     assert json.loads(out[-1]) == {'rules': 'paper', 'learning': False, 'explore': False,
                                    'rates': {}, 'trials_to_balance': {'0': 0, '1': 0}}
+    assert main(['--seeds', '1', '--first-seed', '3', '--max-trials', '0',
+                 '--success-steps', '100', '--no-learning']) == 0
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])[
+        'trials_to_balance'] == {'3': 0}
 
 
 def test_a_frozen_controller_with_exploration_is_the_fair_baseline():
