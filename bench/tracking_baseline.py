@@ -1,6 +1,7 @@
 """Case (i) of the paper, tracking alone (P1): walks and the half-step, flat and on the slope.
 
-    .venv/bin/python bench/tracking_baseline.py [--seeds 10]
+    .venv/bin/python bench/tracking_baseline.py [--seeds 10] [--zmp-feasible-method scale]
+        [--landing-clearance-m 0]
 
 Runs the in-process trial loop (biped_control.trials, no ROS) and prints a Markdown table.
 """
@@ -9,6 +10,7 @@ import argparse
 
 from biped_control.scenarios import build
 from biped_control.study import ASTRAY_DEG, ended_astray
+from biped_control.tracking import ZMP_FEASIBLE_METHODS
 from biped_control.trials import run_trial
 from biped_sim.description import JOINT_NAMES
 import numpy as np
@@ -35,7 +37,12 @@ def main() -> None:
     """Print the table."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seeds', type=int, default=10)
+    ap.add_argument('--zmp-feasible-method', choices=ZMP_FEASIBLE_METHODS, default='project')
+    ap.add_argument('--landing-clearance-m', type=float, default=0.01,
+                    help='the late-touchdown rule (0: a planned double support is shared)')
     args = ap.parse_args()
+    options = {'zmp_feasible_method': args.zmp_feasible_method,
+               'landing_clearance_m': args.landing_clearance_m or None}
     print('| case | ground | falls | distance [m] | RMS ZMP err x / y [cm] | max [cm] '
           '| periods with scaled PD | errors < 0.5 deg within 0.3 s '
           f'| not fallen, a joint > {ASTRAY_DEG:g} deg off at the end |')
@@ -43,7 +50,7 @@ def main() -> None:
     for name, slope in (('walk', (0.0, 0.0)), ('walk', SLOPE), ('paper_half_step', (0.0, 0.0)),
                         ('paper_half_step', SLOPE)):
         sc = build(name, slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
-        log = run_trial(sc, slope)
+        log = run_trial(sc, slope, **options)
         rms, worst = window_stats(sc, log)
         dist = log.base_position_m[-1, 0] - log.base_position_m[0, 0]
         ground = 'flat' if slope == (0.0, 0.0) else f'{slope[0]:g}/{slope[1]:g} deg'
@@ -56,7 +63,7 @@ def main() -> None:
         for seed in range(args.seeds):
             sc = build('paper_half_step', seed=seed, deviation_max_deg=dev,
                        slope_sagittal_deg=SLOPE[0], slope_frontal_deg=SLOPE[1])
-            log = run_trial(sc, SLOPE)
+            log = run_trial(sc, SLOPE, **options)
             falls += log.fell_at_s is not None
             if log.fell_at_s is None and settle_time(sc, log) <= 0.3:
                 settled.append(str(seed))

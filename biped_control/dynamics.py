@@ -244,13 +244,26 @@ def stance_mass_matrix(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np.ndar
     constrained accelerations, H_s = S^T H S and h_s = S^T (H a0 + h); S^T J^T = 0 removes the
     ground reaction.
     """
+    h_s, nle_s, _, _ = stance_affine_dynamics(rm, data, q, v, stance)
+    return h_s, nle_s
+
+
+def stance_affine_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np.ndarray,
+                           stance: str) -> Tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Return (H_s, h_s, W, w0): tau = H_s qdd + h_s and the sole wrench w = W qdd + w0.
+
+    The stance-foot model of `stance_inverse_dynamics` as affine maps of the joint accelerations
+    (18): the torques, and the ground reaction (force, torque) at the stance sole, sole axes.
+    """
     n = desc.NUM_JOINTS
     a0, jac = _constrained_base_acceleration(rm, data, q, v, np.zeros(n), rm.sole_frame[stance])
     s = np.vstack([-np.linalg.solve(jac[:, :BASE_DOF], jac[:, BASE_DOF:]), np.eye(n)])
     h_full = mass_matrix(rm, data, q)
-    nle = nonlinear_effects(rm, data, q, v)
-    h_s = s.T @ h_full @ s
-    return h_s, s.T @ (h_full @ np.concatenate([a0, np.zeros(n)]) + nle)
+    h_times_s = h_full @ s
+    bias = h_full @ np.concatenate([a0, np.zeros(n)]) + nonlinear_effects(rm, data, q, v)
+    jac_base_t = jac[:, :BASE_DOF].T
+    return (s.T @ h_times_s, s.T @ bias, np.linalg.solve(jac_base_t, h_times_s[:BASE_DOF]),
+            np.linalg.solve(jac_base_t, bias[:BASE_DOF]))
 
 
 def total_ground_wrench_world(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np.ndarray,

@@ -12,14 +12,22 @@ does not move). The base position does not enter the dynamics.
 
 ZMP-feasible feedback (our addition, `zmp_margin_m`): the stance-foot model assumes the sole
 stays flat, but its ground reaction can only act inside the sole. In single support, when the
-model ZMP of the full law leaves the sole shrunk by the margin, the feedback part
-Kp (q0 - q) + Kv (q0_dot - q_dot) is scaled by the largest factor in [0, 1] that keeps it inside
-(`zmp.feasible_fraction`; the torques are affine in that factor). When feasible, this is eq. 2
-unchanged; without it a 0.25 deg error at the stance knee demands an ankle torque that tips the
-foot (README).
+model ZMP of the full law leaves the sole shrunk by the margin, the feedback acceleration
+Kp (q0 - q) + Kv (q0_dot - q_dot) is replaced by the nearest one (least squares over the 18
+joints) whose model ZMP is inside (`zmp.feasible_correction`; torques and sole wrench are affine
+in the accelerations, `dynamics.stance_affine_dynamics`): it gives up only the directions the
+sole cannot take, so a bent swing knee is still corrected. `zmp_feasible_method='scale'` (the
+first version) scales the whole feedback by the largest factor in [0, 1] instead
+(`zmp.feasible_fraction`), also the fallback if no feasible correction exists. When feasible,
+this is eq. 2 unchanged; without it a 0.25 deg error at the stance knee demands an ankle torque
+that tips the foot (README).
 
 Support: the nominal schedule says which foot stands. A stance foot that is not loaded (a late
-touchdown, or a foot lifted early) hands over to the loaded one. In double support the ground
+touchdown, or a foot lifted early) hands over to the loaded one. A planned double support whose
+landing sole is unloaded and still more than `landing_clearance_m` above the other sole's plane
+(kinematics) stays single support on the loaded foot: sharing the reaction with a foot in the
+air would push it down and lift the loaded one (both left the ground after deviations). In
+double support the ground
 reaction is shared between the feet by the nominal ZMP's place between them
 (`dynamics.double_support_inverse_dynamics`), with its own (lower) gains if configured: with the
 single-support gains (wn = 20 rad/s) a command that arrives two control periods late makes the
@@ -32,10 +40,13 @@ from typing import Dict, Optional, Tuple
 from biped_control import dynamics as dyn
 from biped_control import footsteps as fs
 from biped_control.gait import NominalGait
-from biped_control.zmp import cop_inside, feasible_fraction
+from biped_control.zmp import cop_inside, feasible_correction, feasible_fraction
 from biped_sim import description as desc
 import numpy as np
 import pinocchio as pin
+
+
+ZMP_FEASIBLE_METHODS = ('project', 'scale')
 
 
 @dataclass(frozen=True)
@@ -105,15 +116,24 @@ class TrackingController:
     """Computed-torque tracking of a nominal gait; pure math on arrays (no ROS)."""
 
     def __init__(self, gait: NominalGait, gains: TrackingGains = TrackingGains(),
-                 zmp_margin_m: Optional[float] = 0.01):
+                 zmp_margin_m: Optional[float] = 0.01,
+                 landing_clearance_m: Optional[float] = 0.01,
+                 zmp_feasible_method: str = 'project'):
         """Keep the nominal and build the Pinocchio model.
 
         `zmp_margin_m`: the ZMP-feasible feedback keeps the model ZMP this far inside the sole
-        edges; None applies eq. 2 as it is.
+        edges; None applies eq. 2 as it is. `landing_clearance_m`: an unloaded landing sole
+        higher than this above the loaded sole's plane keeps single support (None: a planned
+        double support is always shared).
         """
         self.gait = gait
         self.gains = gains
         self.zmp_margin_m = zmp_margin_m
+        self.landing_clearance_m = landing_clearance_m
+        if zmp_feasible_method not in ZMP_FEASIBLE_METHODS:
+            raise ValueError(f'zmp_feasible_method must be one of {ZMP_FEASIBLE_METHODS}, '
+                             f'not {zmp_feasible_method!r}')
+        self.zmp_feasible_method = zmp_feasible_method
         self.feedback_scaled = 0             # control periods with a scaled feedback
         self.rm = dyn.RobotModel()
         self.data = self.rm.new_data()
@@ -147,6 +167,10 @@ class TrackingController:
         ref = reference_at(self.gait, t_s)
         support, stance = self._support(ref, in_contact)
         q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance)
+        if (support == 'double' and self.landing_clearance_m is not None
+                and in_contact is not None and sum(map(bool, in_contact.values())) == 1
+                and self.sole_height_m(q, stance) > self.landing_clearance_m):
+            support = stance
         kp, kv = self.gains.for_support(support)
         qdd = ref.qdd + kp * (ref.q - q_joints) + kv * (ref.qd - qd_joints)
         if support == 'none':
@@ -161,20 +185,37 @@ class TrackingController:
             full = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd, support)
             tau = full.tau_nm
             if self.zmp_margin_m is not None:
-                tau = self._zmp_feasible(q, v, ref.qdd, full, support)
+                tau = self._zmp_feasible(q, v, ref.qdd, qdd - ref.qdd, full, support)
         return TrackingOutput(tau, support, ref)
 
-    def _zmp_feasible(self, q, v, qdd_nominal, full: dyn.StanceDynamics, stance: str):
-        """Return the torques with the feedback scaled so that the model ZMP stays in the sole."""
+    def sole_height_m(self, q: np.ndarray, stance: str) -> float:
+        """Return how far the other sole is above the `stance` sole's plane [m] (Pinocchio q)."""
+        pin.framesForwardKinematics(self.rm.model, self.data, q)
+        other = 'right' if stance == 'left' else 'left'
+        base = self.data.oMf[self.rm.sole_frame[stance]]
+        return float(base.actInv(self.data.oMf[self.rm.sole_frame[other]].translation)[2])
+
+    def _zmp_feasible(self, q, v, qdd_nominal, feedback, full: dyn.StanceDynamics,
+                      stance: str):
+        """Return the torques with the feedback limited so that the model ZMP stays in the sole.
+
+        'project': the feedback acceleration nearest (least squares over the joints) to eq. 2's
+        whose model ZMP is inside; 'scale' (or no such correction): eq. 2's scaled as a whole.
+        """
         w_full = np.concatenate([full.force_sole_n, full.torque_sole_nm])
         length, width = desc.sole_size_m()
         half = (length / 2 - self.zmp_margin_m, width / 2 - self.zmp_margin_m)
         if cop_inside(w_full, *half):
             return full.tau_nm
+        self.feedback_scaled += 1
+        if self.zmp_feasible_method == 'project':
+            h_s, nle_s, w_jac, w0 = dyn.stance_affine_dynamics(self.rm, self.data, q, v, stance)
+            a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *half)
+            if a is not None:
+                return h_s @ (qdd_nominal + a) + nle_s
         ff = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd_nominal, stance)
         a = feasible_fraction(np.concatenate([ff.force_sole_n, ff.torque_sole_nm]), w_full,
                               *half)
-        self.feedback_scaled += 1
         return ff.tau_nm + a * (full.tau_nm - ff.tau_nm)
 
     @staticmethod

@@ -8,7 +8,7 @@ import sys
 
 from biped_control.scenarios import from_params
 from biped_control.stamp_sync import StampSync
-from biped_control.tracking import TrackingController, TrackingGains
+from biped_control.tracking import TrackingController, TrackingGains, ZMP_FEASIBLE_METHODS
 from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES
@@ -37,6 +37,13 @@ TRACKING_PARAMS = SHARED_PARAMS + (
               'Scale the feedback in single support so that the model ZMP stays in the sole.'),
     ParamSpec('zmp_margin_m', 0.01, 'float',
               'How far inside the sole edges the model ZMP is kept [m].', 0.0, 0.05),
+    ParamSpec('zmp_feasible_method', 'project', 'str',
+              "How the feedback is limited: 'project' (the nearest feedback acceleration whose "
+              "model ZMP is inside) or 'scale' (eq. 2's feedback scaled as a whole).",
+              choices=ZMP_FEASIBLE_METHODS),
+    ParamSpec('landing_clearance_m', 0.01, 'float',
+              'In a planned double support, an unloaded landing sole higher than this above '
+              'the loaded one keeps single support (0: always share) [m].', 0.0, 0.1),
 )
 
 
@@ -52,7 +59,8 @@ class TrackingNode(Node):
             self.scenario.gait,
             TrackingGains(self.p['natural_frequency_rad_s'], self.p['damping_ratio'],
                           self.p['double_support_natural_frequency_rad_s'] or None),
-            self.p['zmp_margin_m'] if self.p['zmp_feasible_feedback'] else None)
+            self.p['zmp_margin_m'] if self.p['zmp_feasible_feedback'] else None,
+            self.p['landing_clearance_m'] or None, self.p['zmp_feasible_method'])
         self.sync = StampSync(('joints', 'imu', 'left', 'right'))
         self.episode_start_ns = None
         self.pub_torque = make_publisher(self, JointState, topics.TRACKING_TORQUE, 10)

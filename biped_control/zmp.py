@@ -86,3 +86,50 @@ def feasible_fraction(wrench_from: np.ndarray, wrench_to: np.ndarray, half_lengt
 def cop_inside(wrench: np.ndarray, half_length_m: float, half_width_m: float) -> bool:
     """Return whether a loaded wrench's CoP lies in the sole rectangle (`feasible_fraction`)."""
     return feasible_fraction(wrench, wrench, half_length_m, half_width_m) == 1.0
+
+
+#: Active sets of the CoP edges (rows of `_edge_rows`): opposite edges never bind together.
+_EDGE_PAIRS = ((), (0,), (1,), (2,), (3,), (0, 2), (0, 3), (1, 2), (1, 3))
+
+
+def _edge_rows(half_length_m: float, half_width_m: float) -> np.ndarray:
+    """Return G (4, 6): the CoP is inside the rectangle iff G w <= 0 (w = force, torque)."""
+    g = np.zeros((4, 6))
+    for k, (index, sign, half) in enumerate(((4, -1.0, half_length_m), (4, 1.0, half_length_m),
+                                             (3, 1.0, half_width_m), (3, -1.0, half_width_m))):
+        g[k, index], g[k, 2] = sign, -half
+    return g
+
+
+def feasible_correction(wrench_ff: np.ndarray, wrench_jacobian: np.ndarray,
+                        correction: np.ndarray, half_length_m: float,
+                        half_width_m: float) -> Optional[np.ndarray]:
+    """Return the correction nearest to `correction` whose wrench keeps the CoP in the sole.
+
+    The wrench is w(a) = wrench_ff + wrench_jacobian a (force, torque at the sole centre, sole
+    axes); the result minimises |a - correction|^2 subject to the four CoP edges (a small QP:
+    at most one edge of each pair can bind, so the nine active sets are tried and the one
+    meeting the KKT conditions is the optimum). None if no correction keeps a loaded CoP
+    inside (e.g. the feedforward's sole is unloaded).
+    """
+    w_ff, w_jac = np.asarray(wrench_ff, float), np.asarray(wrench_jacobian, float)
+    if not w_ff[2] > 0.0:
+        return None
+    g = _edge_rows(half_length_m, half_width_m)
+    m, c = g @ w_jac, g @ w_ff
+    target = np.asarray(correction, float)
+    tol = 1e-9 * (1.0 + abs(float(w_ff[2])))
+    for active in _EDGE_PAIRS:
+        a = target
+        if active:
+            rows = m[list(active)]
+            gram = rows @ rows.T
+            if np.linalg.cond(gram) > 1e12:
+                continue
+            lam = np.linalg.solve(gram, rows @ target + c[list(active)])
+            if np.any(lam < 0.0):
+                continue
+            a = target - rows.T @ lam
+        if np.all(m @ a + c <= tol):
+            return a if w_ff[2] + w_jac[2] @ a > 0.0 else None
+    return None

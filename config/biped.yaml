@@ -54,6 +54,9 @@ tracking_controller:
     contact_threshold_n: 30.0      # a sole counts as loaded above this normal force
     zmp_feasible_feedback: true    # single support: scale the feedback to keep the ZMP in the sole
     zmp_margin_m: 0.01             # ... this far inside the sole edges [m]
+    zmp_feasible_method: project   # project: nearest feasible feedback; scale: all of it scaled
+    landing_clearance_m: 0.01      # planned double support, landing sole unloaded and higher
+                                   # than this above the other: stay single (0: always share)
 
 torque_mux:
   ros__parameters:

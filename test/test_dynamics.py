@@ -187,3 +187,18 @@ def test_floating_inverse_dynamics_needs_no_external_force(rm):
     a = np.linalg.solve(dyn.mass_matrix(rm, data, q),
                         np.concatenate([np.zeros(6), tau]) - dyn.nonlinear_effects(rm, data, q, v))
     assert np.allclose(a[6:], qdd, atol=1e-8)
+
+
+def test_stance_affine_dynamics_match_the_inverse_dynamics(rm):
+    data = rm.new_data()
+    q = standing_q(rm)
+    qd = RNG.normal(size=18) * 0.3
+    jac = pin.computeFrameJacobian(rm.model, data, q, rm.sole_frame['left'], dyn.LOCAL)
+    v = np.concatenate([-np.linalg.solve(jac[:, :6], jac[:, 6:] @ qd), qd])
+    h_s, nle_s, w_jac, w0 = dyn.stance_affine_dynamics(rm, data, q, v, 'left')
+    for _ in range(3):
+        qdd = RNG.normal(size=18) * 5.0
+        res = dyn.stance_inverse_dynamics(rm, data, q, v, qdd, 'left')
+        assert np.allclose(h_s @ qdd + nle_s, res.tau_nm, atol=1e-8)
+        assert np.allclose(w_jac @ qdd + w0, np.concatenate([res.force_sole_n,
+                                                             res.torque_sole_nm]), atol=1e-8)

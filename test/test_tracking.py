@@ -42,6 +42,44 @@ def test_support_follows_the_schedule_and_the_contacts():
     assert ctl._support(ref0, {'left': False, 'right': True}) == ('double', 'right')
 
 
+def test_a_landing_sole_still_in_the_air_keeps_single_support():
+    sc = build('walk', steps=2)
+    g = sc.gait
+    right = np.flatnonzero(g.stance == 2)
+    k_mid, k_ds = int(right[len(right) // 2]), int(right[-1]) + 5   # swing top, next DS
+    assert g.stance[k_ds] == 0
+    upright = np.array([0.0, 0.0, 0.0, 1.0])
+    loaded_right = {'left': False, 'right': True}
+    for clearance, q_now, expected in ((0.01, g.q[k_mid], 'right'), (None, g.q[k_mid], 'double'),
+                                       (0.01, g.q[k_ds], 'double')):
+        ctl = TrackingController(sc.gait, landing_clearance_m=clearance)
+        out = ctl.torque(g.t[k_ds], q_now, np.zeros(18), upright, loaded_right)
+        assert out.support == expected, (clearance, expected)
+    ctl = TrackingController(sc.gait)
+    q, _ = ctl.base_state(g.q[k_mid], np.zeros(18), upright, 'right')
+    assert ctl.sole_height_m(q, 'right') == pytest.approx(0.05, abs=0.005)  # the gait's lift
+
+
+def test_projected_feedback_corrects_the_swing_knee_that_scaling_holds():
+    # 2 deg on the slope: the ground-clearance lift bends the swing knee by ~17 deg. The scaled
+    # feedback (every joint's share cut to keep the ZMP in the sole) leaves it there; the
+    # projected one only gives up what the ZMP cannot take.
+    sc = build('paper_half_step', seed=0, deviation_max_deg=2.0, slope_sagittal_deg=3.0,
+               slope_frontal_deg=2.0)
+    from biped_sim.description import JOINT_NAMES
+    knee = JOINT_NAMES.index('l_knee')
+    error_deg = {}
+    for method in ('project', 'scale'):
+        log = run_trial(sc, slope=(3.0, 2.0), zmp_feasible_method=method)
+        assert log.fell_at_s is None and log.feedback_scaled > 100
+        k0, k1 = (int(np.searchsorted(log.t_s, sc.perturb_at_s + dt)) for dt in (0.004, 0.3))
+        error_deg[method] = np.degrees(np.abs(log.joint_error_rad[[k0, k1], knee]))
+    assert np.all(error_deg['project'][0] > 15.0) and np.all(error_deg['scale'][0] > 15.0)
+    assert error_deg['project'][1] < 1.0 < 15.0 < error_deg['scale'][1]
+    with pytest.raises(ValueError, match='zmp_feasible_method'):
+        TrackingController(sc.gait, zmp_feasible_method='clip')
+
+
 def _stance_knee_deviation(deg):
     sc = build('paper_half_step', slope_sagittal_deg=3.0, slope_frontal_deg=2.0)
     knee = f'{sc.stance_at_perturbation()[0]}_knee'

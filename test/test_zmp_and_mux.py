@@ -117,3 +117,37 @@ def test_feasible_fraction_is_the_largest_inside(torques, fz):
         w = w0 + min(1.0, a + 1e-6) * (w1 - w0)
         cop = np.array([-w[4] / w[2], w[3] / w[2]])
         assert abs(cop[0]) > hl - 1e-7 or abs(cop[1]) > hw - 1e-7
+
+
+def _cop(w):
+    return np.array([-w[4] / w[2], w[3] / w[2]])
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(0.0, 0.09), st.floats(-0.04, 0.04))
+def test_feasible_correction_is_the_nearest_inside(seed, cop_x, cop_y):
+    from biped_control.zmp import feasible_correction
+    from scipy.optimize import minimize
+    hl, hw = 0.1, 0.05
+    rng = np.random.default_rng(seed)
+    w_ff = np.array([0, 0, 700.0, 700.0 * cop_y, -700.0 * cop_x, 0])     # CoP inside
+    jac = rng.normal(size=(6, 18)) * np.array([5, 5, 20, 4, 4, 2])[:, None]
+    target = rng.normal(size=18) * 3.0
+    a = feasible_correction(w_ff, jac, target, hl, hw)
+    w = w_ff + jac @ a
+    assert w[2] > 0 and np.all(np.abs(_cop(w)) <= np.array([hl, hw]) + 1e-9)
+    if np.all(np.abs(_cop(w_ff + jac @ target)) <= [hl, hw]):
+        assert np.array_equal(a, target)            # feasible: eq. 2 unchanged
+    # The same QP solved by a general-purpose solver is no nearer.
+    edges = [lambda x, i=i, s=s, h=h: h * (w_ff + jac @ x)[2] - s * (w_ff + jac @ x)[i]
+             for i, s, h in ((4, -1, hl), (4, 1, hl), (3, 1, hw), (3, -1, hw))]
+    ref = minimize(lambda x: np.sum((x - target) ** 2), np.zeros(18), method='SLSQP',
+                   constraints=[{'type': 'ineq', 'fun': f} for f in edges])
+    assert np.sum((a - target) ** 2) <= ref.fun + 1e-6 * (1 + ref.fun)
+
+
+def test_feasible_correction_without_a_feasible_wrench_is_none():
+    from biped_control.zmp import feasible_correction
+    unloaded = np.zeros(6)
+    no_effect = np.zeros((6, 18))
+    assert feasible_correction(unloaded, no_effect, np.ones(18), 0.1, 0.05) is None
