@@ -29,6 +29,7 @@ from biped_sim.description import (COMPENSATION_JOINTS, compensation_joints, JOI
 import numpy as np
 
 AXES = ('x', 'y')
+CRITIC_INPUT_LIMIT = 1.0       # the critic's inputs, each divided by its scale, saturate here
 REINFORCEMENTS = ('failure', 'continuous')
 
 
@@ -158,10 +159,13 @@ class ZmpCompensator:
         self._last_delta_m = delta_m
         self._rate = rate
         idx = compensation_indices(stance)
-        x_critic = np.concatenate([
+        # Saturated at the scales: a falling robot's errors reach ten times them, and with
+        # |x|^2 in the hundreds the critic's TD step (beta |x|^2 > 2) diverges.
+        x_critic = np.clip(np.concatenate([
             zmp_error_m / p.zmp_error_limit_m,
             np.asarray(joint_error_rad, float)[idx] / p.joint_error_scale_rad,
-            np.asarray(joint_rate_error_rad_s, float)[idx] / p.joint_rate_scale_rad_s])
+            np.asarray(joint_rate_error_rad_s, float)[idx] / p.joint_rate_scale_rad_s]),
+            -CRITIC_INPUT_LIMIT, CRITIC_INPUT_LIMIT)
         r, failure = self.reinforcement(zmp_error_m)
         actors = [np.array([delta_m[0], rate[0]]), np.array([delta_m[1], rate[1]])]
         moment = np.clip(self.garic.step(x_critic, actors, r, failed=failure),

@@ -125,3 +125,19 @@ def test_bad_weights_files_raise(tmp_path):
     with pytest.raises(garic_weights.WeightsError, match='non-finite'):
         garic_weights.load(agent, tmp_path / 'nan.npz')
     assert np.array_equal(agent.aen.b, before)     # a refused file changed nothing
+
+
+@pytest.mark.parametrize('limit', [comp.CRITIC_INPUT_LIMIT, 1e9])
+def test_a_falling_robots_errors_do_not_make_the_critic_diverge(limit, monkeypatch):
+    # A fall: compensation-joint errors of tens of degrees, rates of tens of rad/s, for 0.4 s.
+    monkeypatch.setattr(comp, 'CRITIC_INPUT_LIMIT', limit)
+    c = comp.from_config(CONFIG, seed=0, learning=True)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        c.step(np.array([0.01, 0.01]), 700.0, rng.normal(0.0, 0.5, 18),
+               rng.normal(0.0, 20.0, 18), 'left')
+    weights = np.abs(np.concatenate([c.garic.aen.b, c.garic.aen.c])).max()
+    if limit == comp.CRITIC_INPUT_LIMIT:
+        assert weights < 5.0
+    else:                                       # what the saturation prevents
+        assert not weights < 1e3
