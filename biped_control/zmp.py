@@ -118,18 +118,22 @@ def feasible_correction(wrench_ff: np.ndarray, wrench_jacobian: np.ndarray,
     g = _edge_rows(half_length_m, half_width_m)
     m, c = g @ w_jac, g @ w_ff
     target = np.asarray(correction, float)
+    slack = m @ target + c                   # edge values of the uncorrected feedback
+    gram = m @ m.T
     tol = 1e-9 * (1.0 + abs(float(w_ff[2])))
-    for active in _EDGE_PAIRS:
-        a = target
-        if active:
-            rows = m[list(active)]
-            gram = rows @ rows.T
-            if np.linalg.cond(gram) > 1e12:
+    # Every active set is tried in the worst case; the most violated edges first, as a rule.
+    order = sorted(_EDGE_PAIRS, key=lambda act: (len(act), -sum(slack[i] for i in act)))
+    for active in order:
+        rows = list(active)
+        lam = np.zeros(0)
+        if rows:
+            sub = gram[np.ix_(rows, rows)]
+            if abs(np.linalg.det(sub)) <= 1e-12 * max(1.0, float(np.trace(sub))) ** len(rows):
                 continue
-            lam = np.linalg.solve(gram, rows @ target + c[list(active)])
+            lam = np.linalg.solve(sub, slack[rows])
             if np.any(lam < 0.0):
                 continue
-            a = target - rows.T @ lam
-        if np.all(m @ a + c <= tol):
+        if np.all(slack - gram[:, rows] @ lam <= tol):
+            a = target - m[rows].T @ lam if rows else target
             return a if w_ff[2] + w_jac[2] @ a > 0.0 else None
     return None
