@@ -34,6 +34,13 @@ def standing_q(rm):
     return q
 
 
+def still_sole_velocity(rm, data, q, side, scale):
+    """Return a random velocity with `side`'s sole still (base twist from its constraint)."""
+    qd = RNG.normal(size=18) * scale
+    jac = pin.computeFrameJacobian(rm.model, data, q, rm.sole_frame[side], dyn.LOCAL)
+    return np.concatenate([-np.linalg.solve(jac[:, :6], jac[:, 6:] @ qd), qd])
+
+
 def test_mass_matrix_is_symmetric_positive_definite(rm):
     data = rm.new_data()
     for seed in range(5):
@@ -79,10 +86,7 @@ def test_static_stance_zmp_is_the_com_ground_projection(rm):
 def test_stance_sole_stays_unaccelerated(rm):
     data = rm.new_data()
     q = standing_q(rm)
-    qd = RNG.normal(size=18) * 0.5
-    # A velocity that keeps the left sole still: base twist from the sole constraint.
-    jac = pin.computeFrameJacobian(rm.model, data, q, rm.sole_frame['left'], dyn.LOCAL)
-    v = np.concatenate([-np.linalg.solve(jac[:, :6], jac[:, 6:] @ qd), qd])
+    v = still_sole_velocity(rm, data, q, 'left', 0.5)
     qdd = RNG.normal(size=18)
     res = dyn.stance_inverse_dynamics(rm, data, q, v, qdd, 'left')
     a = np.concatenate([res.base_acceleration, qdd])
@@ -90,6 +94,7 @@ def test_stance_sole_stays_unaccelerated(rm):
     acc = pin.getFrameAcceleration(rm.model, data, rm.sole_frame['left'], dyn.LOCAL).vector
     assert np.allclose(acc, 0, atol=1e-9)
     # Forward check: applying tau and the ground reaction reproduces the accelerations.
+    jac = pin.computeFrameJacobian(rm.model, data, q, rm.sole_frame['left'], dyn.LOCAL)
     f_ext = jac.T @ np.concatenate([res.force_sole_n, res.torque_sole_nm])
     tau_full = np.concatenate([np.zeros(6), res.tau_nm]) + f_ext
     a_fwd = np.linalg.solve(dyn.mass_matrix(rm, data, q),
@@ -100,9 +105,7 @@ def test_stance_sole_stays_unaccelerated(rm):
 def test_stance_mass_matrix_matches_inverse_dynamics(rm):
     data = rm.new_data()
     q = standing_q(rm)
-    qd = RNG.normal(size=18) * 0.3
-    jac = pin.computeFrameJacobian(rm.model, data, q, rm.sole_frame['right'], dyn.LOCAL)
-    v = np.concatenate([-np.linalg.solve(jac[:, :6], jac[:, 6:] @ qd), qd])
+    v = still_sole_velocity(rm, data, q, 'right', 0.3)
     h_s, nle_s = dyn.stance_mass_matrix(rm, data, q, v, 'right')
     assert np.allclose(h_s, h_s.T) and np.linalg.eigvalsh(h_s).min() > 0
     qdd = RNG.normal(size=18)
@@ -192,9 +195,7 @@ def test_floating_inverse_dynamics_needs_no_external_force(rm):
 def test_stance_affine_dynamics_match_the_inverse_dynamics(rm):
     data = rm.new_data()
     q = standing_q(rm)
-    qd = RNG.normal(size=18) * 0.3
-    jac = pin.computeFrameJacobian(rm.model, data, q, rm.sole_frame['left'], dyn.LOCAL)
-    v = np.concatenate([-np.linalg.solve(jac[:, :6], jac[:, 6:] @ qd), qd])
+    v = still_sole_velocity(rm, data, q, 'left', 0.3)
     h_s, nle_s, w_jac, w0 = dyn.stance_affine_dynamics(rm, data, q, v, 'left')
     for _ in range(3):
         qdd = RNG.normal(size=18) * 5.0
