@@ -134,7 +134,7 @@ class TrackingController:
             raise ValueError(f'zmp_feasible_method must be one of {ZMP_FEASIBLE_METHODS}, '
                              f'not {zmp_feasible_method!r}')
         self.zmp_feasible_method = zmp_feasible_method
-        self.feedback_scaled = 0             # control periods with a scaled feedback
+        self.feedback_scaled = 0             # control periods with a limited (projected/scaled) PD
         self.rm = dyn.RobotModel()
         self.data = self.rm.new_data()
         self.trunk_frame = self.rm.model.getFrameId(desc.TRUNK_LINK)

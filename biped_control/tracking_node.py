@@ -34,7 +34,7 @@ TRACKING_PARAMS = SHARED_PARAMS + (
     ParamSpec('contact_threshold_n', 30.0, 'float',
               'A sole counts as loaded above this normal force [N].', 0.0, 500.0),
     ParamSpec('zmp_feasible_feedback', True, 'bool',
-              'Scale the feedback in single support so that the model ZMP stays in the sole.'),
+              'Limit the feedback in single support so that the model ZMP stays in the sole.'),
     ParamSpec('zmp_margin_m', 0.01, 'float',
               'How far inside the sole edges the model ZMP is kept [m].', 0.0, 0.05),
     ParamSpec('zmp_feasible_method', 'project', 'str',

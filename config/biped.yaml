@@ -52,7 +52,7 @@ tracking_controller:
     double_support_natural_frequency_rad_s: 0.0    # both soles loaded (0: the same wn);
                                                    # 10 tolerates late commands (realtime)
     contact_threshold_n: 30.0      # a sole counts as loaded above this normal force
-    zmp_feasible_feedback: true    # single support: scale the feedback to keep the ZMP in the sole
+    zmp_feasible_feedback: true    # single support: limit the feedback to keep the ZMP in the sole
     zmp_margin_m: 0.01             # ... this far inside the sole edges [m]
     zmp_feasible_method: project   # project: nearest feasible feedback; scale: all of it scaled
     landing_clearance_m: 0.01      # planned double support, landing sole unloaded and higher
