@@ -102,9 +102,9 @@ class StanceDynamics:
     base_acceleration: np.ndarray   # (6,) Pinocchio base acceleration (base frame)
 
 
-def _constrained_base_acceleration(rm: RobotModel, data: pin.Data, q: np.ndarray,
-                                   v: np.ndarray, qdd: np.ndarray, frame: int
-                                   ) -> Tuple[np.ndarray, np.ndarray]:
+def constrained_base_acceleration(rm: RobotModel, data: pin.Data, q: np.ndarray,
+                                  v: np.ndarray, qdd: np.ndarray, frame: int
+                                  ) -> Tuple[np.ndarray, np.ndarray]:
     """Return (base acceleration, sole Jacobian in LOCAL) that keep `frame` unaccelerated."""
     model = rm.model
     pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
@@ -128,7 +128,7 @@ def stance_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np
     ground reaction on the other foot; the stance sole takes the rest.
     """
     frame = rm.sole_frame[stance]
-    a_base, jac = _constrained_base_acceleration(rm, data, q, v, qdd_joints, frame)
+    a_base, jac = constrained_base_acceleration(rm, data, q, v, qdd_joints, frame)
     a = np.concatenate([a_base, qdd_joints])
     tau_full = pin.rnea(rm.model, data, q, v, a)
     if other_sole_wrench is not None:
@@ -158,84 +158,6 @@ def floating_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray, v: 
     return h_full[j, b] @ a_base + h_full[j, j] @ qdd_joints + nle[j]
 
 
-def split_ground_wrench(zmp_world_m: np.ndarray, sole_left_m: np.ndarray,
-                        sole_right_m: np.ndarray, share_point_m: Optional[np.ndarray] = None
-                        ) -> Tuple[float, np.ndarray, np.ndarray]:
-    """Share a double-support ground reaction between the feet.
-
-    The left foot's share alpha is the parameter of `share_point_m` (default: the ZMP itself)
-    projected on the segment right sole -> left sole. Each foot takes its share of the force at
-    its sole centre shifted by a common offset d, chosen so that the shares recombine exactly
-    into the ZMP: alpha p_L + (1 - alpha) p_R = zmp. With the default share point, d is the ZMP's
-    offset from the segment and each CoP stays under its own foot.
-
-    Returns:
-        (alpha, cop_left_world_m, cop_right_world_m)
-    """
-    share = zmp_world_m if share_point_m is None else np.asarray(share_point_m, dtype=float)
-    seg = sole_left_m[:2] - sole_right_m[:2]
-    alpha = float(np.clip((share[:2] - sole_right_m[:2]) @ seg / (seg @ seg), 0.0, 1.0))
-    d = np.append(zmp_world_m[:2] - (alpha * sole_left_m[:2] + (1 - alpha) * sole_right_m[:2]),
-                  0.0)
-    return alpha, sole_left_m + d, sole_right_m + d
-
-
-def double_support_inverse_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray,
-                                    v: np.ndarray, qdd_joints: np.ndarray,
-                                    share_point_world_m: Optional[np.ndarray] = None,
-                                    base_from: Optional[str] = None
-                                    ) -> Tuple[np.ndarray, dict]:
-    """Return (joint torques, per-foot sole wrenches) with both soles held fixed.
-
-    The base acceleration keeps both soles unaccelerated (least squares over the 12 constraint
-    rows, exact for a consistent motion; with `base_from` = 'left' or 'right' only that sole's
-    rows, which keeps a feedback law's accelerations from fighting the closed chain). The total
-    ground wrench the motion needs (RNEA) is
-    shared by `split_ground_wrench`, the shares set by `share_point_world_m` (e.g. the nominal
-    ZMP; default: the wrench's own ZMP).
-
-    Returns:
-        (tau_nm (18,), {side: (force_sole_n, torque_sole_nm)} in each sole's frame)
-    """
-    model = rm.model
-    n = desc.NUM_JOINTS
-    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
-    pin.updateFramePlacements(model, data)
-    jac = {s: pin.computeFrameJacobian(model, data, q, f, LOCAL) for s, f in rm.sole_frame.items()}
-    drift = np.concatenate([pin.getFrameAcceleration(model, data, rm.sole_frame[s], LOCAL).vector
-                            for s in ('left', 'right')])
-    rows = {'left': slice(0, 6), 'right': slice(6, 12), None: slice(0, 12)}[base_from]
-    j_all = np.vstack([jac['left'], jac['right']])[rows]
-    rhs = -(drift[rows] + j_all[:, BASE_DOF:] @ qdd_joints)
-    a_base = np.linalg.lstsq(j_all[:, :BASE_DOF], rhs, rcond=None)[0]
-    a = np.concatenate([a_base, qdd_joints])
-    force, moment = total_ground_wrench_world(rm, data, q, v, a)
-    tau_full = pin.rnea(model, data, q, v, a)
-    pin.framesForwardKinematics(model, data, q)
-    soles = {s: data.oMf[rm.sole_frame[s]] for s in ('left', 'right')}
-    ground = soles[base_from or 'left']
-    normal = ground.rotation[:, 2]
-    zmp = zmp_on_plane(force, moment, ground.translation, normal)
-    if not np.all(np.isfinite(zmp)):
-        # The motion asks the ground to pull (no ZMP exists): share at the share point.
-        zmp = ground.translation if share_point_world_m is None else np.asarray(
-            share_point_world_m, dtype=float)
-    free_z = float((moment - np.cross(zmp, force)) @ normal)
-    alpha, cop_l, cop_r = split_ground_wrench(zmp, soles['left'].translation,
-                                              soles['right'].translation, share_point_world_m)
-    tau = tau_full[BASE_DOF:].copy()
-    wrenches = {}
-    for side, share, cop in (('left', alpha, cop_l), ('right', 1.0 - alpha, cop_r)):
-        sole = soles[side]
-        f_w = share * force
-        m_w = np.cross(cop - sole.translation, f_w) + share * free_z * normal
-        f_s, m_s = sole.rotation.T @ f_w, sole.rotation.T @ m_w
-        tau -= jac[side][:, BASE_DOF:].T @ np.concatenate([f_s, m_s])
-        wrenches[side] = (f_s, m_s)
-    assert tau.shape == (n,)
-    return tau, wrenches
-
-
 def stance_mass_matrix(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np.ndarray,
                        stance: str) -> Tuple[np.ndarray, np.ndarray]:
     """Return (H_s, h_s), 18x18 and 18, the joint-space dynamics with the stance sole as base.
@@ -256,7 +178,7 @@ def stance_affine_dynamics(rm: RobotModel, data: pin.Data, q: np.ndarray, v: np.
     (18): the torques, and the ground reaction (force, torque) at the stance sole, sole axes.
     """
     n = desc.NUM_JOINTS
-    a0, jac = _constrained_base_acceleration(rm, data, q, v, np.zeros(n), rm.sole_frame[stance])
+    a0, jac = constrained_base_acceleration(rm, data, q, v, np.zeros(n), rm.sole_frame[stance])
     s = np.vstack([-np.linalg.solve(jac[:, :BASE_DOF], jac[:, BASE_DOF:]), np.eye(n)])
     h_full = mass_matrix(rm, data, q)
     h_times_s = h_full @ s

@@ -29,7 +29,7 @@ landing sole is unloaded and still more than `landing_clearance_m` above the oth
 air would push it down and lift the loaded one (both left the ground after deviations). In
 double support the ground
 reaction is shared between the feet by the nominal ZMP's place between them
-(`dynamics.double_support_inverse_dynamics`), with its own (lower) gains if configured: with the
+(`double_support.inverse_dynamics`), with its own (lower) gains if configured: with the
 single-support gains (wn = 20 rad/s) a command that arrives two control periods late makes the
 closed chain oscillate after the model's base foot switches (bench/RESULTS.md).
 """
@@ -37,6 +37,7 @@ closed chain oscillate after the model's base foot switches (bench/RESULTS.md).
 from dataclasses import dataclass
 from typing import Dict, Optional, Tuple
 
+from biped_control import double_support as ds
 from biped_control import dynamics as dyn
 from biped_control import footsteps as fs
 from biped_control.gait import NominalGait
@@ -179,8 +180,9 @@ class TrackingController:
             pin.framesForwardKinematics(self.rm.model, self.data, q)
             soles = {s: self.data.oMf[f].translation for s, f in self.rm.sole_frame.items()}
             share = ref.left_share * soles['left'] + (1.0 - ref.left_share) * soles['right']
-            tau, _ = dyn.double_support_inverse_dynamics(self.rm, self.data, q, v, qdd, share,
-                                                         base_from=stance)
+            tau, _ = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share, base_from=stance)
+            if self.zmp_margin_m is not None and self.zmp_feasible_method == 'project':
+                tau = self._zmp_feasible_double(q, v, ref.qdd, qdd - ref.qdd, share, stance, tau)
         else:
             full = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd, support)
             tau = full.tau_nm
@@ -217,6 +219,27 @@ class TrackingController:
         a = feasible_fraction(np.concatenate([ff.force_sole_n, ff.torque_sole_nm]), w_full,
                               *half)
         return ff.tau_nm + a * (full.tau_nm - ff.tau_nm)
+
+    def _zmp_feasible_double(self, q, v, qdd_nominal, feedback, share_point, base_from: str,
+                             tau_full: np.ndarray) -> np.ndarray:
+        """Return double-support torques with the feedback projected so both CoPs stay on.
+
+        The shares' CoPs are the sole centres plus a common offset, the total wrench's CoP about
+        the share point (`double_support`): keeping that offset inside one sole (less the
+        margin) keeps both. Without a feasible correction the full law stays.
+        """
+        axes = self.data.oMf[self.rm.sole_frame[base_from]].rotation.copy()
+        w_jac, w0 = ds.wrench_map(self.rm, self.data, q, v, base_from, share_point, axes)
+        length, width = desc.sole_size_m()
+        half = (length / 2 - self.zmp_margin_m, width / 2 - self.zmp_margin_m)
+        if cop_inside(w_jac @ (qdd_nominal + feedback) + w0, *half):
+            return tau_full
+        a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *half)
+        if a is None:
+            return tau_full
+        self.feedback_scaled += 1
+        return ds.inverse_dynamics(self.rm, self.data, q, v, qdd_nominal + a, share_point,
+                                   base_from=base_from)[0]
 
     @staticmethod
     def _support(ref: Reference, in_contact: Optional[Dict[str, bool]]):

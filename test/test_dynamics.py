@@ -1,5 +1,6 @@
 """Dynamics core against independent references: symmetry, RNEA, statics, finite differences."""
 
+from biped_control import double_support as ds
 from biped_control import dynamics as dyn
 from biped_sim import description as desc
 import numpy as np
@@ -154,7 +155,7 @@ def test_double_support_split_reproduces_the_motion(rm):
     drift = np.concatenate([pin.getFrameAcceleration(rm.model, data, rm.sole_frame[s],
                                                      dyn.LOCAL).vector for s in ('left', 'right')])
     a_chain = -np.linalg.pinv(j_all) @ drift + null @ RNG.normal(size=12)
-    tau, wrenches = dyn.double_support_inverse_dynamics(rm, data, q, v, a_chain[6:])
+    tau, wrenches = ds.inverse_dynamics(rm, data, q, v, a_chain[6:])
     # Forward dynamics with both wrenches must give accelerations that keep the soles still.
     f_ext = sum(j.T @ np.concatenate(wrenches[s]) for s, j in (('left', jl), ('right', jr)))
     a = np.linalg.solve(dyn.mass_matrix(rm, data, q),
@@ -174,11 +175,11 @@ def test_double_support_split_reproduces_the_motion(rm):
 def test_split_ground_wrench_shares_by_the_zmp_position():
     left, right = np.array([0.4, 0.09, 0.0]), np.array([0.0, -0.09, 0.0])
     zmp = 0.25 * left + 0.75 * right + np.array([0.01, -0.02, 0.0])
-    alpha, cop_l, cop_r = dyn.split_ground_wrench(zmp, left, right)
+    alpha, cop_l, cop_r = ds.split_ground_wrench(zmp, left, right)
     assert alpha == pytest.approx(0.25, abs=0.03)
     # The shares' CoPs recombine into the ZMP, whatever share is imposed.
     assert alpha * cop_l + (1 - alpha) * cop_r == pytest.approx(zmp)
-    alpha, cop_l, cop_r = dyn.split_ground_wrench(zmp, left, right, share_point_m=left)
+    alpha, cop_l, cop_r = ds.split_ground_wrench(zmp, left, right, share_point_m=left)
     assert alpha == 1.0 and cop_l == pytest.approx(zmp)
 
 
@@ -203,3 +204,23 @@ def test_stance_affine_dynamics_match_the_inverse_dynamics(rm):
         assert np.allclose(h_s @ qdd + nle_s, res.tau_nm, atol=1e-8)
         assert np.allclose(w_jac @ qdd + w0, np.concatenate([res.force_sole_n,
                                                              res.torque_sole_nm]), atol=1e-8)
+
+
+def test_double_support_wrench_map_is_the_sum_of_the_shares(rm):
+    data = rm.new_data()
+    q = standing_q(rm)
+    v = still_sole_velocity(rm, data, q, 'right', 0.3)
+    soles = dyn.sole_placements(rm, data, q)
+    point = 0.3 * soles['left'].translation + 0.7 * soles['right'].translation
+    axes = soles['right'].rotation
+    w_jac, w0 = ds.wrench_map(rm, data, q, v, 'right', point, axes)
+    for _ in range(3):
+        qdd = RNG.normal(size=18) * 3.0
+        _, wrenches = ds.inverse_dynamics(rm, data, q, v, qdd, point, base_from='right')
+        total = np.zeros(6)
+        for side, (f_s, m_s) in wrenches.items():
+            rot, pos = soles[side].rotation, soles[side].translation
+            f_w = rot @ f_s
+            total += np.concatenate([axes.T @ f_w,
+                                     axes.T @ (rot @ m_s + np.cross(pos - point, f_w))])
+        assert np.allclose(w_jac @ qdd + w0, total, atol=1e-6)

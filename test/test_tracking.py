@@ -80,6 +80,24 @@ def test_projected_feedback_corrects_the_swing_knee_that_scaling_holds():
         TrackingController(sc.gait, zmp_feasible_method='clip')
 
 
+def test_double_support_keeps_the_torques_the_soles_can_carry():
+    # Seed 13 at 2 deg: the feedback held back in single support used to be released at the
+    # planned touchdown; the double-support law then asked for 1e4-1e5 N m, the stance ankle
+    # rolled over and both feet left the ground. Projected in double support too, it lands.
+    sc = build('paper_half_step', seed=13, deviation_max_deg=2.0, slope_sagittal_deg=3.0,
+               slope_frontal_deg=2.0)
+    peak = {}
+    for method in ('project', 'scale'):
+        worst = []
+        log = run_trial(sc, slope=(3.0, 2.0), zmp_feasible_method=method,
+                        extra_torque=lambda t, s, out: worst.append(np.abs(out.tau_nm).max())
+                        or 0.0)
+        peak[method] = (max(worst), log)
+    tau_max, log = peak['project']
+    assert log.fell_at_s is None and np.degrees(np.abs(log.joint_error_rad[-1]).max()) < 10.0
+    assert tau_max < 1000.0 < peak['scale'][0]
+
+
 def _stance_knee_deviation(deg):
     sc = build('paper_half_step', slope_sagittal_deg=3.0, slope_frontal_deg=2.0)
     knee = f'{sc.stance_at_perturbation()[0]}_knee'
@@ -113,8 +131,9 @@ def test_double_support_gains_apply_only_with_both_soles_loaded():
 
 def test_lower_double_support_gains_tolerate_commands_two_periods_late():
     # The walk with every torque applied two control periods (4 ms) late: with the
-    # single-support gains in double support it falls at the first double support after a step
-    # (bench/RESULTS.md), with wn = 10 rad/s there it walks on.
+    # single-support gains in double support and the scaled feedback it falls at the first
+    # double support after a step (bench/RESULTS.md), with wn = 10 rad/s there it walks on;
+    # the projected feedback (in double support too, session 5) walks with either.
     def delayed(history):
         def delay_torque(t, state, out):
             history.insert(0, out.tau_nm.copy())
@@ -123,8 +142,10 @@ def test_lower_double_support_gains_tolerate_commands_two_periods_late():
         return delay_torque
 
     sc = build('walk', steps=10)
-    stiff = run_trial(sc, duration_s=3.5, extra_torque=delayed([]))
-    soft = run_trial(sc, duration_s=3.5, extra_torque=delayed([]),
+    stiff = run_trial(sc, duration_s=3.5, extra_torque=delayed([]), zmp_feasible_method='scale')
+    soft = run_trial(sc, duration_s=3.5, extra_torque=delayed([]), zmp_feasible_method='scale',
                      gains=TrackingGains(double_support_natural_frequency_rad_s=10.0))
+    projected = run_trial(sc, duration_s=3.5, extra_torque=delayed([]))
     assert stiff.fell_at_s is not None
-    assert soft.fell_at_s is None and soft.base_position_m[-1, 0] > 0.9
+    for log in (soft, projected):
+        assert log.fell_at_s is None and log.base_position_m[-1, 0] > 0.9
