@@ -30,7 +30,6 @@ NODES = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'torque_mux')
 CONTROL_PERIOD_S = SimConfig().control_period_s    # the node's default, config/biped.yaml
 DIAG_PERIOD_S = 0.2          # the simulator's diagnostics period during the bench [s, wall]
 REALTIME_TIMEOUT_S = 0.1      # realtime stepping: a command 50 periods old is stale [s]
-REALTIME_DS_WN_RAD_S = 10.0
 AGES = ('0', '1', '2+')
 
 
@@ -73,11 +72,8 @@ def separate_processes(seconds: float, executor: str, stepping: str
     sim_args = ['-p', f'stepping:={stepping}', '-p', f'diagnostics_period_s:={DIAG_PERIOD_S}']
     if stepping == 'realtime':
         sim_args += ['-p', f'command_timeout_s:={REALTIME_TIMEOUT_S}']
+    # Since session 5 the tracking's default gains tolerate late commands (bench/command_delay.py).
     node_args = {'biped_sim': sim_args}
-    if stepping == 'realtime':
-        # Late commands: the double-support gains that tolerate them (bench/command_delay.py).
-        node_args['tracking_controller'] = [
-            '-p', f'double_support_natural_frequency_rad_s:={REALTIME_DS_WN_RAD_S}']
     procs = [subprocess.Popen([os.path.join(exe, n), '--ros-args', '-p',
                                f'executor:={executor}'] + node_args.get(n, []),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
