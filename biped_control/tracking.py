@@ -27,11 +27,10 @@ touchdown, or a foot lifted early) hands over to the loaded one. A planned doubl
 landing sole is unloaded and still more than `landing_clearance_m` above the other sole's plane
 (kinematics) stays single support on the loaded foot: sharing the reaction with a foot in the
 air would push it down and lift the loaded one (both left the ground after deviations). In
-double support the ground
-reaction is shared between the feet by the nominal ZMP's place between them
-(`double_support.inverse_dynamics`), with its own (lower) gains if configured: with the
-single-support gains (wn = 20 rad/s) a command that arrives two control periods late makes the
-closed chain oscillate after the model's base foot switches (bench/RESULTS.md).
+double support the ground reaction is shared between the feet by the nominal ZMP's place
+between them (`double_support.inverse_dynamics`), the feedback projected as in single support,
+with its own gains if configured (with the scaled feedback a command two control periods late
+made the closed chain oscillate after the model's base foot switched, bench/RESULTS.md).
 """
 
 from dataclasses import dataclass
@@ -55,7 +54,7 @@ class TrackingGains:
     """Diagonal Kp = wn^2, Kv = 2 zeta wn, the same for every joint (decoupled second order).
 
     `double_support_natural_frequency_rad_s` (None: the same wn) applies while both soles carry
-    the body: the closed chain then tolerates less loop delay at the single-support gains.
+    the body (with the scaled feedback the closed chain tolerated less loop delay).
     """
 
     natural_frequency_rad_s: float = 20.0

@@ -29,8 +29,9 @@ TRACKING_PARAMS = SHARED_PARAMS + (
               'Kp = wn^2, Kv = 2 zeta wn on every joint [rad/s].', 1.0, 60.0),
     ParamSpec('damping_ratio', 1.0, 'float', 'zeta of the joint error dynamics.', 0.1, 3.0),
     ParamSpec('double_support_natural_frequency_rad_s', 0.0, 'float',
-              'wn while both soles carry the body (0: natural_frequency_rad_s); 10 tolerates '
-              'commands a few control periods late (realtime stepping) [rad/s].', 0.0, 60.0),
+              'wn while both soles carry the body (0: natural_frequency_rad_s; with the '
+              'projected feedback that tolerates commands a few periods late) [rad/s].',
+              0.0, 60.0),
     ParamSpec('contact_threshold_n', 30.0, 'float',
               'A sole counts as loaded above this normal force [N].', 0.0, 500.0),
     ParamSpec('zmp_feasible_feedback', True, 'bool',

@@ -49,8 +49,8 @@ tracking_controller:
   ros__parameters:
     natural_frequency_rad_s: 20.0  # Kp = wn^2, Kv = 2 zeta wn, every joint
     damping_ratio: 1.0
-    double_support_natural_frequency_rad_s: 0.0    # both soles loaded (0: the same wn);
-                                                   # 10 tolerates late commands (realtime)
+    double_support_natural_frequency_rad_s: 0.0    # both soles loaded (0: the same wn; with
+                                                   # the projection it tolerates late commands)
     contact_threshold_n: 30.0      # a sole counts as loaded above this normal force
     zmp_feasible_feedback: true    # single support: limit the feedback to keep the ZMP in the sole
     zmp_margin_m: 0.01             # ... this far inside the sole edges [m]
