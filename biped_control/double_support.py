@@ -95,27 +95,17 @@ def inverse_dynamics(rm: dyn.RobotModel, data: pin.Data, q: np.ndarray, v: np.nd
 
 
 def wrench_map(rm: dyn.RobotModel, data: pin.Data, q: np.ndarray, v: np.ndarray,
-               base_from: str, point_world_m: np.ndarray, axes_world: np.ndarray
-               ) -> Tuple[np.ndarray, np.ndarray]:
+               base_from: str, point_world_m: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """Return (W, w0): the total ground wrench w = W qdd + w0 of `inverse_dynamics`.
 
-    w = (force, moment about `point_world_m`) in the axes `axes_world` (3x3, columns), for the
-    base acceleration that keeps the `base_from` sole unaccelerated (as `inverse_dynamics` with
-    that `base_from`).
+    w = (force, moment about `point_world_m`) in the `base_from` sole's axes, for the base
+    acceleration that keeps that sole unaccelerated (as `inverse_dynamics` with that
+    `base_from`). The total does not depend on how it is shared, so it is the stance model's
+    sole wrench (`dynamics.stance_affine_dynamics`) carried from the sole centre to the point.
     """
-    n = desc.NUM_JOINTS
-    a0, jac = dyn.constrained_base_acceleration(rm, data, q, v, np.zeros(n),
-                                                rm.sole_frame[base_from])
-    s = np.vstack([-np.linalg.solve(jac[:, :dyn.BASE_DOF], jac[:, dyn.BASE_DOF:]), np.eye(n)])
-    h_full = dyn.mass_matrix(rm, data, q)
-    base_rows = h_full[:dyn.BASE_DOF]
-    lin = base_rows @ s
-    bias = (base_rows @ np.concatenate([a0, np.zeros(n)])
-            + dyn.nonlinear_effects(rm, data, q, v)[:dyn.BASE_DOF])
-    rot_base = pin.Quaternion(q[3:7]).toRotationMatrix()
-    arm = q[:3] - np.asarray(point_world_m, float)
-    # Base-frame (force, moment about the base) -> world force and moment about the point.
-    to_world = np.block([[rot_base, np.zeros((3, 3))], [pin.skew(arm) @ rot_base, rot_base]])
-    axes = np.asarray(axes_world, float)
-    to_axes = np.block([[axes.T, np.zeros((3, 3))], [np.zeros((3, 3)), axes.T]]) @ to_world
-    return to_axes @ lin, to_axes @ bias
+    _, _, w_jac, w0 = dyn.stance_affine_dynamics(rm, data, q, v, base_from)
+    sole = dyn.sole_placement(rm, data, q, base_from)
+    arm = sole.rotation.T @ (sole.translation - np.asarray(point_world_m, float))
+    carry = np.eye(6)
+    carry[3:, :3] = pin.skew(arm)             # moment about the point = m + arm x f
+    return carry @ w_jac, carry @ w0

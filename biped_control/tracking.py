@@ -129,6 +129,9 @@ class TrackingController:
         self.gait = gait
         self.gains = gains
         self.zmp_margin_m = zmp_margin_m
+        length, width = desc.sole_size_m()
+        margin = zmp_margin_m or 0.0
+        self._sole_half_m = (length / 2 - margin, width / 2 - margin)   # where the ZMP may go
         self.landing_clearance_m = landing_clearance_m
         if zmp_feasible_method not in ZMP_FEASIBLE_METHODS:
             raise ValueError(f'zmp_feasible_method must be one of {ZMP_FEASIBLE_METHODS}, '
@@ -204,8 +207,7 @@ class TrackingController:
         whose model ZMP is inside; 'scale' (or no such correction): eq. 2's scaled as a whole.
         """
         w_full = np.concatenate([full.force_sole_n, full.torque_sole_nm])
-        length, width = desc.sole_size_m()
-        half = (length / 2 - self.zmp_margin_m, width / 2 - self.zmp_margin_m)
+        half = self._sole_half_m
         if cop_inside(w_full, *half):
             return full.tau_nm
         self.feedback_scaled += 1
@@ -227,10 +229,8 @@ class TrackingController:
         the share point (`double_support`): keeping that offset inside one sole (less the
         margin) keeps both. Without a feasible correction the full law stays.
         """
-        axes = self.data.oMf[self.rm.sole_frame[base_from]].rotation.copy()
-        w_jac, w0 = ds.wrench_map(self.rm, self.data, q, v, base_from, share_point, axes)
-        length, width = desc.sole_size_m()
-        half = (length / 2 - self.zmp_margin_m, width / 2 - self.zmp_margin_m)
+        w_jac, w0 = ds.wrench_map(self.rm, self.data, q, v, base_from, share_point)
+        half = self._sole_half_m
         if cop_inside(w_jac @ (qdd_nominal + feedback) + w0, *half):
             return tau_full
         a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *half)
@@ -246,6 +246,8 @@ class TrackingController:
 
         In planned double support the reaction stays shared even if a foot has not touched down
         yet (its share presses it onto the ground); the model's base foot is then the loaded one.
+        (`torque` then keeps single support while that foot is more than `landing_clearance_m`
+        up, which needs the kinematics.)
         A planned stance foot that carries nothing while the other does hands over to it. No
         loaded foot at all (a bounce, a fall): 'none', the floating-base dynamics.
         """

@@ -57,6 +57,22 @@ def estimate_zmp(wrenches: Dict[str, Tuple[np.ndarray, np.ndarray]],
     return ZmpEstimate(contact, fz, zmp, stance, (rot.T @ (zmp - origin))[:2])
 
 
+#: Active sets of the CoP edges (rows of `_edge_rows`): opposite edges never bind together.
+_EDGE_PAIRS = ((), (0,), (1,), (2,), (3,), (0, 2), (0, 3), (1, 2), (1, 3))
+
+
+def _edge_rows(half_length_m: float, half_width_m: float) -> np.ndarray:
+    """Return G (4, 6): the CoP is inside the rectangle iff G w <= 0 (w = force, torque).
+
+    Rows: -tau_y <= hl f_z, tau_y <= hl f_z, tau_x <= hw f_z, -tau_x <= hw f_z.
+    """
+    g = np.zeros((4, 6))
+    for k, (index, sign, half) in enumerate(((4, -1.0, half_length_m), (4, 1.0, half_length_m),
+                                             (3, 1.0, half_width_m), (3, -1.0, half_width_m))):
+        g[k, index], g[k, 2] = sign, -half
+    return g
+
+
 def feasible_fraction(wrench_from: np.ndarray, wrench_to: np.ndarray, half_length_m: float,
                       half_width_m: float) -> float:
     """Return the largest a in [0, 1] whose wrench keeps the CoP inside a sole rectangle.
@@ -70,35 +86,20 @@ def feasible_fraction(wrench_from: np.ndarray, wrench_to: np.ndarray, half_lengt
     d = np.asarray(wrench_to, float) - w0
     if not w0[2] > 0.0:
         return 0.0
+    g = _edge_rows(half_length_m, half_width_m)
+    g0, g1 = g @ w0, g @ d
+    if np.any(g0 > 0.0):
+        return 0.0
     best = 1.0
-    # -tau_y <= hl fz, tau_y <= hl fz, tau_x <= hw fz, -tau_x <= hw fz
-    for index, sign, half in ((4, -1.0, half_length_m), (4, 1.0, half_length_m),
-                              (3, 1.0, half_width_m), (3, -1.0, half_width_m)):
-        g0 = sign * w0[index] - half * w0[2]
-        g1 = sign * d[index] - half * d[2]
-        if g0 > 0.0:
-            return 0.0
-        if g1 > 1e-12:
-            best = min(best, -g0 / g1)
+    for e0, e1 in zip(g0, g1):
+        if e1 > 1e-12:
+            best = min(best, -e0 / e1)
     return float(max(0.0, best))
 
 
 def cop_inside(wrench: np.ndarray, half_length_m: float, half_width_m: float) -> bool:
     """Return whether a loaded wrench's CoP lies in the sole rectangle (`feasible_fraction`)."""
     return feasible_fraction(wrench, wrench, half_length_m, half_width_m) == 1.0
-
-
-#: Active sets of the CoP edges (rows of `_edge_rows`): opposite edges never bind together.
-_EDGE_PAIRS = ((), (0,), (1,), (2,), (3,), (0, 2), (0, 3), (1, 2), (1, 3))
-
-
-def _edge_rows(half_length_m: float, half_width_m: float) -> np.ndarray:
-    """Return G (4, 6): the CoP is inside the rectangle iff G w <= 0 (w = force, torque)."""
-    g = np.zeros((4, 6))
-    for k, (index, sign, half) in enumerate(((4, -1.0, half_length_m), (4, 1.0, half_length_m),
-                                             (3, 1.0, half_width_m), (3, -1.0, half_width_m))):
-        g[k, index], g[k, 2] = sign, -half
-    return g
 
 
 def feasible_correction(wrench_ff: np.ndarray, wrench_jacobian: np.ndarray,

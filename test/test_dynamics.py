@@ -213,7 +213,7 @@ def test_double_support_wrench_map_is_the_sum_of_the_shares(rm):
     soles = dyn.sole_placements(rm, data, q)
     point = 0.3 * soles['left'].translation + 0.7 * soles['right'].translation
     axes = soles['right'].rotation
-    w_jac, w0 = ds.wrench_map(rm, data, q, v, 'right', point, axes)
+    w_jac, w0 = ds.wrench_map(rm, data, q, v, 'right', point)
     for _ in range(3):
         qdd = RNG.normal(size=18) * 3.0
         _, wrenches = ds.inverse_dynamics(rm, data, q, v, qdd, point, base_from='right')
