@@ -109,3 +109,21 @@ def wrench_map(rm: dyn.RobotModel, data: pin.Data, q: np.ndarray, v: np.ndarray,
     carry = np.eye(6)
     carry[3:, :3] = pin.skew(arm)             # moment about the point = m + arm x f
     return carry @ w_jac, carry @ w0
+
+
+def total_wrench(wrenches: dict, soles: dict, base_from: str,
+                 point_world_m: np.ndarray) -> np.ndarray:
+    """Return the sum of per-foot sole wrenches as `wrench_map` expresses it (6,).
+
+    `wrenches`: {side: (force, torque)} in each sole's frame (as `inverse_dynamics` returns
+    them); `soles`: {side: pin.SE3} their poses in world. The result is the force and the moment
+    about `point_world_m`, in the `base_from` sole's axes.
+    """
+    axes = soles[base_from].rotation
+    total = np.zeros(6)
+    for side, (f_s, m_s) in wrenches.items():
+        rot, pos = soles[side].rotation, soles[side].translation
+        f_w = rot @ f_s
+        m_w = rot @ m_s + np.cross(pos - np.asarray(point_world_m, float), f_w)
+        total += np.concatenate([axes.T @ f_w, axes.T @ m_w])
+    return total

@@ -179,11 +179,14 @@ class TrackingController:
         if support == 'none':
             tau = dyn.floating_inverse_dynamics(self.rm, self.data, q, v, qdd)
         elif support == 'double':
-            pin.framesForwardKinematics(self.rm.model, self.data, q)
-            soles = {s: self.data.oMf[f].translation for s, f in self.rm.sole_frame.items()}
-            share = ref.left_share * soles['left'] + (1.0 - ref.left_share) * soles['right']
-            tau, _ = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share, base_from=stance)
-            if self.zmp_margin_m is not None and self.zmp_feasible_method == 'project':
+            soles = dyn.sole_placements(self.rm, self.data, q)
+            share = (ref.left_share * soles['left'].translation
+                     + (1.0 - ref.left_share) * soles['right'].translation)
+            tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
+                                                base_from=stance)
+            if (self.zmp_margin_m is not None and self.zmp_feasible_method == 'project'
+                    and not cop_inside(ds.total_wrench(wrenches, soles, stance, share),
+                                       *self._sole_half_m)):
                 tau = self._zmp_feasible_double(q, v, ref.qdd, qdd - ref.qdd, share, stance, tau)
         else:
             full = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd, support)
@@ -225,15 +228,13 @@ class TrackingController:
                              tau_full: np.ndarray) -> np.ndarray:
         """Return double-support torques with the feedback projected so both CoPs stay on.
 
-        The shares' CoPs are the sole centres plus a common offset, the total wrench's CoP about
-        the share point (`double_support`): keeping that offset inside one sole (less the
-        margin) keeps both. Without a feasible correction the full law stays.
+        Called when the full law's total wrench has its CoP about the share point outside the
+        sole. The shares' CoPs are the sole centres plus that common offset (`double_support`):
+        keeping it inside one sole (less the margin) keeps both. Without a feasible correction
+        the full law stays.
         """
         w_jac, w0 = ds.wrench_map(self.rm, self.data, q, v, base_from, share_point)
-        half = self._sole_half_m
-        if cop_inside(w_jac @ (qdd_nominal + feedback) + w0, *half):
-            return tau_full
-        a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *half)
+        a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *self._sole_half_m)
         if a is None:
             return tau_full
         self.feedback_scaled += 1

@@ -224,3 +224,4 @@ def test_double_support_wrench_map_is_the_sum_of_the_shares(rm):
             total += np.concatenate([axes.T @ f_w,
                                      axes.T @ (rot @ m_s + np.cross(pos - point, f_w))])
         assert np.allclose(w_jac @ qdd + w0, total, atol=1e-6)
+        assert np.allclose(ds.total_wrench(wrenches, soles, 'right', point), total, atol=1e-9)
