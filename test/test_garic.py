@@ -148,8 +148,34 @@ def test_the_biased_rule_base_keeps_the_pole_up_but_loses_the_cart():
     rules = cartpole.rule_base(CONFIG, 'biased')
     ze = list(CONFIG['outputs']).index('ZE')
     assert rules.output_labels[ze, 0] == CONFIG['biased_ze_shift_n']
-    res = cartpole.run_seed(CONFIG, 'biased', seed=0, max_trials=1, learning=False)
+    res = cartpole.run_seed(CONFIG, 'biased', seed=0, max_trials=1, learning=False,
+                            explore=True)
     assert res.trials_to_balance is None and max(res.steps_per_trial) < 1000
+
+
+def test_the_cart_rules_recentre_a_cart_at_rest():
+    # A balanced pole with the cart off-centre and at rest must get a push (away from the
+    # centre first: the pole then tips towards it), or any bias on the force drifts the cart.
+    asn = Garic(cartpole.rule_base(CONFIG, 'paper'), 4, seed=0, learning=False).asn
+    assert asn.forward(np.array([0.0, 0.0, 0.5, 0.0])) > 0.3
+    assert asn.forward(np.array([0.0, 0.0, -0.5, 0.0])) < -0.3
+    assert asn.forward(np.zeros(4)) == pytest.approx(0.0)
+    # Frozen, exploring, with 1 N added to ZE, it still balances.
+    tolerant = {**CONFIG, 'biased_ze_shift_n': 1.0}
+    res = cartpole.run_seed(tolerant, 'biased', seed=0, max_trials=0, learning=False,
+                            success_steps=20_000, explore=True)
+    assert res.trials_to_balance == 0
+
+
+def test_learning_rescues_the_biased_rule_base_for_100000_steps():
+    # Issue 5's check: the weakened (biased) base fails every trial when frozen under the same
+    # exploration, and learning balances the full 100,000 steps within 100 trials.
+    for seed in (0, 4):
+        frozen = cartpole.run_seed(CONFIG, 'biased', seed, max_trials=5, learning=False,
+                                   explore=True)
+        assert frozen.trials_to_balance is None and max(frozen.steps_per_trial) < 2000
+        learned = cartpole.run_seed(CONFIG, 'biased', seed, max_trials=100, learning=True)
+        assert learned.trials_to_balance is not None, max(learned.steps_per_trial)
 
 
 def test_rate_overrides_reach_the_learner_and_bad_ones_are_refused(capsys):
