@@ -43,3 +43,4 @@ bench: venv
 	$(PY) bench/tracking_baseline.py
 	$(PY) bench/deviation_study.py
 	$(PY) bench/compensator_scale.py
+	$(PY) bench/cartpole_learning.py

@@ -15,6 +15,7 @@ import numpy as np
 
 G, M_CART, M_POLE, HALF_LENGTH, TAU, F_MAX = 9.8, 1.0, 0.1, 0.5, 0.02, 10.0
 X_LIMIT, THETA_LIMIT = 2.4, np.radians(12.0)
+BALANCED_STEPS = 100_000           # a trial this long counts as balanced
 CRITIC_SCALE = np.array([1 / THETA_LIMIT, 1 / 2.0, 1 / X_LIMIT, 1 / 2.0])
 
 
@@ -66,7 +67,7 @@ def rule_base(config: dict, variant: str) -> RuleBase:
 
 
 def run_seed(config: dict, variant: str, seed: int, max_trials: int, learning: bool = True,
-             success_steps: int = 100_000, rates: Optional[dict] = None,
+             success_steps: int = BALANCED_STEPS, rates: Optional[dict] = None,
              explore: Optional[bool] = None) -> Result:
     """Run trials until one balances `success_steps` or `max_trials` failures happen.
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import sys
 from typing import List, Optional
 
-from biped_control.cartpole import RULE_VARIANTS, run_seed
+from biped_control.cartpole import BALANCED_STEPS, RULE_VARIANTS, run_seed
 from biped_control.garic import Rates
 from biped_sim.description import config_path
 import yaml
@@ -32,7 +32,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                     'controller, frozen); without it the frozen controller is deterministic')
     ap.add_argument('--weak-scale', type=float, default=None,
                     help="the weak variant's consequent scale (default: weak_scale of the config)")
-    ap.add_argument('--success-steps', type=int, default=100_000)
+    ap.add_argument('--success-steps', type=int, default=BALANCED_STEPS)
     ap.add_argument('--rate', action='append', default=[], metavar='NAME=VALUE',
                     help='override one of the configured rates (e.g. eta=0.1); repeatable')
     ap.add_argument('--config', type=Path, default=config_path('garic_cartpole.yaml'))
