@@ -1,6 +1,6 @@
 """GARIC on the cart-pole: trial lengths with learning against the same controller frozen.
 
-    .venv/bin/python bench/cartpole_learning.py [--rules biased] [--seeds 10] [--first-seed 0]
+    .venv/bin/python bench/cartpole_learning.py [--rules weak] [--seeds 10] [--first-seed 0]
         [--max-trials 100] [--jobs 2] [--out docs/cartpole_learning]
 
 Issue 5's check: a weakened rule base fails without learning, and learning balances it
@@ -33,7 +33,7 @@ def _run(job: Tuple[dict, str, int, int, str]) -> Tuple[int, str, List[int], obj
 def main() -> None:
     """Run both modes for every seed, write the CSV and the figure, print the counts."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--rules', choices=cartpole.RULE_VARIANTS, default='biased')
+    ap.add_argument('--rules', choices=cartpole.RULE_VARIANTS, default='weak')
     ap.add_argument('--seeds', type=int, default=10)
     ap.add_argument('--first-seed', type=int, default=0)
     ap.add_argument('--max-trials', type=int, default=100)

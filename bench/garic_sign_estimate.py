@@ -18,11 +18,11 @@ import numpy as np
 import yaml
 
 
-def sign_statistics(variant: str, weak_scale: float, trials: int, seed: int) -> str:
+def sign_statistics(variant: str, scale: float, trials: int, seed: int) -> str:
     """Run `trials` learning trials; return one line of statistics."""
     with open(config_path('garic_cartpole.yaml'), encoding='utf-8') as f:
         config = yaml.safe_load(f)
-    config['weak_scale'] = weak_scale
+    config['scaled_factor'] = scale
     agent = Garic(cp.rule_base(config, variant), 4, Rates(**config['rates']), seed=seed)
     samples = []
     critic_learn = agent.aen.learn
@@ -48,7 +48,7 @@ def sign_statistics(variant: str, weak_scale: float, trials: int, seed: int) -> 
     rs, sign = np.array(samples).T if samples else (np.zeros(1), np.zeros(1))
     moved = (sign != 0) & (rs != 0)
     agree = np.mean(np.sign(rs[moved]) == sign[moved]) if moved.any() else float('nan')
-    name = f'{variant} x{weak_scale:g}' if variant == 'weak' else variant
+    name = f'{variant} x{scale:g}' if variant == 'scaled' else variant
     return (f'{name}: {len(rs)} learning steps in {trials} trials (mean {np.mean(steps):.0f} '
             f'steps), r_hat s non-zero in {100 * np.mean(rs != 0):.0f} %; sign(dv/dF) agrees '
             f'with sign(r_hat s) in {100 * agree:.0f} % of them; mean r_hat s {rs.mean():+.5f}, '
@@ -62,7 +62,7 @@ def main() -> None:
     ap.add_argument('--trials', type=int, default=60)
     ap.add_argument('--seed', type=int, default=0)
     args = ap.parse_args()
-    for variant, scale in (('paper', 1.0), ('weak', 0.1), ('weak', 0.5), ('biased', 1.0)):
+    for variant, scale in (('paper', 1.0), ('scaled', 0.1), ('scaled', 0.5), ('weak', 1.0)):
         print(sign_statistics(variant, scale, args.trials, args.seed), flush=True)
 
 

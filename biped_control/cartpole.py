@@ -46,21 +46,22 @@ class Result:
     steps_per_trial: List[int]
 
 
-RULE_VARIANTS = ('paper', 'weak', 'biased')
+RULE_VARIANTS = ('paper', 'weak', 'scaled')
 
 
 def rule_base(config: dict, variant: str) -> RuleBase:
     """Return the named variant of the configured rule base.
 
-    'paper' as configured; 'weak': every consequent scaled by `weak_scale`; 'biased': the ZE
-    consequent's centre shifted by `biased_ze_shift_n` [N] (the cart drifts off the track).
+    'paper' as configured; 'weak': the ZE consequent's centre shifted by `weak_ze_shift_n` [N]
+    (the pole stays up, the cart drifts off the track; issue 5's weakened base); 'scaled': every
+    consequent scaled by `scaled_factor`.
     """
     rules = RuleBase.from_dict(config)
-    if variant == 'weak':
-        rules.output_labels = rules.output_labels * float(config['weak_scale'])
-    elif variant == 'biased':
+    if variant == 'scaled':
+        rules.output_labels = rules.output_labels * float(config['scaled_factor'])
+    elif variant == 'weak':
         rules.output_labels[list(config['outputs']).index('ZE'), 0] += float(
-            config['biased_ze_shift_n'])
+            config['weak_ze_shift_n'])
     elif variant != 'paper':
         raise ValueError(f'rule base must be one of {RULE_VARIANTS}, not {variant!r}')
     return rules

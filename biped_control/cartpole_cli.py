@@ -1,7 +1,7 @@
 """``biped_cartpole``: GARIC on the cart-pole, trials needed to balance per seed.
 
-Usage: ``biped_cartpole [--seeds N] [--first-seed K] [--max-trials M] [--rules paper|weak|biased]
-[--weak-scale X] [--no-learning [--explore]] [--success-steps S] [--rate NAME=VALUE ...]
+Usage: ``biped_cartpole [--seeds N] [--first-seed K] [--max-trials M] [--rules paper|weak|scaled]
+[--scale X] [--no-learning [--explore]] [--success-steps S] [--rate NAME=VALUE ...]
 [--config FILE]``. Prints one line
 per seed, then a JSON line with the per-seed trial counts (null where a seed never balanced).
 """
@@ -30,8 +30,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--explore', action='store_true',
                     help="with --no-learning: keep the SAM's exploration (the same stochastic "
                     'controller, frozen); without it the frozen controller is deterministic')
-    ap.add_argument('--weak-scale', type=float, default=None,
-                    help="the weak variant's consequent scale (default: weak_scale of the config)")
+    ap.add_argument('--scale', type=float, default=None,
+                    help="the scaled variant's consequent factor (default: scaled_factor of the "
+                    'config)')
     ap.add_argument('--success-steps', type=int, default=BALANCED_STEPS)
     ap.add_argument('--rate', action='append', default=[], metavar='NAME=VALUE',
                     help='override one of the configured rates (e.g. eta=0.1); repeatable')
@@ -50,10 +51,10 @@ def main(argv: Optional[List[str]] = None) -> int:
     if not args.config.is_file():
         ap.error(f'no rule-base file {args.config} (installed under share/biped_garic/config)')
     config = yaml.safe_load(args.config.read_text(encoding='utf-8'))
-    if args.weak_scale is not None:
-        if not 0.0 < args.weak_scale <= 1.0:
-            ap.error(f'--weak-scale {args.weak_scale}: expected a scale in (0, 1]')
-        config['weak_scale'] = args.weak_scale
+    if args.scale is not None:
+        if not 0.0 < args.scale <= 1.0:
+            ap.error(f'--scale {args.scale}: expected a factor in (0, 1]')
+        config['scaled_factor'] = args.scale
     counts = {}
     if args.first_seed < 0:
         ap.error(f'--first-seed {args.first_seed}: expected a seed >= 0')

@@ -11,12 +11,12 @@
 rates: {beta: 0.3, beta_h: 0.3, eta: 0.03, eta_antecedent_factor: 0.001, gamma: 0.9,
         softmin_k: 10.0, hidden: 5,
         sigma_scale: 1.0, critic_output_init: 0.0}
-# `weak` multiplies every consequent centre and spread by this (a controller too weak to
-# balance without learning; learning does not rescue it, bench/RESULTS.md).
-weak_scale: 0.1
-# `biased` shifts the ZE consequent's centre by this [N]: the pole stays up, the cart drifts
-# off the track (fails within ~600 steps without learning). The weakened base of issue 5's check.
-biased_ze_shift_n: 2.0
+# `weak`, the weakened base of issue 5's check, shifts the ZE consequent's centre by this [N]:
+# the pole stays up, the cart drifts off the track (within ~900 steps without learning).
+weak_ze_shift_n: 2.0
+# `scaled` multiplies every consequent centre and spread by this (a controller too weak to
+# balance; learning does not rescue it, bench/RESULTS.md).
+scaled_factor: 0.1
 inputs:
   - name: theta
     labels: {PO1: [0.2, 0.2, null], ZE1: [0.0, 0.2, 0.2], NE1: [-0.2, null, 0.2],

@@ -109,8 +109,8 @@ def test_the_rule_base_balances_without_learning():
     assert res.trials_to_balance == 0
 
 
-def test_the_weak_rule_base_cannot_balance_without_learning():
-    res = cartpole.run_seed(CONFIG, 'weak', seed=0, max_trials=2, learning=False,
+def test_the_scaled_rule_base_cannot_balance_without_learning():
+    res = cartpole.run_seed(CONFIG, 'scaled', seed=0, max_trials=2, learning=False,
                             success_steps=20_000)
     assert res.trials_to_balance is None
 
@@ -133,10 +133,10 @@ def test_the_cartpole_command_reports_per_seed_counts(capsys):
 
 def test_a_frozen_controller_with_exploration_is_the_fair_baseline():
     # At rest the cart-pole is an equilibrium of any rule base: only the SAM's noise tests it.
-    half = {**CONFIG, 'weak_scale': 0.5}
-    still = cartpole.run_seed(half, 'weak', seed=0, max_trials=0, learning=False,
+    half = {**CONFIG, 'scaled_factor': 0.5}
+    still = cartpole.run_seed(half, 'scaled', seed=0, max_trials=0, learning=False,
                               success_steps=5000)
-    noisy = cartpole.run_seed(half, 'weak', seed=0, max_trials=0, learning=False,
+    noisy = cartpole.run_seed(half, 'scaled', seed=0, max_trials=0, learning=False,
                               success_steps=5000, explore=True)
     paper = cartpole.run_seed(CONFIG, 'paper', seed=0, max_trials=0, learning=False,
                               success_steps=5000, explore=True)
@@ -144,11 +144,11 @@ def test_a_frozen_controller_with_exploration_is_the_fair_baseline():
     assert paper.trials_to_balance == 0
 
 
-def test_the_biased_rule_base_keeps_the_pole_up_but_loses_the_cart():
-    rules = cartpole.rule_base(CONFIG, 'biased')
+def test_the_weak_rule_base_keeps_the_pole_up_but_loses_the_cart():
+    rules = cartpole.rule_base(CONFIG, 'weak')
     ze = list(CONFIG['outputs']).index('ZE')
-    assert rules.output_labels[ze, 0] == CONFIG['biased_ze_shift_n']
-    res = cartpole.run_seed(CONFIG, 'biased', seed=0, max_trials=1, learning=False,
+    assert rules.output_labels[ze, 0] == CONFIG['weak_ze_shift_n']
+    res = cartpole.run_seed(CONFIG, 'weak', seed=0, max_trials=1, learning=False,
                             explore=True)
     assert res.trials_to_balance is None and max(res.steps_per_trial) < 1000
 
@@ -161,20 +161,20 @@ def test_the_cart_rules_recentre_a_cart_at_rest():
     assert asn.forward(np.array([0.0, 0.0, -0.5, 0.0])) < -0.3
     assert asn.forward(np.zeros(4)) == pytest.approx(0.0)
     # Frozen, exploring, with 1 N added to ZE, it still balances.
-    tolerant = {**CONFIG, 'biased_ze_shift_n': 1.0}
-    res = cartpole.run_seed(tolerant, 'biased', seed=0, max_trials=0, learning=False,
+    tolerant = {**CONFIG, 'weak_ze_shift_n': 1.0}
+    res = cartpole.run_seed(tolerant, 'weak', seed=0, max_trials=0, learning=False,
                             success_steps=20_000, explore=True)
     assert res.trials_to_balance == 0
 
 
-def test_learning_rescues_the_biased_rule_base_for_100000_steps():
-    # Issue 5's check: the weakened (biased) base fails every trial when frozen under the same
+def test_learning_rescues_the_weak_rule_base_for_100000_steps():
+    # Issue 5's check: the weakened base (ZE shifted) fails every trial when frozen under the same
     # exploration, and learning balances the full 100,000 steps within 100 trials.
     for seed in (0, 4):
-        frozen = cartpole.run_seed(CONFIG, 'biased', seed, max_trials=5, learning=False,
+        frozen = cartpole.run_seed(CONFIG, 'weak', seed, max_trials=5, learning=False,
                                    explore=True)
         assert frozen.trials_to_balance is None and max(frozen.steps_per_trial) < 2000
-        learned = cartpole.run_seed(CONFIG, 'biased', seed, max_trials=100, learning=True)
+        learned = cartpole.run_seed(CONFIG, 'weak', seed, max_trials=100, learning=True)
         assert learned.trials_to_balance is not None, max(learned.steps_per_trial)
 
 
@@ -184,7 +184,8 @@ def test_rate_overrides_reach_the_learner_and_bad_ones_are_refused(capsys):
     # A huge exploration makes the paper rule base fail: the override is applied.
     loud = cartpole.run_seed(CONFIG, 'paper', 0, 0, True, 3000, {'sigma_scale': 30.0})
     assert paper.trials_to_balance == 0 and loud.trials_to_balance is None
-    for bad in (['--rate', 'nope=1'], ['--rate', 'eta=x'], ['--rules', 'strong']):
+    for bad in (['--rate', 'nope=1'], ['--rate', 'eta=x'], ['--rules', 'strong'],
+                ['--rules', 'scaled', '--scale', '0']):
         with pytest.raises(SystemExit) as exc:
             main(bad)
         assert exc.value.code == 2
