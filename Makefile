@@ -44,3 +44,4 @@ bench: venv
 	$(PY) bench/deviation_study.py
 	$(PY) bench/compensator_scale.py
 	$(PY) bench/cartpole_learning.py
+	$(PY) bench/compensator_authority.py
