@@ -56,14 +56,17 @@ def rule_base(config: dict, variant: str) -> RuleBase:
     (the pole stays up, the cart drifts off the track; issue 5's weakened base); 'scaled': every
     consequent scaled by `scaled_factor`.
     """
+    if variant not in RULE_VARIANTS:
+        raise ValueError(f'rule base must be one of {RULE_VARIANTS}, not {variant!r}')
+    key = {'weak': 'weak_ze_shift_n', 'scaled': 'scaled_factor'}.get(variant)
+    if key is not None and key not in config:
+        # Until session 5 these were `biased_ze_shift_n` (variant 'biased') and `weak_scale`.
+        raise ValueError(f"the rule-base file has no '{key}', which the '{variant}' variant needs")
     rules = RuleBase.from_dict(config)
     if variant == 'scaled':
-        rules.output_labels = rules.output_labels * float(config['scaled_factor'])
+        rules.output_labels = rules.output_labels * float(config[key])
     elif variant == 'weak':
-        rules.output_labels[list(config['outputs']).index('ZE'), 0] += float(
-            config['weak_ze_shift_n'])
-    elif variant != 'paper':
-        raise ValueError(f'rule base must be one of {RULE_VARIANTS}, not {variant!r}')
+        rules.output_labels[list(config['outputs']).index('ZE'), 0] += float(config[key])
     return rules
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 import sys
 from typing import List, Optional
 
-from biped_control.cartpole import BALANCED_STEPS, RULE_VARIANTS, run_seed
+from biped_control.cartpole import BALANCED_STEPS, rule_base, RULE_VARIANTS, run_seed
 from biped_control.garic import Rates
 from biped_sim.description import config_path
 import yaml
@@ -55,6 +55,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         if not 0.0 < args.scale <= 1.0:
             ap.error(f'--scale {args.scale}: expected a factor in (0, 1]')
         config['scaled_factor'] = args.scale
+    try:
+        rule_base(config, args.rules)
+    except KeyError as exc:
+        ap.error(f'{args.config}: not a rule-base file, it has no entry {exc}')
+    except (TypeError, ValueError) as exc:
+        ap.error(f'{args.config}: {exc}')
     counts = {}
     if args.first_seed < 0:
         ap.error(f'--first-seed {args.first_seed}: expected a seed >= 0')

@@ -190,6 +190,9 @@ def test_rate_overrides_reach_the_learner_and_bad_ones_are_refused(capsys):
             main(bad)
         assert exc.value.code == 2
     assert 'unknown rate' in capsys.readouterr().err
+    old_names = {k: v for k, v in CONFIG.items() if k != 'weak_ze_shift_n'}
+    with pytest.raises(ValueError, match='weak_ze_shift_n'):
+        cartpole.rule_base(old_names, 'weak')
 
 
 def test_learning_keeps_the_paper_rule_base_balancing():
