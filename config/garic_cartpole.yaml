@@ -6,8 +6,9 @@
 # pole is nearly still (VS1 and VS2): up to +/-2 N on the position (rules 10-11) and on the
 # velocity (rules 12-13). Session 6 (bench/RESULTS.md): the position rules used to need a cart
 # velocity of ~0.3 m/s as well, so a cart at rest off-centre got no restoring force, and under
-# the SAM's exploration a bias of 0.05 N on the force ran the cart off the track; as now, the
-# base tolerates 1 N of bias for 100,000 steps.
+# the SAM's exploration a bias of 0.05 N on the force ran the cart off the track; as it is now,
+# the base tolerates 1 N of bias for 100,000 steps. Antecedents learn at 0.001 of eta (with 0.01
+# the weak base is rescued in 2 of 10 seeds, with 0.001 in 10 of 10; bench/RESULTS.md, session 6).
 rates: {beta: 0.3, beta_h: 0.3, eta: 0.03, eta_antecedent_factor: 0.001, gamma: 0.9,
         softmin_k: 10.0, hidden: 5,
         sigma_scale: 1.0, critic_output_init: 0.0}
