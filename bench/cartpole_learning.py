@@ -65,7 +65,7 @@ def main() -> None:
         ax.set_xlabel('trial')
         ax.set_yscale('log')
         ax.axhline(cartpole.BALANCED_STEPS, color='k', ls=':', lw=1)
-    axes[0].set_ylabel('steps before failure (100,000 = balanced)')
+    axes[0].set_ylabel(f'steps before failure ({cartpole.BALANCED_STEPS:,} = balanced)')
     axes[0].legend(fontsize=7, ncol=2)
     fig.tight_layout()
     fig.savefig(args.out.with_suffix('.png'), dpi=110)

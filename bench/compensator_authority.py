@@ -18,11 +18,15 @@ offset (the CoM height times sin(slope), 3 deg sagittal / 2 deg frontal).
 import argparse
 
 from biped_control import compensator, dynamics as dyn
+from biped_control.experiment import Settings
+from biped_control.tracking import TrackingGains
+from biped_control.zmp import foot_cop_m
 from biped_sim.description import JOINT_NAMES, standing_pose
 import numpy as np
 import pinocchio as pin
 
-SLOPE_DEG = {'y': 3.0, 'x': 2.0}       # about y: sagittal, moves the ZMP in x; about x: frontal
+# The experiment's slope: sagittal (about y, moves the ZMP in x), then frontal (about x).
+SLOPE_DEG = dict(zip(('y', 'x'), Settings().slope_deg))
 
 
 def with_sole_at(rm: dyn.RobotModel, data, q: np.ndarray, stance: str, sole) -> np.ndarray:
@@ -37,21 +41,19 @@ def sole_zmp_m(rm: dyn.RobotModel, data, q: np.ndarray, v: np.ndarray, qdd: np.n
     """Return the (x, y) ZMP [m] of the stance sole's reaction, sole frame, for these motions."""
     _, _, w_map, w0 = dyn.stance_affine_dynamics(rm, data, q, v, stance)
     force, torque = np.split(w_map @ qdd + w0, 2)
-    return np.array([-torque[1], torque[0]]) / force[2]
-
-
-def com_in_sole_m(rm: dyn.RobotModel, data, q: np.ndarray, stance: str) -> np.ndarray:
-    """Return the centre of mass [m] in the stance sole frame."""
-    return dyn.sole_placement(rm, data, q, stance).actInv(dyn.com_position(rm, data, q))
+    return foot_cop_m(force, torque, 0.0)
 
 
 def main() -> None:
     """Print, per axis, the ZMP shift of a P2 step over time and the steady-state numbers."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--moment-nm', type=float, default=20.0,
-                    help="P2's recommended moment (the node's moment_limit_nm is 20)")
-    ap.add_argument('--wn', type=float, default=20.0, help='tracking natural frequency [rad/s]')
-    ap.add_argument('--zeta', type=float, default=1.0)
+    gains = TrackingGains()
+    ap.add_argument('--moment-nm', type=float,
+                    default=compensator.CompensatorParams().moment_limit_nm,
+                    help="P2's recommended moment (default: the node's moment_limit_nm)")
+    ap.add_argument('--wn', type=float, default=gains.natural_frequency_rad_s,
+                    help='tracking natural frequency [rad/s]')
+    ap.add_argument('--zeta', type=float, default=gains.damping_ratio)
     ap.add_argument('--stance', choices=('left', 'right'), default='right')
     ap.add_argument('--duration', type=float, default=0.5)
     args = ap.parse_args()
@@ -64,7 +66,7 @@ def main() -> None:
     kp, kv = args.wn ** 2, 2.0 * args.zeta * args.wn
     sole0 = dyn.sole_placement(rm, data, q0, args.stance)
     zmp_rest = sole_zmp_m(rm, data, q0, still, np.zeros(n), args.stance)
-    com_rest = com_in_sole_m(rm, data, q0, args.stance)
+    com_rest = dyn.com_in_sole_m(rm, data, q0, args.stance)
     dt, report_s = 0.001, (0.0, 0.02, 0.05, 0.1, 0.2, args.duration)
     print(f'P2 step of {args.moment_nm:g} N m, Kp = {kp:g}, Kv = {kv:g}, stance {args.stance}; '
           f'CoM {100 * com_rest[2]:.1f} cm above the sole')
@@ -89,7 +91,7 @@ def main() -> None:
             dq += dt * dqd
         q_static = q0.copy()
         q_static[7:] += accel_p2 / kp
-        com_shift = com_in_sole_m(rm, data, q_static, args.stance) - com_rest
+        com_shift = dyn.com_in_sole_m(rm, data, q_static, args.stance) - com_rest
         static = com_shift[1 - k]
         offset = com_rest[2] * np.sin(np.radians(SLOPE_DEG[axis]))
         zmp_axis = 'y' if axis == 'x' else 'x'

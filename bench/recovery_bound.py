@@ -31,8 +31,7 @@ GRAVITY_M_S2 = 9.81
 def com_in_sole_m(rm: dyn.RobotModel, data, q_joints: np.ndarray, stance: str) -> np.ndarray:
     """Return the whole-body CoM in the `stance` sole frame [m] for joint angles `q_joints`."""
     q = dyn.configuration(np.zeros(3), [0.0, 0.0, 0.0, 1.0], q_joints)
-    sole = dyn.sole_placement(rm, data, q, stance)
-    return sole.actInv(dyn.com_position(rm, data, q))
+    return dyn.com_in_sole_m(rm, data, q, stance)
 
 
 def lipm_recoverable_m(omega_rad_s: float, horizon_s: float, zmp_range_m: float,

@@ -80,6 +80,11 @@ def com_position(rm: RobotModel, data: pin.Data, q: np.ndarray) -> np.ndarray:
     return pin.centerOfMass(rm.model, data, q).copy()
 
 
+def com_in_sole_m(rm: RobotModel, data: pin.Data, q: np.ndarray, stance: str) -> np.ndarray:
+    """Return the whole-body centre of mass [m] in the `stance` sole frame."""
+    return sole_placement(rm, data, q, stance).actInv(com_position(rm, data, q))
+
+
 def sole_placements(rm: RobotModel, data: pin.Data, q: np.ndarray) -> Dict[str, pin.SE3]:
     """Return the poses of both sole frames in world (one forward-kinematics pass)."""
     pin.framesForwardKinematics(rm.model, data, q)

@@ -84,6 +84,19 @@ def test_static_stance_zmp_is_the_com_ground_projection(rm):
         assert dyn.zmp_on_plane(f, m)[:2] == pytest.approx(com[:2] + shift, abs=1e-9)
 
 
+def test_the_com_in_the_sole_frame_ignores_where_the_robot_stands(rm):
+    data = rm.new_data()
+    q = standing_q(rm)
+    com = dyn.com_in_sole_m(rm, data, q, 'left')
+    # Standing, the static ZMP (the CoM above the sole) is the stance inverse dynamics' ZMP.
+    res = dyn.stance_inverse_dynamics(rm, data, q, np.zeros(rm.model.nv), np.zeros(18), 'left')
+    assert com[:2] == pytest.approx(res.zmp_sole_m, abs=1e-9) and com[2] > 0.5
+    moved = q.copy()
+    moved[:3] += [1.4, -0.3, 0.2]
+    moved[3:7] = pin.Quaternion(pin.rpy.rpyToMatrix(0.1, -0.2, 0.7)).coeffs()
+    assert dyn.com_in_sole_m(rm, data, moved, 'left') == pytest.approx(com, abs=1e-9)
+
+
 def test_stance_sole_stays_unaccelerated(rm):
     data = rm.new_data()
     q = standing_q(rm)
