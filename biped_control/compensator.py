@@ -11,10 +11,13 @@ force [N]:
 - External reinforcement: R = -1 (a failure) when |Delta| exceeds `zmp_error_limit_m` on either
   axis; the learner's trial then restarts. Variant `continuous`: R = -min(1, (|Delta|/limit)^2)
   every step, failure only beyond the limit.
-- The moment about x is spread uniformly over the stance ankle roll, hip roll and waist roll,
-  about y over the pitch joints (`biped_sim.description.COMPENSATION_JOINTS`), each joint
-  with the sign that makes its torque change the ground moment in the commanded direction (see
-  `moment_signs`).
+- Mode `additive` (the paper's P = P1 + P2): the moment about x is spread uniformly over the
+  stance ankle roll, hip roll and waist roll, about y over the pitch joints
+  (`biped_sim.description.COMPENSATION_JOINTS`), each joint with the sign that makes its torque
+  change the ground moment in the commanded direction (see `moment_signs`).
+- Mode `posture` (the default): the moment command drives a pelvis shift through a damping law,
+  held as leg-joint reference offsets dq0, and P2 is the torque that makes the tracking loop
+  converge to q0 + dq0 (`biped_control.posture`). The critic then sees the errors to q0 + dq0.
 
 Pure numpy + Pinocchio, no ROS.
 """
@@ -24,6 +27,9 @@ from functools import lru_cache
 from typing import Dict, Optional, Tuple
 
 from biped_control.garic import Garic, Rates, RuleBase
+from biped_control.posture import (hold_torque_nm, PostureCompensation, PostureOffset,
+                                   PostureParams)
+from biped_control.tracking import TrackingController
 from biped_sim.description import (COMPENSATION_JOINTS, compensation_joints, JOINT_NAMES,
                                    standing_pose)
 import numpy as np
@@ -31,6 +37,9 @@ import numpy as np
 AXES = ('x', 'y')
 CRITIC_INPUT_LIMIT = 1.0       # the critic's inputs, each divided by its scale, saturate here
 REINFORCEMENTS = ('failure', 'continuous')
+COMPENSATIONS = ('posture', 'additive')
+#: The rule base each mode starts from (config/), when no file is named.
+RULES_FILES = {'posture': 'garic_posture.yaml', 'additive': 'garic_biped.yaml'}
 
 
 @dataclass(frozen=True)
@@ -39,12 +48,28 @@ class CompensatorParams:
 
     zmp_error_limit_m: float = 0.05
     reinforcement: str = 'failure'
-    moment_limit_nm: float = 20.0          # |recommended moment| per axis, after the SAM
+    moment_limit_nm: float = 40.0          # |recommended moment| per axis, after the SAM
     joint_error_scale_rad: float = np.radians(10.0)
     joint_rate_scale_rad_s: float = 2.0
     control_period_s: float = 0.002
     rate_filter_s: float = 0.02            # time constant of the first-order filter on dM/dt
     contact_threshold_n: float = 30.0      # a sole counts as loaded (the stance) above this
+    compensation: str = 'posture'          # posture | additive
+    posture: PostureParams = PostureParams()
+
+
+@dataclass
+class TrackingInputs:
+    """What the tracking loop computed P1 from, for one state (posture mode's holding torque)."""
+
+    t_s: float                             # on the nominal's clock
+    q_rad: np.ndarray                      # (18,) measured
+    qd_rad_s: np.ndarray
+    q_nominal_rad: np.ndarray              # (18,) the nominal (without offsets)
+    qd_nominal_rad_s: np.ndarray
+    trunk_quat_world_xyzw: np.ndarray
+    in_contact: Dict[str, bool]
+    p1_nm: np.ndarray                      # (18,) the tracking loop's torque for this state
 
 
 @dataclass
@@ -58,6 +83,7 @@ class CompensatorOutput:
     internal_reinforcement: float
     value: float
     failure: bool
+    offset: Optional[PostureOffset] = None     # posture mode: the reference offsets
 
 
 @lru_cache(maxsize=2)
@@ -116,17 +142,35 @@ class ZmpCompensator:
 
     def __init__(self, rules_x: RuleBase, rules_y: RuleBase, rates: Rates = Rates(),
                  params: CompensatorParams = CompensatorParams(), seed: int = 0,
-                 learning: bool = True):
-        """Build the learner; `seed` draws the critic's initial weights and the exploration."""
+                 learning: bool = True, controller: Optional[TrackingController] = None):
+        """Build the learner; `seed` draws the critic's initial weights and the exploration.
+
+        Posture mode needs `controller`, a copy of the tracking loop's core (same nominal,
+        gains and limits as the graph's tracking_controller), for the holding torque; it may
+        be set later (`controller` attribute), before the first step.
+        """
         if params.reinforcement not in REINFORCEMENTS:
             raise ValueError(f'reinforcement must be one of {REINFORCEMENTS}, '
                              f'not {params.reinforcement!r}')
+        if params.compensation not in COMPENSATIONS:
+            raise ValueError(f'compensation must be one of {COMPENSATIONS}, '
+                             f'not {params.compensation!r}')
         self.params = params
+        self.posture = None
+        if params.compensation == 'posture':
+            self.posture = PostureCompensation(params.posture, params.control_period_s)
+        self.controller = controller
         self.garic = Garic([rules_x, rules_y], self.N_CRITIC_INPUTS, rates, seed, learning)
         self.start_trial()
 
     def start_trial(self) -> None:
-        """Forget the previous step (a new trial or episode)."""
+        """Forget the previous step and return to the nominal posture (a new episode)."""
+        if self.posture is not None:
+            self.posture.reset()
+        self._restart_learner()
+
+    def _restart_learner(self) -> None:
+        """Start the learner's next trial (after a failure): the posture is the robot's, kept."""
         self.garic.start_trial()
         self._last_delta_m: Optional[np.ndarray] = None
         self._rate = np.zeros(2)
@@ -140,12 +184,14 @@ class ZmpCompensator:
             return (-1.0 if failure else 0.0), failure
         return -min(1.0, ratio**2), failure
 
-    def step(self, zmp_error_m: np.ndarray, normal_force_n: float, joint_error_rad: np.ndarray,
-             joint_rate_error_rad_s: np.ndarray, stance: str) -> CompensatorOutput:
-        """Advance one control period; the errors are nominal - actual, all 18 joints."""
+    def step(self, zmp_error_m: np.ndarray, normal_force_n: float, stance: str,
+             tracking: TrackingInputs) -> CompensatorOutput:
+        """Advance one control period: ZMP error (x, y) [m, world], total F_z [N], stance sole."""
         p = self.params
+        if self.posture is not None and self.controller is None:
+            raise ValueError('posture compensation needs a tracking controller')
         if self._restart:
-            self.start_trial()
+            self._restart_learner()
         zmp_error_m = np.asarray(zmp_error_m, float)
         delta_m = delta_moment_nm(zmp_error_m, normal_force_n)
         if self._last_delta_m is None:
@@ -159,12 +205,19 @@ class ZmpCompensator:
         self._last_delta_m = delta_m
         self._rate = rate
         idx = compensation_indices(stance)
+        joint_error_rad = tracking.q_nominal_rad - tracking.q_rad
+        joint_rate_error_rad_s = tracking.qd_nominal_rad_s - tracking.qd_rad_s
+        if self.posture is not None:
+            # The loop tracks q0 + dq0: the critic judges the errors to that reference.
+            dq, dqd = self.posture.last_offset()
+            joint_error_rad = joint_error_rad + dq
+            joint_rate_error_rad_s = joint_rate_error_rad_s + dqd
         # Saturated at the scales: a falling robot's errors reach ten times them, and with
         # |x|^2 in the hundreds the critic's TD step (beta |x|^2 > 2) diverges.
         x_critic = np.clip(np.concatenate([
             zmp_error_m / p.zmp_error_limit_m,
-            np.asarray(joint_error_rad, float)[idx] / p.joint_error_scale_rad,
-            np.asarray(joint_rate_error_rad_s, float)[idx] / p.joint_rate_scale_rad_s]),
+            joint_error_rad[idx] / p.joint_error_scale_rad,
+            joint_rate_error_rad_s[idx] / p.joint_rate_scale_rad_s]),
             -CRITIC_INPUT_LIMIT, CRITIC_INPUT_LIMIT)
         r, failure = self.reinforcement(zmp_error_m)
         actors = [np.array([delta_m[0], rate[0]]), np.array([delta_m[1], rate[1]])]
@@ -175,12 +228,21 @@ class ZmpCompensator:
             moment = np.clip([asn.forward(a) for asn, a in zip(self.garic.asns, actors)],
                              -p.moment_limit_nm, p.moment_limit_nm)
             self._restart = True
-        return CompensatorOutput(distribute(moment, stance), np.asarray(moment, float), delta_m,
-                                 r, self.garic.r_hat, self.garic.v, failure)
+        moment = np.asarray(moment, float)
+        if self.posture is None:
+            return CompensatorOutput(distribute(moment, stance), moment, delta_m, r,
+                                     self.garic.r_hat, self.garic.v, failure)
+        offset = self.posture.step(moment, tracking.q_nominal_rad)
+        t = tracking
+        tau = hold_torque_nm(self.controller, offset, t.t_s, t.q_rad, t.qd_rad_s,
+                             t.trunk_quat_world_xyzw, t.in_contact, t.p1_nm)
+        return CompensatorOutput(dict(zip(JOINT_NAMES, tau.tolist())), moment, delta_m, r,
+                                 self.garic.r_hat, self.garic.v, failure, offset)
 
 
 def from_config(config: dict, params: CompensatorParams = CompensatorParams(), seed: int = 0,
-                learning: bool = True, output_scale: float = 1.0) -> ZmpCompensator:
+                learning: bool = True, output_scale: float = 1.0,
+                controller: Optional[TrackingController] = None) -> ZmpCompensator:
     """Build the compensator from a rule-base file's content (config/garic_biped.yaml).
 
     The file's rule base serves both axes (each gets its own copy); `output_scale` multiplies
@@ -192,4 +254,4 @@ def from_config(config: dict, params: CompensatorParams = CompensatorParams(), s
         rules.output_labels = rules.output_labels * float(output_scale)
         axes.append(rules)
     return ZmpCompensator(axes[0], axes[1], Rates(**config.get('rates', {})), params, seed,
-                          learning)
+                          learning, controller)

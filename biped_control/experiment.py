@@ -1,11 +1,13 @@
 """The main job: the paper's study end to end, headless and in-process (``biped_experiment``).
 
-1. GARIC's weights: reuse REPORT/garic_weights.npz if a previous run left it (said so), else
-   train (`train_cli.train`) on `paper_half_step` trials and keep the learning curve.
-2. Cases tracking / fuzzy / garic on held-out seeds 0..N-1 of `paper_half_step` on the slope
-   with initial deviations |dq| <= `deviation_max_deg` (the paper's set), on the slope-only
-   half-step (no deviation), and on a `walk` flat and on the slope. Every run is recorded to a
-   bag under REPORT/bags/.
+1. GARIC's weights, per compensation mode: reuse REPORT/garic_weights_MODE.npz if a previous
+   run left it (said so), else train (`train_cli.train`) on `paper_half_step` trials and keep
+   the learning curve (REPORT/training_MODE/).
+2. Cases tracking, and fuzzy / garic in each mode (posture, additive), on held-out seeds
+   0..N-1 of `paper_half_step` on the slope with initial deviations |dq| <=
+   `deviation_max_deg` (the paper's set), on the slope-only half-step (no deviation), and on
+   `walk`s flat, on the slope, on 5 deg frontal and on 5 deg sagittal ground. Every run is
+   recorded to a bag under REPORT/bags/.
 3. Figures from the bags (REPORT/*.png: the half-step; REPORT/walk_slope/*.png: the walk),
    summary.md and summary.json.
 """
@@ -57,14 +59,30 @@ def aggregate(results: List[study.TrialResult]) -> dict:
     maxes = [r.max_zmp_m for r in results if np.isfinite(r.max_zmp_m)]
     joints = np.array([r.rms_joint_error_rad for r in results
                        if np.all(np.isfinite(r.rms_joint_error_rad))])
+    margins = [r.min_margin_m for r in results if np.isfinite(r.min_margin_m)]
     return {'rms_zmp_x_m': float(rms[:, 0].mean()) if len(rms) else None,
             'rms_zmp_y_m': float(rms[:, 1].mean()) if len(rms) else None,
             'max_zmp_m': float(max(maxes)) if maxes else None,
             'falls': sum(r.fell for r in results), 'trials': len(results),
             'ended_astray': sum(r.astray for r in results),
             'trials_with_zmp': int(len(rms)),
+            'min_margin_m': float(min(margins)) if margins else None,
+            'mean_min_margin_m': float(np.mean(margins)) if margins else None,
             'rms_joint_error_deg': (np.degrees(joints.mean(axis=0)).round(3).tolist()
                                     if len(joints) else None)}
+
+
+#: The compensation modes of the study (`compensator.COMPENSATIONS`), the default first.
+MODES = ('posture', 'additive')
+#: The 10-step walks: name -> slope (sagittal, frontal) [deg]; None = the study's slope.
+WALKS = {'flat': (0.0, 0.0), 'slope': None, 'frontal_5deg': (0.0, 5.0),
+         'sagittal_5deg': (5.0, 0.0)}
+
+
+def labels() -> List[Tuple[str, str, str]]:
+    """Return (label, case, mode) of every run: tracking once, the compensated cases per mode."""
+    return [('tracking', 'tracking', '')] + [
+        (f'{case}_{mode}', case, mode) for mode in MODES for case in study.CASES[1:]]
 
 
 class Experiment:
@@ -75,32 +93,36 @@ class Experiment:
         self.out = Path(out)
         self.s = settings
         self.progress = progress
-        self.rules = study.load_rules()
+        self.rules = {mode: study.load_rules(compensation=mode) for mode in MODES}
         self.bags: List[Path] = []
 
-    def weights(self) -> Tuple[Path, str]:
-        """Train, or reuse the previous run's weights; return (path, what was done)."""
-        path = self.out / 'garic_weights.npz'
+    def weights(self, mode: str) -> Tuple[Path, str]:
+        """Train, or reuse the previous run's weights of a mode; return (path, what was done)."""
+        path = self.out / f'garic_weights_{mode}.npz'
         if path.is_file() and not self.s.retrain:
             return path, f'reused the weights of a previous run ({path}; --retrain to train anew)'
-        rows = train_cli.train(self.s.train_trials, path, self.out / 'training', fresh=True,
-                               deviation_max_deg=self.s.train_deviation_max_deg,
-                               slope=self.s.slope_deg, progress=self.progress)
+        rows = train_cli.train(self.s.train_trials, path, self.out / f'training_{mode}',
+                               fresh=True, deviation_max_deg=self.s.train_deviation_max_deg,
+                               slope=self.s.slope_deg, progress=lambda _msg: None,
+                               compensation=mode)
         return path, f'trained {len(rows)} trials into {path}'
 
-    def run(self, case: str, name: str, sc: scenarios.Scenario, slope, seed: int,
-            weights: Path) -> study.TrialResult:
-        """Run one recorded trial of a case."""
-        bag_path = self.out / 'bags' / f'{name}_{case}'
+    def run(self, label: str, case: str, mode: str, name: str, sc: scenarios.Scenario, slope,
+            seed: int, weights: Dict[str, Path]) -> study.TrialResult:
+        """Run one recorded trial of a case in a mode."""
+        bag_path = self.out / 'bags' / f'{name}_{label}'
         if bag_path.exists():
             shutil.rmtree(bag_path)
         joints = compensation_joints(study.window_stance(sc))
-        custom = {'case': case, 'run': name, 'seed': seed, 'scenario': sc.name,
+        custom = {'case': label, 'run': name, 'seed': seed, 'scenario': sc.name,
+                  'compensation': mode or 'none',
                   'compensation_joints': ','.join(joints), 'window_start_s': sc.window_s[0],
                   'window_end_s': sc.window_s[1], 'slope_deg': f'{slope[0]},{slope[1]}'}
         with BagWriter(bag_path, custom) as bag:
-            res = study.run(case, sc, slope, seed,
-                            study.make_compensator(case, self.rules, seed, weights), bag)
+            compensator = study.make_compensator(case, self.rules.get(mode, {}), seed,
+                                                 weights.get(mode), compensation=mode or
+                                                 'posture')
+            res = study.run(case, sc, slope, seed, compensator, bag)
         self.bags.append(bag_path)
         return res
 
@@ -108,56 +130,61 @@ class Experiment:
         """Run everything and write the report."""
         t0 = time.monotonic()
         self.out.mkdir(parents=True, exist_ok=True)
-        weights, how = self.weights()
-        self.progress(f'GARIC weights: {how}')
+        weights, how = {}, {}
+        for mode in MODES:
+            weights[mode], how[mode] = self.weights(mode)
+            self.progress(f'GARIC weights ({mode}): {how[mode]} '
+                          f'({time.monotonic() - t0:.0f} s)')
         s = self.s
         cases: Dict[str, dict] = {}
         extra: Dict[str, dict] = {}
-        series: Dict[str, List[report.Series]] = {'half_step': [], 'walk_slope': []}
         held: Dict[str, List[study.TrialResult]] = {}
-        for case in study.CASES:
+        runs = labels()
+        for n, (label, case, mode) in enumerate(runs):
             held_out = []
             for seed in range(s.eval_seeds):
                 sc = scenarios.build('paper_half_step', seed=seed,
                                      deviation_max_deg=s.deviation_max_deg,
                                      slope_sagittal_deg=s.slope_deg[0],
                                      slope_frontal_deg=s.slope_deg[1])
-                held_out.append(self.run(case, f'half_step_seed{seed}', sc, s.slope_deg,
-                                         seed, weights))
-                if (seed + 1) % 5 == 0 and seed + 1 < s.eval_seeds:
-                    self.progress(f'{case}: {seed + 1}/{s.eval_seeds} held-out half-steps, '
-                                  f'{sum(r.fell for r in held_out)} falls so far '
-                                  f'({time.monotonic() - t0:.0f} s)')
-            cases[case] = aggregate(held_out)
-            held[case] = held_out
-            self.progress(f'{case}: {s.eval_seeds} held-out half-steps, '
-                          f'{cases[case]["falls"]} falls')
+                held_out.append(self.run(label, case, mode, f'half_step_seed{seed}', sc,
+                                         s.slope_deg, seed, weights))
+            cases[label] = aggregate(held_out)
+            held[label] = held_out
             sc = scenarios.build('paper_half_step', slope_sagittal_deg=s.slope_deg[0],
                                  slope_frontal_deg=s.slope_deg[1])
-            only_slope = self.run(case, 'half_step_no_deviation', sc, s.slope_deg, 0, weights)
-            extra.setdefault('half_step_no_deviation', {})[case] = aggregate([only_slope])
-            for label, slope in (('flat', (0.0, 0.0)), ('slope', s.slope_deg)):
+            only_slope = self.run(label, case, mode, 'half_step_no_deviation', sc, s.slope_deg,
+                                  0, weights)
+            extra.setdefault('half_step_no_deviation', {})[label] = aggregate([only_slope])
+            for walk_name, slope in WALKS.items():
+                slope = s.slope_deg if slope is None else slope
                 sc = scenarios.build('walk', steps=s.walk_steps, slope_sagittal_deg=slope[0],
                                      slope_frontal_deg=slope[1])
-                walk = self.run(case, f'walk_{label}', sc, slope, 0, weights)
-                cases[case][f'walk_distance_{label}_m'] = walk.distance_m
-                extra.setdefault(f'walk_{label}', {})[case] = {
-                    **aggregate([walk]), 'distance_m': walk.distance_m}
-            self.progress(f'{case}: half-step without deviation and walks done '
-                          f'({time.monotonic() - t0:.0f} s)')
+                walk = self.run(label, case, mode, f'walk_{walk_name}', sc, slope, 0, weights)
+                cases[label][f'walk_distance_{walk_name}_m'] = walk.distance_m
+                extra.setdefault(f'walk_{walk_name}', {})[label] = {
+                    **aggregate([walk]), 'distance_m': walk.distance_m,
+                    'slope_deg': list(slope)}
+            elapsed = time.monotonic() - t0
+            eta = elapsed / (n + 1) * (len(runs) - n - 1)
+            self.progress(f'{label}: {s.eval_seeds} held-out half-steps '
+                          f'({cases[label]["falls"]} falls), the half-step without deviation '
+                          f'and {len(WALKS)} walks done ({elapsed:.0f} s, about {eta:.0f} s '
+                          'to go)')
         # A paired comparison: the held-out seeds on which no case fell.
         common = [k for k in range(s.eval_seeds) if not any(held[c][k].fell for c in held)]
         extra['held_out_seeds_no_case_fell'] = {
             c: {**aggregate([held[c][k] for k in common]), 'seeds': common} for c in held}
-        for name in series:
-            bag_name = 'half_step_no_deviation' if name == 'half_step' else 'walk_slope'
-            series[name] = [report.from_bag(self.out / 'bags' / f'{bag_name}_{c}')
-                            for c in study.CASES]
-        figures = report.plot(series['half_step'], self.out, 'Half-step on the slope:')
-        figures += report.plot(series['walk_slope'], self.out / 'walk_slope', 'Walk on the slope:')
-        curve = self.out / 'training' / 'learning_curve.png'
-        if curve.is_file():
-            figures.append(curve)
+        figures = []
+        for bag_name, sub, title in (('half_step_no_deviation', '', 'Half-step on the slope:'),
+                                     ('walk_slope', 'walk_slope', 'Walk on the slope:')):
+            series = [report.from_bag(self.out / 'bags' / f'{bag_name}_{label}')
+                      for label, _, _ in runs]
+            figures += report.plot(series, self.out / sub if sub else self.out, title)
+        for mode in MODES:
+            curve = self.out / f'training_{mode}' / 'learning_curve.png'
+            if curve.is_file():
+                figures.append(curve)
         summary = {'settings': {**asdict(s), 'slope_deg': list(s.slope_deg)},
                    'weights': how, 'cases': cases, 'extra': extra,
                    'elapsed_s': round(time.monotonic() - t0, 1)}

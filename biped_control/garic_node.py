@@ -1,14 +1,19 @@
-"""The GARIC compensator node: publishes P2 on the six compensation joints for every state.
+"""The GARIC compensator node: publishes P2 for every state.
 
 ``ros2 run biped_garic garic_compensator`` (parameters: config/biped.yaml, section
-``garic_compensator`` and the shared keys; the rule base and rates: config/garic_biped.yaml).
+``garic_compensator`` and the shared keys; the rule base and rates: config/garic_posture.yaml
+or, with ``compensation:=additive``, config/garic_biped.yaml).
 Per state it waits for /joint_states, /tracking/reference, /zmp, /zmp/nominal and both sole
-wrenches of the same stamp. The stance foot is the loaded sole (the more loaded in double
-support); with no loaded sole, or a malformed input, nothing is published for that state (the
-mux then sends P1 alone) and the reason is counted on /diagnostics.
-Published, stamped with the state: /garic/torque (JointState effort, 6 joints),
-/garic/reinforcement (Vector3Stamped: x = R, y = r_hat, z = v), /garic/moment (Vector3Stamped:
-x, y = applied moment command [N m]) and /garic/delta_m (Vector3Stamped: x, y = Delta M [N m]).
+wrenches of the same stamp, and in posture mode (the default) also /imu and /tracking/torque
+(P1): the holding torque is the tracking law's for the offset reference less that P1, computed
+with a copy of the tracking core (the tracking law's parameters are shared keys). The stance
+foot is the loaded sole (the more loaded in double support); with no loaded sole, or a
+malformed input, nothing is published for that state (the mux then sends P1 alone) and the
+reason is counted on /diagnostics.
+Published, stamped with the state: /garic/torque (JointState effort: the 6 compensation
+joints in additive mode, all 18 in posture mode), /garic/reinforcement (Vector3Stamped:
+x = R, y = r_hat, z = v), /garic/moment (Vector3Stamped: x, y = applied moment command [N m])
+and /garic/delta_m (Vector3Stamped: x, y = Delta M [N m]).
 Each episode (/biped_sim/episode_start) is a new trial of the learner.
 """
 
@@ -17,7 +22,10 @@ import sys
 
 from biped_control import compensator as comp
 from biped_control import garic_weights
+from biped_control.posture import PostureParams
+from biped_control.scenarios import from_params
 from biped_control.stamp_sync import StampSync
+from biped_control.tracking_params import controller_from_params, TRACKING_LAW_PARAMS
 from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.description import config_path, JOINT_NAMES
@@ -31,13 +39,19 @@ from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
 import numpy as np
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 import yaml
 
 _DEFAULT = comp.CompensatorParams()
-GARIC_PARAMS = SHARED_PARAMS + (
-    ParamSpec('rules_file', 'garic_biped.yaml', 'str',
-              'Rule base and rates (a bare name is looked up in the package config).'),
+_POSTURE = _DEFAULT.posture
+GARIC_PARAMS = SHARED_PARAMS + TRACKING_LAW_PARAMS + (
+    ParamSpec('compensation', _DEFAULT.compensation, 'str',
+              'posture: P2 holds a posture offset driven by the moment command; additive: '
+              "the paper's P2, the moment spread as torques over the compensation joints.",
+              choices=comp.COMPENSATIONS),
+    ParamSpec('rules_file', '', 'str',
+              "Rule base and rates (a bare name is looked up in the package config; '': "
+              "the mode's, garic_posture.yaml or garic_biped.yaml)."),
     ParamSpec('learning', True, 'bool', 'Update the AEN and ASN online.'),
     ParamSpec('output_scale', 1.0, 'float', 'Multiplies every consequent label.', 0.0, 10.0),
     ParamSpec('weights_in', '', 'str', 'Weights file to start from (empty: the rule base).'),
@@ -51,11 +65,21 @@ GARIC_PARAMS = SHARED_PARAMS + (
     ParamSpec('moment_limit_nm', _DEFAULT.moment_limit_nm, 'float',
               'Clip of the moment command per axis [N m].',
               0.0, 500.0),
-    ParamSpec('contact_threshold_n', _DEFAULT.contact_threshold_n, 'float',
-              'A sole counts as loaded above this normal force [N].', 0.0, 500.0),
     ParamSpec('control_period_s', _DEFAULT.control_period_s, 'float',
               'Period of the states [s] (for dM/dt).',
               1e-4, 0.1),
+    ParamSpec('posture_damping_n_s', _POSTURE.damping_n_s, 'float',
+              'Posture: D of the damping law ds/dt = (-M_y, M_x) / D - s / T [N s].',
+              1.0, 1e5),
+    ParamSpec('posture_time_constant_s', _POSTURE.time_constant_s, 'float',
+              'Posture: T, the leak of the pelvis shift back to the nominal posture [s].',
+              0.01, 1000.0),
+    ParamSpec('posture_command_filter_s', _POSTURE.command_filter_s, 'float',
+              'Posture: low-pass of the moment command, two stages [s].', 0.004, 10.0),
+    ParamSpec('posture_shift_limit_m', _POSTURE.shift_limit_m, 'float',
+              'Posture: |pelvis shift| per axis [m].', 0.001, 0.3),
+    ParamSpec('posture_joint_offset_limit_deg', _POSTURE.joint_offset_limit_deg, 'float',
+              'Posture: |reference offset| per joint [deg].', 0.1, 45.0),
 )
 COUNTERS = ('published', 'no_stance', 'malformed', 'failures', 'trials')
 
@@ -73,15 +97,25 @@ class GaricNode(Node):
         """Declare parameters, build (or load) the learner and wire the topics."""
         super().__init__('garic_compensator', **kwargs)
         self.p = p = declare_validated(self, GARIC_PARAMS)
-        path = rules_path(p['rules_file'])
+        path = rules_path(p['rules_file'] or comp.RULES_FILES[p['compensation']])
         if not path.is_file():
             raise ParameterError(f"parameter 'rules_file': no file {path}")
         params = comp.CompensatorParams(
             zmp_error_limit_m=p['zmp_error_limit_m'], reinforcement=p['reinforcement'],
             moment_limit_nm=p['moment_limit_nm'], control_period_s=p['control_period_s'],
-            contact_threshold_n=p['contact_threshold_n'])
+            contact_threshold_n=p['contact_threshold_n'], compensation=p['compensation'],
+            posture=PostureParams(
+                damping_n_s=p['posture_damping_n_s'],
+                time_constant_s=p['posture_time_constant_s'],
+                command_filter_s=p['posture_command_filter_s'],
+                shift_limit_m=p['posture_shift_limit_m'],
+                joint_offset_limit_deg=p['posture_joint_offset_limit_deg']))
+        self.scenario = from_params(p)
+        controller = (controller_from_params(self.scenario.gait, p)
+                      if p['compensation'] == 'posture' else None)
         self.core = comp.from_config(yaml.safe_load(path.read_text(encoding='utf-8')), params,
-                                     p['seed'], p['learning'], p['output_scale'])
+                                     p['seed'], p['learning'], p['output_scale'], controller)
+        self.episode_start_ns = None
         if p['weights_in']:
             try:
                 garic_weights.load(self.core.garic, Path(p['weights_in']))
@@ -89,7 +123,10 @@ class GaricNode(Node):
                 raise ParameterError(f"parameter 'weights_in': {err}") from err
             self.get_logger().info(f"loaded GARIC weights from {p['weights_in']}")
         self.counters = dict.fromkeys(COUNTERS, 0)
-        self.sync = StampSync(('joints', 'reference', 'zmp', 'nominal', 'left', 'right'))
+        keys = ('joints', 'reference', 'zmp', 'nominal', 'left', 'right')
+        if controller is not None:
+            keys += ('imu', 'p1')
+        self.sync = StampSync(keys)
         self.pub_torque = make_publisher(self, JointState, topics.GARIC_TORQUE, 10)
         self.pub_learning = make_publisher(self, Vector3Stamped, topics.GARIC_REINFORCEMENT, 10)
         self.pub_moment = make_publisher(self, Vector3Stamped, topics.GARIC_MOMENT, 10)
@@ -99,16 +136,20 @@ class GaricNode(Node):
                   'reference': (JointState, topics.TRACKING_REFERENCE),
                   'zmp': (PointStamped, topics.ZMP), 'nominal': (PointStamped, topics.ZMP_NOMINAL),
                   'left': (WrenchStamped, topics.FOOT_WRENCH['left']),
-                  'right': (WrenchStamped, topics.FOOT_WRENCH['right'])}
+                  'right': (WrenchStamped, topics.FOOT_WRENCH['right']),
+                  'imu': (Imu, topics.IMU), 'p1': (JointState, topics.TRACKING_TORQUE)}
+        inputs = {k: v for k, v in inputs.items() if k in keys}
         for key, (kind, name) in inputs.items():
             make_subscription(self, kind, name, lambda m, k=key: self._on(k, m), 10)
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
                              reliability=ReliabilityPolicy.RELIABLE)
         make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
         make_timer(self, 1.0, self._publish_diagnostics)
-        self.get_logger().info(f"GARIC compensator, rules {path}, learning {p['learning']}")
+        self.get_logger().info(f"GARIC compensator ({p['compensation']}), rules {path}, "
+                               f"learning {p['learning']}")
 
-    def _on_episode(self, _msg: Time) -> None:
+    def _on_episode(self, msg: Time) -> None:
+        self.episode_start_ns = rm.stamp_ns(msg)
         self.core.start_trial()
         self.counters['trials'] += 1
         every = self.p['save_every_trials']
@@ -122,28 +163,44 @@ class GaricNode(Node):
             self.get_logger().info(f"saved GARIC weights to {self.p['weights_out']}")
 
     def _on(self, key: str, msg) -> None:
-        full = self.sync.add(rm.stamp_ns(msg.header.stamp), key, msg)
+        stamp_ns = rm.stamp_ns(msg.header.stamp)
+        full = self.sync.add(stamp_ns, key, msg)
         if full is None:
             return
+        if self.episode_start_ns is None:
+            self.episode_start_ns = stamp_ns
         js, ref = full['joints'], full['reference']
         arrays = [np.asarray(a, float) for a in (js.position, js.velocity, ref.position,
                                                  ref.velocity)]
+        if 'p1' in full:
+            p1 = full['p1']
+            o = full['imu'].orientation
+            arrays += [np.asarray(p1.effort, float), np.array([o.x, o.y, o.z, o.w])]
+            names_ok = list(p1.name) == list(JOINT_NAMES)
+        else:
+            names_ok = True
         zmp = np.array([full['zmp'].point.x - full['nominal'].point.x,
                         full['zmp'].point.y - full['nominal'].point.y])
         if (list(js.name) != list(JOINT_NAMES) or list(ref.name) != list(JOINT_NAMES)
-                or any(a.shape != (len(JOINT_NAMES),) for a in arrays)
+                or not names_ok
+                or any(a.shape != (len(JOINT_NAMES),) for a in arrays[:5])
                 or not all(np.all(np.isfinite(a)) for a in arrays + [zmp])):
             self.counters['malformed'] += 1
-            self.get_logger().error('malformed joint states, reference or ZMP: no P2 for '
-                                    'this state', throttle_duration_sec=1.0)
+            self.get_logger().error('malformed joint states, reference, P1, IMU or ZMP: no P2 '
+                                    'for this state', throttle_duration_sec=1.0)
             return
         fz = {s: full[s].wrench.force.z for s in ('left', 'right')}
         stance = comp.stance_from_normal_forces(fz, self.core.params.contact_threshold_n)
         if stance is None:
             self.counters['no_stance'] += 1
             return
-        q, qd, q0, qd0 = arrays
-        out = self.core.step(zmp, sum(fz.values()), q0 - q, qd0 - qd, stance)
+        q, qd, q0, qd0 = arrays[:4]
+        p1, quat = (arrays[4], arrays[5]) if len(arrays) > 4 else (np.zeros(len(q)),
+                                                                   np.array([0., 0., 0., 1.]))
+        threshold = self.p['contact_threshold_n']
+        t_s = self.scenario.t_start_s + (stamp_ns - self.episode_start_ns) * 1e-9
+        out = self.core.step(zmp, sum(fz.values()), stance, comp.TrackingInputs(
+            t_s, q, qd, q0, qd0, quat, {s: f > threshold for s, f in fz.items()}, p1))
         self.counters['failures'] += int(out.failure)
         stamp = js.header.stamp
         self.pub_torque.publish(rm.torque_msg(stamp, out.tau_nm))

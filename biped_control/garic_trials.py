@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from typing import List, Optional
 
 from biped_control.compensator import (CompensatorOutput, stance_from_normal_forces,
-                                       ZmpCompensator)
+                                       TrackingInputs, ZmpCompensator)
 from biped_sim.description import JOINT_NAMES
 from biped_sim.sole_wrench import measured_zmp_world_m
 import numpy as np
@@ -25,6 +25,7 @@ class CompensatorHook:
     """Adds P2 to a trial's torques; `log` rows follow `LOG_COLUMNS`."""
 
     compensator: ZmpCompensator
+    contact_threshold_n: float = 30.0      # the trial's: what the tracking loop counts as loaded
     rows: List[tuple] = field(default_factory=list)
     skipped: int = 0
     last: Optional[CompensatorOutput] = None        # the latest step's result
@@ -39,8 +40,11 @@ class CompensatorHook:
             self.skipped += 1
             return tau
         ref = out.reference
-        res = self.compensator.step(zmp - ref.zmp_nominal_m, sum(fz.values()),
-                                    ref.q - state.q_rad, ref.qd - state.qd_rad_s, stance)
+        contact = {side: f > self.contact_threshold_n for side, f in fz.items()}
+        res = self.compensator.step(zmp - ref.zmp_nominal_m, sum(fz.values()), stance,
+                                    TrackingInputs(t_s, state.q_rad, state.qd_rad_s, ref.q,
+                                                   ref.qd, state.trunk_quat_world_xyzw,
+                                                   contact, out.tau_nm))
         self.last = res
         for name, value in res.tau_nm.items():
             tau[JOINT_NAMES.index(name)] = value

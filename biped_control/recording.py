@@ -12,15 +12,18 @@ same series (`biped_control.report` reads both).
 from typing import Dict, List, Optional
 
 from biped_control.garic_trials import CompensatorHook
+from biped_control.support_polygon import zmp_margin_m
 from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.bag import BagWriter
-from biped_sim.description import JOINT_NAMES
+from biped_sim.description import JOINT_NAMES, sole_size_m
 from biped_sim.sole_wrench import measured_zmp_world_m
+from biped_sim.transforms import rotation_from_quat
 import numpy as np
 from rclpy.serialization import serialize_message
 
 ODOM_EVERY = 10
+ZMP_MIN_FZ_N = 20.0      # measured_zmp_world_m's: the soles that count for the ZMP
 #: Topic -> ROS type of everything a Recorder writes.
 RECORDED_TOPICS: Dict[str, str] = {
     topics.JOINT_STATES: 'sensor_msgs/msg/JointState',
@@ -49,6 +52,7 @@ class Recorder:
         self.zmp_nominal_m: List[np.ndarray] = []
         self.q_error_rad: List[np.ndarray] = []
         self.base_m: List[np.ndarray] = []
+        self.margin_m: List[float] = []       # the ZMP's stability margin (NaN: no ZMP)
 
     def _write(self, name: str, t_ns: int, msg) -> None:
         if self.bag is not None:
@@ -66,6 +70,10 @@ class Recorder:
         self.zmp_nominal_m.append(np.asarray(ref.zmp_nominal_m, float))
         self.q_error_rad.append(ref.q - state.q_rad)
         self.base_m.append(np.asarray(state.base_position_world_m, float))
+        self.margin_m.append(zmp_margin_m(zmp, [
+            (w.sole_position_world_m, rotation_from_quat(w.sole_quat_world_xyzw))
+            for w in state.sole_wrenches.values() if w.force_n[2] > ZMP_MIN_FZ_N],
+            sole_size_m()))
         if self.bag is None:
             return tau
         stamp = rm.time_msg(t_ns)

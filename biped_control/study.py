@@ -16,6 +16,7 @@ from biped_control import compensator as comp
 from biped_control import garic_weights, scenarios
 from biped_control.garic_trials import CompensatorHook, LOG_COLUMNS
 from biped_control.recording import Recorder
+from biped_control.tracking import TrackingController
 from biped_control.trials import run_trial
 from biped_sim.bag import BagWriter
 from biped_sim.description import compensation_joints, config_path, JOINT_NAMES
@@ -46,6 +47,7 @@ class TrialResult:
     compensation_joints: Tuple[str, ...]
     recorder: Recorder
     end_joint_error_rad: float = float('nan')   # largest |q0 - q| of any joint, window's end
+    min_margin_m: float = float('nan')   # the ZMP's least stability margin over the window
 
     @property
     def fell(self) -> bool:
@@ -63,20 +65,22 @@ def ended_astray(fell_at_s: Optional[float], end_joint_error_rad: float) -> bool
     return fell_at_s is None and bool(end_joint_error_rad > np.radians(ASTRAY_DEG))
 
 
-def load_rules(path: Optional[Path] = None) -> dict:
-    """Return the rule-base file's content (default: config/garic_biped.yaml)."""
-    path = Path(path) if path else config_path('garic_biped.yaml')
+def load_rules(path: Optional[Path] = None, compensation: str = 'posture') -> dict:
+    """Return the rule-base file's content (default: the mode's, `compensator.RULES_FILES`)."""
+    path = Path(path) if path else config_path(comp.RULES_FILES[compensation])
     return yaml.safe_load(path.read_text(encoding='utf-8'))
 
 
 def make_compensator(case: str, rules: dict, seed: int, weights: Optional[Path] = None,
-                     learning: bool = False) -> Optional[comp.ZmpCompensator]:
+                     learning: bool = False, compensation: str = 'posture'
+                     ) -> Optional[comp.ZmpCompensator]:
     """Return the compensator of a case (None for ``tracking``); ``garic`` loads `weights`."""
     if case not in CASES:
         raise ValueError(f'case must be one of {CASES}, not {case!r}')
     if case == 'tracking':
         return None
-    c = comp.from_config(rules, seed=seed, learning=learning)
+    c = comp.from_config(rules, comp.CompensatorParams(compensation=compensation), seed=seed,
+                         learning=learning)
     if case == 'garic':
         if weights is None:
             raise ValueError("case 'garic' needs a weights file")
@@ -95,6 +99,9 @@ def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
     """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it."""
     hook = None
     if compensator is not None:
+        if compensator.posture is not None:
+            # The holding torque's copy of the tracking core: the trial's law, defaults.
+            compensator.controller = TrackingController(sc.gait)
         compensator.start_trial()
         hook = CompensatorHook(compensator)
     rec = Recorder(hook, bag)
@@ -114,6 +121,8 @@ def measure(case: str, seed: int, sc: scenarios.Scenario, rec: Recorder,
     q_err = np.array(rec.q_error_rad).reshape(-1, len(JOINT_NAMES))[mask]
     jerr = q_err[:, idx]
     base = np.array(rec.base_m).reshape(-1, 3)
+    margins = np.array(rec.margin_m)[mask] if len(rec.margin_m) else np.zeros(0)
+    margins = margins[np.isfinite(margins)]
     learning = rec.hook.log if rec.hook is not None else np.zeros((0, len(LOG_COLUMNS)))
     return TrialResult(
         case, seed, np.sqrt(np.mean(good**2, axis=0)) if len(good) else np.full(2, np.nan),
@@ -121,7 +130,8 @@ def measure(case: str, seed: int, sc: scenarios.Scenario, rec: Recorder,
         np.sqrt(np.mean(jerr**2, axis=0)) if len(jerr) else np.full(6, np.nan),
         float(base[-1, 0] - base[0, 0]) if len(base) else 0.0,
         t[mask], err, jerr, learning, tuple(names), rec,
-        float(np.max(np.abs(q_err[-1]))) if len(q_err) else float('nan'))
+        float(np.max(np.abs(q_err[-1]))) if len(q_err) else float('nan'),
+        float(np.min(margins)) if len(margins) else float('nan'))
 
 
 def train_trial(compensator: comp.ZmpCompensator, sc: scenarios.Scenario,

@@ -157,7 +157,9 @@ class TrackingController:
 
     def torque(self, t_s: float, q_joints: np.ndarray, qd_joints: np.ndarray,
                trunk_quat_world_xyzw: np.ndarray,
-               in_contact: Optional[Dict[str, bool]] = None) -> TrackingOutput:
+               in_contact: Optional[Dict[str, bool]] = None,
+               offset: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None
+               ) -> TrackingOutput:
         """Return P1 at trial time `t_s` for the measured state.
 
         Args:
@@ -166,8 +168,14 @@ class TrackingController:
             qd_joints: measured joint rates [rad/s] (18).
             trunk_quat_world_xyzw: trunk orientation from the IMU.
             in_contact: per side, whether the sole is loaded (None: trust the schedule).
+            offset: (dq0, dq0_dot, dq0_ddot), added to the nominal's q, qd and qdd (the
+                posture compensation's reference; the returned reference includes it).
         """
         ref = reference_at(self.gait, t_s)
+        if offset is not None:
+            ref = Reference(ref.index, ref.q + offset[0], ref.qd + offset[1],
+                            ref.qdd + offset[2], ref.stance_code, ref.left_share,
+                            ref.zmp_nominal_m)
         support, stance = self._support(ref, in_contact)
         q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance)
         if (support == 'double' and self.landing_clearance_m is not None

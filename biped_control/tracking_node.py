@@ -1,18 +1,18 @@
 """The trajectory-tracking node: publishes P1 for every state of the simulator.
 
-``ros2 run biped_garic tracking_controller`` (parameters: config/biped.yaml, section
-``tracking_controller`` and the shared keys).
+``ros2 run biped_garic tracking_controller`` (parameters: config/biped.yaml, the shared keys;
+the tracking law's keys are shared with garic_compensator, `tracking_params.py`).
 """
 
 import sys
 
 from biped_control.scenarios import from_params
 from biped_control.stamp_sync import StampSync
-from biped_control.tracking import TrackingController, TrackingGains, ZMP_FEASIBLE_METHODS
+from biped_control.tracking_params import controller_from_params, TRACKING_LAW_PARAMS
 from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES
-from biped_sim.params import ParamSpec, SHARED_PARAMS
+from biped_sim.params import SHARED_PARAMS
 from biped_sim.ros_io import make_publisher, make_subscription
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
@@ -24,28 +24,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 
-TRACKING_PARAMS = SHARED_PARAMS + (
-    ParamSpec('natural_frequency_rad_s', 20.0, 'float',
-              'Kp = wn^2, Kv = 2 zeta wn on every joint [rad/s].', 1.0, 60.0),
-    ParamSpec('damping_ratio', 1.0, 'float', 'zeta of the joint error dynamics.', 0.1, 3.0),
-    ParamSpec('double_support_natural_frequency_rad_s', 0.0, 'float',
-              'wn while both soles carry the body (0: natural_frequency_rad_s; with the '
-              'projected feedback that tolerates commands a few periods late) [rad/s].',
-              0.0, 60.0),
-    ParamSpec('contact_threshold_n', 30.0, 'float',
-              'A sole counts as loaded above this normal force [N].', 0.0, 500.0),
-    ParamSpec('zmp_feasible_feedback', True, 'bool',
-              'Limit the feedback in single support so that the model ZMP stays in the sole.'),
-    ParamSpec('zmp_margin_m', 0.01, 'float',
-              'How far inside the sole edges the model ZMP is kept [m].', 0.0, 0.05),
-    ParamSpec('zmp_feasible_method', 'project', 'str',
-              "How the feedback is limited: 'project' (the nearest feedback acceleration whose "
-              "model ZMP is inside) or 'scale' (eq. 2's feedback scaled as a whole).",
-              choices=ZMP_FEASIBLE_METHODS),
-    ParamSpec('landing_clearance_m', 0.01, 'float',
-              'In a planned double support, an unloaded landing sole higher than this above '
-              'the loaded one keeps single support (0: always share) [m].', 0.0, 0.1),
-)
+TRACKING_PARAMS = SHARED_PARAMS + TRACKING_LAW_PARAMS
 
 
 class TrackingNode(Node):
@@ -56,12 +35,7 @@ class TrackingNode(Node):
         super().__init__('tracking_controller', **kwargs)
         self.p = declare_validated(self, TRACKING_PARAMS)
         self.scenario = from_params(self.p)
-        self.controller = TrackingController(
-            self.scenario.gait,
-            TrackingGains(self.p['natural_frequency_rad_s'], self.p['damping_ratio'],
-                          self.p['double_support_natural_frequency_rad_s'] or None),
-            self.p['zmp_margin_m'] if self.p['zmp_feasible_feedback'] else None,
-            self.p['landing_clearance_m'] or None, self.p['zmp_feasible_method'])
+        self.controller = controller_from_params(self.scenario.gait, self.p)
         self.sync = StampSync(('joints', 'imu', 'left', 'right'))
         self.episode_start_ns = None
         self.pub_torque = make_publisher(self, JointState, topics.TRACKING_TORQUE, 10)

@@ -1,7 +1,8 @@
 """``biped_train``: train GARIC on repeated trials, with a learning curve, resumable.
 
 Usage: ``biped_train [--trials N] [--weights FILE] [--out DIR] [--fresh] [--scenario S]
-[--deviation-max-deg D] [--slope SAG FRONT] [--seed-base B] [--rules FILE]``.
+[--deviation-max-deg D] [--slope SAG FRONT] [--seed-base B] [--rules FILE]
+[--compensation posture|additive]``.
 Each trial is a `paper_half_step` (default) on the 3/2 deg slope, with initial deviations
 uniform in +/- D deg (default 10, the paper's) drawn from seed B + k (held-out evaluation seeds
 start at 0; B defaults to 1000), run in-process in lockstep; the
@@ -57,12 +58,13 @@ def plot_curve(rows: List[dict], path: Path) -> None:
 def train(trials: int, weights: Path, out: Path, fresh: bool = False,
           scenario: str = 'paper_half_step', deviation_max_deg: float = 10.0,
           slope=(3.0, 2.0), seed_base: int = 1000, rules: Optional[Path] = None,
-          progress=print) -> List[dict]:
+          progress=print, compensation: str = 'posture') -> List[dict]:
     """Train for `trials` more trials; return every row of the learning curve."""
     out.mkdir(parents=True, exist_ok=True)
     curve = out / 'learning_curve.csv'
-    config = study.load_rules(rules)
-    learner = comp.from_config(config, seed=seed_base, learning=True)
+    config = study.load_rules(rules, compensation)
+    learner = comp.from_config(config, comp.CompensatorParams(compensation=compensation),
+                               seed=seed_base, learning=True)
     rows = [] if fresh else read_curve(curve)
     if rows and not weights.is_file():
         raise garic_weights.WeightsError(
@@ -119,12 +121,14 @@ def main(argv: Optional[List[str]] = None) -> int:
                     metavar=('SAGITTAL_DEG', 'FRONTAL_DEG'))
     ap.add_argument('--seed-base', type=int, default=1000)
     ap.add_argument('--rules', type=Path, default=None)
+    ap.add_argument('--compensation', choices=comp.COMPENSATIONS, default='posture')
     args = ap.parse_args(argv)
     if args.trials < 0 or not 0.0 <= args.deviation_max_deg <= 10.0:
         ap.error('--trials must be >= 0 and --deviation-max-deg in [0, 10]')
     try:
         train(args.trials, args.weights, args.out, args.fresh, args.scenario,
-              args.deviation_max_deg, tuple(args.slope), args.seed_base, args.rules)
+              args.deviation_max_deg, tuple(args.slope), args.seed_base, args.rules,
+              compensation=args.compensation)
     except garic_weights.WeightsError as err:
         print(f'biped_train: {err}', file=sys.stderr)
         return 2

@@ -86,6 +86,17 @@ def effort_limits_nm() -> Tuple[float, ...]:
     return tuple(limits[n] for n in JOINT_NAMES)
 
 
+@lru_cache(maxsize=1)
+def position_limits_rad() -> Tuple[Tuple[float, ...], Tuple[float, ...]]:
+    """Return the URDF (lower, upper) position limits [rad] of each joint, `JOINT_NAMES` order."""
+    import xml.etree.ElementTree as ET
+    root = ET.parse(urdf_path()).getroot()
+    limits = {j.get('name'): (float(j.find('limit').get('lower')),
+                              float(j.find('limit').get('upper')))
+              for j in root.iter('joint') if j.get('type') == 'revolute'}
+    return (tuple(limits[n][0] for n in JOINT_NAMES), tuple(limits[n][1] for n in JOINT_NAMES))
+
+
 #: A quiet standing pose [rad]: knees slightly bent, soles flat and parallel to the pelvis.
 STANDING_POSE_RAD: Dict[str, float] = {
     'l_hip_pitch': -0.15, 'l_knee': 0.30, 'l_ankle_pitch': -0.15,

@@ -16,6 +16,18 @@
     double_support_fraction: 0.2
     swing_clearance_m: 0.05
     com_height_m: 0.88
+    # The tracking law (eq. 2): tracking_controller and garic_compensator (posture mode's
+    # holding torque) run the same one
+    natural_frequency_rad_s: 20.0  # Kp = wn^2, Kv = 2 zeta wn, every joint
+    damping_ratio: 1.0
+    double_support_natural_frequency_rad_s: 0.0    # both soles loaded (0: the same wn; with
+                                                   # the projection it tolerates late commands)
+    contact_threshold_n: 30.0      # a sole counts as loaded above this normal force
+    zmp_feasible_feedback: true    # limit the feedback to keep the model ZMP in the sole
+    zmp_margin_m: 0.01             # ... this far inside the sole edges [m]
+    zmp_feasible_method: project   # project: nearest feasible feedback; scale: all of it scaled
+    landing_clearance_m: 0.01      # planned double support, landing sole unloaded and higher
+                                   # than this above the other: stay single (0: always share)
 
 biped_sim:
   ros__parameters:
@@ -45,19 +57,6 @@ zmp_estimator:
   ros__parameters:
     min_normal_force_n: 10.0     # a sole counts for the ZMP above this normal force
 
-tracking_controller:
-  ros__parameters:
-    natural_frequency_rad_s: 20.0  # Kp = wn^2, Kv = 2 zeta wn, every joint
-    damping_ratio: 1.0
-    double_support_natural_frequency_rad_s: 0.0    # both soles loaded (0: the same wn; with
-                                                   # the projection it tolerates late commands)
-    contact_threshold_n: 30.0      # a sole counts as loaded above this normal force
-    zmp_feasible_feedback: true    # single support: limit the feedback to keep the ZMP in the sole
-    zmp_margin_m: 0.01             # ... this far inside the sole edges [m]
-    zmp_feasible_method: project   # project: nearest feasible feedback; scale: all of it scaled
-    landing_clearance_m: 0.01      # planned double support, landing sole unloaded and higher
-                                   # than this above the other: stay single (0: always share)
-
 torque_mux:
   ros__parameters:
     garic_wait_s: 0.05           # wall time P1 waits for its P2 while GARIC is alive
@@ -65,7 +64,9 @@ torque_mux:
 
 garic_compensator:
   ros__parameters:
-    rules_file: garic_biped.yaml   # rule base and rates; a bare name = the package's config/
+    compensation: posture          # posture: P2 holds a posture offset; additive: the paper's P2
+    rules_file: ''                 # rule base and rates ('' = the mode's: garic_posture.yaml or
+                                   # garic_biped.yaml); a bare name = the package's config/
     learning: true
     output_scale: 1.0              # multiplies every consequent label
     weights_in: ''                 # start from this weights file ('' = the rule base)
@@ -73,6 +74,10 @@ garic_compensator:
     save_every_trials: 0           # also save every N trials (episodes); 0 = only at shutdown
     zmp_error_limit_m: 0.05        # a ZMP error beyond this is a failure (R = -1)
     reinforcement: failure         # failure | continuous
-    moment_limit_nm: 20.0          # clip of the moment command per axis [N m]
-    contact_threshold_n: 30.0      # a sole counts as loaded above this normal force
+    moment_limit_nm: 40.0          # clip of the moment command per axis [N m]
     control_period_s: 0.002        # period of the states, for dM/dt [s]
+    posture_damping_n_s: 200.0     # posture: D of ds/dt = (-M_y, M_x) / D - s / T
+    posture_time_constant_s: 2.0   # posture: T, the leak back to the nominal posture [s]
+    posture_command_filter_s: 0.4  # posture: low-pass of the moment command (two stages) [s]
+    posture_shift_limit_m: 0.12    # posture: |pelvis shift| per axis [m]
+    posture_joint_offset_limit_deg: 15.0   # posture: |dq0| per joint [deg]

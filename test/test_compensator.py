@@ -1,5 +1,6 @@
 """The biped's GARIC compensator core and its weights file, without ROS."""
 
+from dataclasses import replace
 from pathlib import Path
 
 from biped_control import compensator as comp
@@ -12,6 +13,15 @@ import yaml
 
 CONFIG = yaml.safe_load((Path(__file__).resolve().parents[1] / 'config'
                          / 'garic_biped.yaml').read_text(encoding='utf-8'))
+#: These tests are of the paper's additive mode (its rule base is garic_biped.yaml).
+ADDITIVE = comp.CompensatorParams(compensation='additive')
+
+
+def inputs(joint_error=np.zeros(18), rate_error=np.zeros(18)):
+    q = standing_pose()
+    return comp.TrackingInputs(0.0, q - joint_error, -rate_error, q, np.zeros(18),
+                               np.array([0.0, 0.0, 0.0, 1.0]), {'left': True, 'right': False},
+                               np.zeros(18))
 
 
 def test_delta_m_is_the_moment_of_the_reaction_about_the_nominal_zmp():
@@ -46,22 +56,22 @@ def test_distribution_is_uniform_and_moves_the_model_ground_moment_the_commanded
 
 
 def test_reinforcement_failure_and_continuous():
-    c = comp.from_config(CONFIG)
+    c = comp.from_config(CONFIG, ADDITIVE)
     assert c.reinforcement(np.array([0.01, 0.0])) == (0.0, False)
     assert c.reinforcement(np.array([0.0, -0.06])) == (-1.0, True)
-    cont = comp.from_config(CONFIG, comp.CompensatorParams(reinforcement='continuous'))
+    cont = comp.from_config(CONFIG, replace(ADDITIVE, reinforcement='continuous'))
     r, failed = cont.reinforcement(np.array([0.025, 0.0]))
     assert r == pytest.approx(-0.25) and not failed
     with pytest.raises(ValueError, match='reinforcement'):
-        comp.from_config(CONFIG, comp.CompensatorParams(reinforcement='dense'))
+        comp.from_config(CONFIG, replace(ADDITIVE, reinforcement='dense'))
 
 
 def step(c, error, stance='left'):
-    return c.step(np.asarray(error), 700.0, np.zeros(18), np.zeros(18), stance)
+    return c.step(np.asarray(error), 700.0, stance, inputs())
 
 
 def test_the_initial_rule_base_opposes_the_deviation():
-    c = comp.from_config(CONFIG, learning=False)
+    c = comp.from_config(CONFIG, ADDITIVE, learning=False)
     c.garic.rates = c.garic.rates.__class__(**{**CONFIG['rates'], 'sigma_scale': 1e-9})
     for _ in range(3):
         out = step(c, [0.02, -0.01])                  # dM = (-7, -14) N m, steady
@@ -72,7 +82,7 @@ def test_the_initial_rule_base_opposes_the_deviation():
 
 
 def test_a_failure_ends_the_learners_trial():
-    c = comp.from_config(CONFIG, learning=True)
+    c = comp.from_config(CONFIG, ADDITIVE, learning=True)
     step(c, [0.0, 0.0])
     step(c, [0.01, 0.0])
     out = step(c, [0.08, 0.0])
@@ -84,20 +94,20 @@ def test_a_failure_ends_the_learners_trial():
 
 
 def test_moments_are_clipped():
-    c = comp.from_config(CONFIG, comp.CompensatorParams(moment_limit_nm=1.0), learning=False)
+    c = comp.from_config(CONFIG, replace(ADDITIVE, moment_limit_nm=1.0), learning=False)
     out = step(c, [0.04, 0.04])
     assert np.all(np.abs(out.moment_nm) <= 1.0)
 
 
 def test_weights_round_trip(tmp_path):
-    a = comp.from_config(CONFIG, seed=1)
+    a = comp.from_config(CONFIG, ADDITIVE, seed=1)
     for e in ([0.0, 0.0], [0.01, 0.0], [0.07, 0.0], [0.0, 0.01], [0.0, 0.02]):
         step(a, e)
     a.garic.asns[1].out_labels[0, 0] += 0.5           # make the state distinctive
     path = tmp_path / 'w' / 'garic.npz'
     garic_weights.save(a.garic, path)
     assert [p.name for p in path.parent.iterdir()] == ['garic.npz']    # no temporary left
-    b = comp.from_config(CONFIG, seed=2)
+    b = comp.from_config(CONFIG, ADDITIVE, seed=2)
     garic_weights.load(b.garic, path)
     x = np.array([12.0, -40.0])
     assert b.garic.asns[1].forward(x) == a.garic.asns[1].forward(x)
@@ -107,7 +117,7 @@ def test_weights_round_trip(tmp_path):
 
 
 def test_bad_weights_files_raise(tmp_path):
-    agent = comp.from_config(CONFIG).garic
+    agent = comp.from_config(CONFIG, ADDITIVE).garic
     with pytest.raises(garic_weights.WeightsError, match='no GARIC weights file'):
         garic_weights.load(agent, tmp_path / 'none.npz')
     (tmp_path / 'junk.npz').write_bytes(b'not a zip at all')
@@ -131,11 +141,11 @@ def test_bad_weights_files_raise(tmp_path):
 def test_a_falling_robots_errors_do_not_make_the_critic_diverge(limit, monkeypatch):
     # A fall: compensation-joint errors of tens of degrees, rates of tens of rad/s, for 0.4 s.
     monkeypatch.setattr(comp, 'CRITIC_INPUT_LIMIT', limit)
-    c = comp.from_config(CONFIG, seed=0, learning=True)
+    c = comp.from_config(CONFIG, ADDITIVE, seed=0, learning=True)
     rng = np.random.default_rng(0)
     for _ in range(200):
-        c.step(np.array([0.01, 0.01]), 700.0, rng.normal(0.0, 0.5, 18),
-               rng.normal(0.0, 20.0, 18), 'left')
+        c.step(np.array([0.01, 0.01]), 700.0, 'left',
+               inputs(rng.normal(0.0, 0.5, 18), rng.normal(0.0, 20.0, 18)))
     weights = np.abs(np.concatenate([c.garic.aen.b, c.garic.aen.c])).max()
     if limit == comp.CRITIC_INPUT_LIMIT:
         assert weights < 5.0

@@ -6,6 +6,7 @@ from pathlib import Path
 from biped_control.garic_node import GARIC_PARAMS
 from biped_control.mux_node import MUX_PARAMS
 from biped_control.tracking_node import TRACKING_PARAMS
+from biped_control.tracking_params import TRACKING_LAW_PARAMS
 from biped_control.zmp_node import ZMP_PARAMS
 from biped_sim.params import ParameterError, ParamSpec, SHARED_PARAMS, validate_all
 from biped_sim.sim_params import SIM_PARAMS
@@ -19,9 +20,17 @@ def load():
     return yaml.safe_load(CONFIG.read_text(encoding='utf-8'))
 
 
+#: The wildcard section: every node's keys, and the tracking law's (two nodes run it).
+WILDCARD = SHARED_PARAMS + TRACKING_LAW_PARAMS
+
+
 def test_shared_keys_live_under_the_wildcard_section():
     shared = load()['/**']['ros__parameters']
-    assert shared == {s.name: s.default for s in SHARED_PARAMS}
+    assert shared == {s.name: s.default for s in WILDCARD}
+
+
+def section(cfg, node):
+    return (cfg.get(node) or {}).get('ros__parameters', {})
 
 
 NODES = {'biped_sim': SIM_PARAMS, 'zmp_estimator': ZMP_PARAMS,
@@ -31,11 +40,11 @@ NODES = {'biped_sim': SIM_PARAMS, 'zmp_estimator': ZMP_PARAMS,
 
 @pytest.mark.parametrize('node', sorted(NODES))
 def test_node_sections_match_the_spec_defaults(node):
-    section = load()[node]['ros__parameters']
-    own = [s for s in NODES[node] if s not in SHARED_PARAMS]
+    own_section = section(load(), node)
+    own = [s for s in NODES[node] if s not in WILDCARD]
     # Empty lists cannot be written in a ROS params file: those stay unset (commented) there.
     expected = {s.name: s.default for s in own if s.default != []}
-    assert section == expected
+    assert own_section == expected
     text = CONFIG.read_text(encoding='utf-8')
     for s in own:
         if s.default == []:
@@ -45,13 +54,17 @@ def test_node_sections_match_the_spec_defaults(node):
 @pytest.mark.parametrize('node', sorted(NODES))
 def test_yaml_values_validate(node):
     cfg = load()
-    values = {**cfg['/**']['ros__parameters'], **cfg[node]['ros__parameters']}
+    values = {**cfg['/**']['ros__parameters'], **section(cfg, node)}
     validate_all(NODES[node], values)
 
 
 def test_every_node_reads_the_shared_keys():
     for specs in NODES.values():
         assert all(s in specs for s in SHARED_PARAMS)
+
+
+def test_the_tracking_law_is_read_by_both_nodes_that_run_it():
+    assert all(s in TRACKING_PARAMS and s in GARIC_PARAMS for s in TRACKING_LAW_PARAMS)
 
 
 @pytest.mark.parametrize('spec, value, ok', [
