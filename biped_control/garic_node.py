@@ -81,7 +81,7 @@ GARIC_PARAMS = SHARED_PARAMS + TRACKING_LAW_PARAMS + (
     ParamSpec('posture_joint_offset_limit_deg', _POSTURE.joint_offset_limit_deg, 'float',
               'Posture: |reference offset| per joint [deg].', 0.1, 45.0),
 )
-COUNTERS = ('published', 'no_stance', 'malformed', 'failures', 'trials')
+COUNTERS = ('published', 'no_stance', 'malformed', 'model_error', 'failures', 'trials')
 
 
 def rules_path(name: str) -> Path:
@@ -199,8 +199,14 @@ class GaricNode(Node):
                                                                    np.array([0., 0., 0., 1.]))
         threshold = self.p['contact_threshold_n']
         t_s = self.scenario.t_start_s + (stamp_ns - self.episode_start_ns) * 1e-9
-        out = self.core.step(zmp, sum(fz.values()), stance, comp.TrackingInputs(
-            t_s, q, qd, q0, qd0, quat, {s: f > threshold for s, f in fz.items()}, p1))
+        try:
+            out = self.core.step(zmp, sum(fz.values()), stance, comp.TrackingInputs(
+                t_s, q, qd, q0, qd0, quat, {s: f > threshold for s, f in fz.items()}, p1))
+        except (np.linalg.LinAlgError, ValueError) as err:
+            # The models cannot be evaluated for this state (e.g. a degenerate pose).
+            self.counters['model_error'] += 1
+            self.get_logger().error(f'no P2 for this state: {err}', throttle_duration_sec=1.0)
+            return
         self.counters['failures'] += int(out.failure)
         stamp = js.header.stamp
         self.pub_torque.publish(rm.torque_msg(stamp, out.tau_nm))
@@ -211,8 +217,8 @@ class GaricNode(Node):
         self.counters['published'] += 1
 
     def _publish_diagnostics(self) -> None:
-        warnings = [f'{k}: {self.counters[k]}' for k in ('no_stance', 'malformed')
-                    if self.counters[k]]
+        warnings = [f'{k}: {self.counters[k]}'
+                    for k in ('no_stance', 'malformed', 'model_error') if self.counters[k]]
         self.pub_diag.publish(rm.diagnostics_msg(0, 'garic_compensator', self.counters, {},
                                                  warnings))
 

@@ -11,6 +11,8 @@ from typing import List, Optional
 
 from biped_control.compensator import (CompensatorOutput, stance_from_normal_forces,
                                        TrackingInputs, ZmpCompensator)
+from biped_control.gait import NominalGait
+from biped_control.tracking import TrackingController
 from biped_sim.description import JOINT_NAMES
 from biped_sim.sole_wrench import measured_zmp_world_m
 import numpy as np
@@ -29,6 +31,18 @@ class CompensatorHook:
     rows: List[tuple] = field(default_factory=list)
     skipped: int = 0
     last: Optional[CompensatorOutput] = None        # the latest step's result
+
+    @classmethod
+    def for_trial(cls, compensator: ZmpCompensator, gait: NominalGait) -> 'CompensatorHook':
+        """Return a hook for a new trial of `gait` (the compensator starts a trial).
+
+        In posture mode the compensator gets its copy of the tracking core: `run_trial`'s law
+        with the default gains and limits, for the same nominal.
+        """
+        if compensator.posture is not None:
+            compensator.controller = TrackingController(gait)
+        compensator.start_trial()
+        return cls(compensator)
 
     def __call__(self, t_s: float, state, out) -> np.ndarray:
         """Return P2 (18,) [N m] for this state (zeros when no sole is loaded or no ZMP)."""

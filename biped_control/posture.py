@@ -49,6 +49,8 @@ from biped_sim import description as desc
 import numpy as np
 import pinocchio as pin
 
+#: Damping of the legs' inverse kinematics (damped least squares) [m].
+IK_DAMPING = 1e-3
 #: Joints of each leg, in `JOINT_NAMES` order (the inverse kinematics' unknowns).
 LEG_INDICES = {side: np.array([desc.JOINT_NAMES.index(f'{p}_{j}') for j in desc.LEG_JOINTS])
                for side, p in (('left', 'l'), ('right', 'r'))}
@@ -133,7 +135,9 @@ class PostureCompensation:
         """Return L (18 x 2): dq0 = L s keeps both soles in place while the pelvis moves by s.
 
         Linearised at the nominal joint angles `q0_rad`: per leg, J dq = (-s, 0) with J the
-        sole's 6-D Jacobian relative to the pelvis (pelvis axes).
+        sole's 6-D Jacobian relative to the pelvis (pelvis axes), solved by damped least
+        squares (`IK_DAMPING`; the same as J^-1 s to 1e-5 with the knees bent, bounded with
+        them straight).
         """
         model, data = self.rm.model, self.data
         q = dyn.configuration(np.zeros(3), [0.0, 0.0, 0.0, 1.0], q0_rad)
@@ -145,7 +149,9 @@ class PostureCompensation:
             jac_leg = jac[:, dyn.BASE_DOF + idx]
             rhs = np.zeros((6, 2))
             rhs[0, 0] = rhs[1, 1] = -1.0
-            out[idx] = np.linalg.solve(jac_leg, rhs)
+            # Damped least squares: a stretched knee makes the leg's Jacobian singular.
+            out[idx] = jac_leg.T @ np.linalg.solve(
+                jac_leg @ jac_leg.T + IK_DAMPING ** 2 * np.eye(6), rhs)
         return out
 
     def step(self, moment_nm: np.ndarray, q0_rad: np.ndarray) -> PostureOffset:

@@ -16,7 +16,6 @@ from biped_control import compensator as comp
 from biped_control import garic_weights, scenarios
 from biped_control.garic_trials import CompensatorHook, LOG_COLUMNS
 from biped_control.recording import Recorder
-from biped_control.tracking import TrackingController
 from biped_control.trials import run_trial
 from biped_sim.bag import BagWriter
 from biped_sim.description import compensation_joints, config_path, JOINT_NAMES
@@ -97,13 +96,7 @@ def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
         compensator: Optional[comp.ZmpCompensator], bag: Optional[BagWriter] = None
         ) -> TrialResult:
     """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it."""
-    hook = None
-    if compensator is not None:
-        if compensator.posture is not None:
-            # The holding torque's copy of the tracking core: the trial's law, defaults.
-            compensator.controller = TrackingController(sc.gait)
-        compensator.start_trial()
-        hook = CompensatorHook(compensator)
+    hook = None if compensator is None else CompensatorHook.for_trial(compensator, sc.gait)
     rec = Recorder(hook, bag)
     log = run_trial(sc, slope=tuple(slope), extra_torque=rec)
     return measure(case, seed, sc, rec, log.fell_at_s)

@@ -19,6 +19,11 @@ def sole_corners_xy(position_m: np.ndarray, rotation: np.ndarray, length_m: floa
     return (np.asarray(position_m, float) + local @ np.asarray(rotation, float).T)[:, :2]
 
 
+def _cross(u: np.ndarray, v: np.ndarray) -> float:
+    """Return the z component of the cross product of two plane vectors."""
+    return float(u[0] * v[1] - u[1] * v[0])
+
+
 def convex_hull(points: np.ndarray) -> np.ndarray:
     """Return the convex hull's vertices (K, 2), counter-clockwise (Andrew's monotone chain)."""
     pts = sorted(map(tuple, np.asarray(points, float)))
@@ -28,8 +33,8 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     def half(seq):
         out = []
         for p in seq:
-            while len(out) >= 2 and np.cross(np.subtract(out[-1], out[-2]),
-                                              np.subtract(p, out[-2])) <= 0.0:
+            while len(out) >= 2 and _cross(np.subtract(out[-1], out[-2]),
+                                           np.subtract(p, out[-2])) <= 0.0:
                 out.pop()
             out.append(p)
         return out[:-1]
@@ -49,7 +54,7 @@ def margin_m(point_xy: np.ndarray, polygon: np.ndarray) -> float:
         return float('nan')
     edges = list(zip(polygon, np.roll(polygon, -1, axis=0)))
     dist = min(_segment_distance(p, a, b) for a, b in edges)
-    inside = all(np.cross(b - a, p - a) >= 0.0 for a, b in edges)
+    inside = all(_cross(b - a, p - a) >= 0.0 for a, b in edges)
     return dist if inside else -dist
 
 

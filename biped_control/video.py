@@ -61,6 +61,6 @@ def render_walk(path: Path, slope_deg: Sequence[float] = (3.0, 2.0), steps: int 
                          slope_frontal_deg=slope_deg[1])
     comp = study.make_compensator(case, study.load_rules(), 0, weights)
     grabber = FrameGrabber(every=every)
-    run_trial(sc, slope=tuple(slope_deg), extra_torque=CompensatorHook(comp) if comp else None,
-              observer=grabber)
+    run_trial(sc, slope=tuple(slope_deg), observer=grabber,
+              extra_torque=CompensatorHook.for_trial(comp, sc.gait) if comp else None)
     return grabber.save_gif(Path(path), 1.0 / (every * SimConfig().control_period_s))

@@ -13,12 +13,13 @@ from biped_sim.sim_node import SimNode
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
 import numpy as np
 import pytest
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 
 SLOPE = {'slope_sagittal_deg': 3.0, 'slope_frontal_deg': 2.0}
 
 
-def test_five_node_graph_sums_p2_and_saves_the_learned_weights(tmp_path):
+@pytest.mark.parametrize('compensation', ['posture', 'additive'])
+def test_five_node_graph_sums_p2_and_saves_the_learned_weights(tmp_path, compensation):
     weights = tmp_path / 'garic.npz'
     with GraphHarness() as h:
         sim = h.add(SimNode, SLOPE)
@@ -28,7 +29,8 @@ def test_five_node_graph_sums_p2_and_saves_the_learned_weights(tmp_path):
                                     topics.TRACKING_TORQUE: JointState}, depth=5000)
         h.add(ZmpEstimatorNode, SLOPE)
         h.add(TrackingNode, SLOPE)
-        garic = h.add(GaricNode, {**SLOPE, 'weights_out': str(weights)})
+        garic = h.add(GaricNode, {**SLOPE, 'weights_out': str(weights),
+                                  'compensation': compensation})
         mux = h.add(TorqueMuxNode, SLOPE)
         assert h.spin_until(lambda: sim.t_ns >= 2.0e9 or sim.physics.fallen, 300)
         h.spin_for(0.2)
@@ -37,8 +39,11 @@ def test_five_node_graph_sums_p2_and_saves_the_learned_weights(tmp_path):
         # The graph keeps stepping while we look: the newest message may still be in flight.
         assert len(p2) > 900 and 0 <= garic.counters['published'] - len(p2) <= 3
         names = set(next(iter(p2.values())).name)
-        assert names in ({*COMPENSATION_JOINTS[s]['x'], *COMPENSATION_JOINTS[s]['y']}
-                         for s in ('left', 'right'))
+        if compensation == 'additive':
+            assert names in ({*COMPENSATION_JOINTS[s]['x'], *COMPENSATION_JOINTS[s]['y']}
+                             for s in ('left', 'right'))
+        else:                                    # the holding torque has every joint
+            assert names == set(JOINT_NAMES)
         # The command is P1 + P2 by name, for the same stamp.
         p1 = {stamp_ns(m.header.stamp): m for m in log.messages[topics.TRACKING_TORQUE]}
         stamp = sorted(set(p2) & set(p1))[500]
@@ -61,15 +66,18 @@ def test_a_missing_weights_file_stops_the_node_with_its_name(tmp_path):
             h.add(GaricNode, {'weights_in': str(tmp_path / 'absent.npz')})
 
 
-def test_no_loaded_sole_gives_no_p2_and_is_counted():
+@pytest.mark.parametrize('compensation', ['posture', 'additive'])
+def test_no_loaded_sole_gives_no_p2_and_is_counted(compensation):
     with GraphHarness() as h:
-        garic = h.add(GaricNode)
+        garic = h.add(GaricNode, {'compensation': compensation})
         helper = h.helper()
         log = TopicLog(helper, {topics.GARIC_TORQUE: JointState})
         kinds = {topics.JOINT_STATES: JointState, topics.TRACKING_REFERENCE: JointState,
                  topics.ZMP: PointStamped, topics.ZMP_NOMINAL: PointStamped,
                  topics.FOOT_WRENCH['left']: WrenchStamped,
                  topics.FOOT_WRENCH['right']: WrenchStamped}
+        if compensation == 'posture':            # the holding torque's inputs
+            kinds.update({topics.IMU: Imu, topics.TRACKING_TORQUE: JointState})
         pubs = {name: helper.create_publisher(kind, name, 10) for name, kind in kinds.items()}
         h.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 5)
         for stamp, fz, position in ((1, 0.0, 0.0), (2, 400.0, float('nan')), (3, 400.0, 0.0)):
@@ -79,6 +87,9 @@ def test_no_loaded_sole_gives_no_p2_and_is_counted():
                 if kind is JointState:
                     m.name = list(JOINT_NAMES)
                     m.position, m.velocity = [position] * 18, [0.0] * 18
+                    m.effort = [0.0] * 18
+                if kind is Imu:
+                    m.orientation.w = 1.0
                 if kind is WrenchStamped:
                     m.wrench.force.z = fz
                 pubs[name].publish(m)

@@ -1,0 +1,138 @@
+"""The posture compensation: the damping law, its limits, the offsets' kinematics, the hold."""
+
+from biped_control import compensator as comp
+from biped_control import dynamics as dyn
+from biped_control import posture, scenarios
+from biped_control.garic_trials import CompensatorHook
+from biped_control.tracking import TrackingController
+from biped_control.trials import run_trial
+from biped_sim import description as desc
+import numpy as np
+import pinocchio as pin
+import pytest
+import yaml
+
+DT = 0.002
+
+
+def settle(law, moment, q0, seconds):
+    out = None
+    for _ in range(int(round(seconds / DT))):
+        out = law.step(moment, q0)
+    return out
+
+
+def test_a_constant_command_settles_at_t_m_over_d():
+    p = posture.PostureParams(damping_n_s=200.0, time_constant_s=0.5, command_filter_s=0.05)
+    law = posture.PostureCompensation(p, DT)
+    moment = np.array([4.0, -6.0])
+    out = settle(law, moment, desc.standing_pose(), 8.0)
+    expected = posture.steady_shift_m(moment, p)
+    assert expected == pytest.approx([0.5 * 6.0 / 200.0, 0.5 * 4.0 / 200.0])
+    assert out.shift_m == pytest.approx(expected, rel=1e-6)
+    assert np.abs(out.dqd_rad_s).max() < 1e-6 and not out.limited
+
+
+def test_the_leak_returns_to_the_nominal_posture():
+    p = posture.PostureParams(time_constant_s=0.5, command_filter_s=0.05)
+    law = posture.PostureCompensation(p, DT)
+    q0 = desc.standing_pose()
+    start = settle(law, np.array([10.0, 10.0]), q0, 3.0).shift_m
+    after = settle(law, np.zeros(2), q0, 0.5).shift_m      # one time constant, and the filter
+    assert np.all(np.abs(after) < 0.45 * np.abs(start))
+    assert np.abs(settle(law, np.zeros(2), q0, 6.0).dq_rad).max() < 1e-4
+
+
+def test_the_offsets_move_the_pelvis_and_keep_both_soles():
+    law = posture.PostureCompensation(posture.PostureParams(), DT)
+    rm, data = dyn.RobotModel(), dyn.RobotModel().new_data()
+    q0 = desc.standing_pose()
+    shift = np.array([0.02, -0.015])
+    dq = law.shift_map(q0) @ shift
+    base = dyn.configuration([0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], q0)
+    moved = dyn.configuration([0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], q0 + dq)
+    before = dyn.sole_placements(rm, data, base)
+    after = dyn.sole_placements(rm, data, moved)
+    for side in ('left', 'right'):
+        # The soles, seen from the pelvis, move by -shift (first order), and do not turn.
+        step = after[side].translation - before[side].translation
+        assert step[:2] == pytest.approx(-shift, abs=2e-4)
+        assert abs(step[2]) < 1e-3                 # second order in the shift
+        turn = pin.log3(before[side].rotation.T @ after[side].rotation)
+        assert np.abs(turn).max() < 1e-3
+    assert np.all(dq[12:] == 0.0)          # waist and arms keep their nominal
+
+
+def test_limits_hold_for_absurd_commands_and_nothing_is_non_finite():
+    p = posture.PostureParams(shift_limit_m=0.05, joint_offset_limit_deg=3.0)
+    law = posture.PostureCompensation(p, DT)
+    q0 = desc.standing_pose()
+    for moment in ([1e9, -1e9], [np.nan, 5.0], [np.inf, -np.inf], [-1e6, 1e6]):
+        for _ in range(200):
+            out = law.step(np.array(moment), q0)
+        for arr in (out.shift_m, out.dq_rad, out.dqd_rad_s, out.dqdd_rad_s2):
+            assert np.all(np.isfinite(arr))
+        assert np.all(np.abs(out.shift_m) <= 0.05 + 1e-12)
+        assert np.degrees(np.abs(out.dq_rad).max()) <= 3.0 + 1e-9
+    # Straight knees make the legs' Jacobians singular: the offsets stay finite and bounded.
+    law = posture.PostureCompensation(p, DT)
+    for _ in range(200):
+        out = law.step(np.array([20.0, -20.0]), np.zeros(18))
+    assert np.all(np.isfinite(out.dq_rad)) and np.degrees(np.abs(out.dq_rad).max()) <= 3.0 + 1e-9
+    # Close to a joint limit, the offsets stop short of it (margin included).
+    lo, up = desc.position_limits_rad()
+    q_edge = q0.copy()
+    knee = desc.JOINT_NAMES.index('l_knee')
+    q_edge[knee] = lo[knee] + np.radians(2.5)
+    law = posture.PostureCompensation(posture.PostureParams(), DT)
+    for _ in range(2000):
+        out = law.step(np.array([0.0, 40.0]), q_edge)          # pelvis back: knees unbend
+    q = q_edge + out.dq_rad
+    assert np.all(q >= np.array(lo) + np.radians(2.0) - 1e-9)
+    assert np.all(q <= np.array(up) - np.radians(2.0) + 1e-9)
+
+
+def test_the_hold_is_h_s_times_the_offset_acceleration_in_single_support():
+    sc = scenarios.build('walk', steps=2)
+    ctl = TrackingController(sc.gait, zmp_margin_m=None)
+    law = posture.PostureCompensation(posture.PostureParams(command_filter_s=0.05), DT)
+    t = 1.3                                        # single support on the right foot
+    q0 = ctl.gait.q[int(round(t / (ctl.gait.t[1] - ctl.gait.t[0])))]
+    for _ in range(100):
+        off = law.step(np.array([2.0, -1.5]), q0)
+    rng = np.random.default_rng(0)
+    q = q0 + rng.normal(0.0, 0.01, 18)
+    qd = rng.normal(0.0, 0.1, 18)
+    contact = {'left': False, 'right': True}
+    quat = np.array([0.0, 0.0, 0.0, 1.0])
+    p1 = ctl.torque(t, q, qd, quat, contact)
+    assert p1.support == 'right'
+    p2 = posture.hold_torque_nm(ctl, off, t, q, qd, quat, contact, p1.tau_nm)
+    gains = ctl.gains
+    model = law.model_hold_torque_nm(off, q, 'right', gains.kp, gains.kv)
+    assert np.abs(p2).max() > 1.0
+    assert p2 == pytest.approx(model, abs=1e-6 * np.abs(model).max())
+
+
+def closed_loop_rms(compensation, slope=(4.0, 3.0), steps=4):
+    sc = scenarios.build('walk', steps=steps, slope_sagittal_deg=slope[0],
+                         slope_frontal_deg=slope[1])
+    hook = None
+    if compensation is not None:
+        rules = yaml.safe_load(desc.config_path(comp.RULES_FILES[compensation]).read_text())
+        c = comp.from_config(rules, comp.CompensatorParams(compensation=compensation),
+                             learning=False)
+        c.garic.explore = False
+        hook = CompensatorHook.for_trial(c, sc.gait)
+    log = run_trial(sc, slope=slope, extra_torque=hook)
+    assert log.fell_at_s is None
+    err = log.zmp_error_m[np.all(np.isfinite(log.zmp_error_m), axis=1)]
+    return np.sqrt(np.mean(err ** 2, axis=0))
+
+
+def test_on_a_slope_the_experiment_does_not_use_posture_halves_the_zmp_error_additive_not():
+    tracking = closed_loop_rms(None)
+    post = closed_loop_rms('posture')
+    additive = closed_loop_rms('additive')
+    assert np.all(post <= 0.5 * tracking), (post, tracking)
+    assert not np.all(additive <= 0.5 * tracking), (additive, tracking)

@@ -1,0 +1,37 @@
+"""The support polygon and the ZMP stability margin."""
+
+from biped_control import support_polygon as sp
+import numpy as np
+import pytest
+
+
+def test_one_sole_margin_is_the_distance_to_the_nearest_edge():
+    soles = [(np.array([1.0, 2.0, 0.0]), np.eye(3))]
+    assert sp.zmp_margin_m([1.0, 2.0], soles, (0.22, 0.12)) == pytest.approx(0.06)
+    assert sp.zmp_margin_m([1.1, 2.0], soles, (0.22, 0.12)) == pytest.approx(0.01)
+    assert sp.zmp_margin_m([1.0, 2.1], soles, (0.22, 0.12)) == pytest.approx(-0.04)
+    # Outside a corner: the distance to the corner, negative.
+    assert sp.zmp_margin_m([1.14, 2.1], soles, (0.22, 0.12)) == pytest.approx(-0.05)
+
+
+def test_two_soles_span_the_hull_and_a_turned_sole_turns_its_rectangle():
+    soles = [(np.array([0.0, 0.1, 0.0]), np.eye(3)), (np.array([0.0, -0.1, 0.0]), np.eye(3))]
+    # Between the feet: inside the hull though on neither sole.
+    assert sp.zmp_margin_m([0.0, 0.0], soles, (0.2, 0.1)) == pytest.approx(0.1)
+    c, s = np.cos(np.pi / 2), np.sin(np.pi / 2)
+    turned = [(np.zeros(3), np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]))]
+    assert sp.zmp_margin_m([0.0, 0.08], turned, (0.2, 0.1)) == pytest.approx(0.02)
+    assert sp.zmp_margin_m([0.08, 0.0], turned, (0.2, 0.1)) == pytest.approx(-0.03)
+
+
+def test_no_sole_or_no_zmp_gives_nan():
+    assert np.isnan(sp.zmp_margin_m([0.0, 0.0], [], (0.2, 0.1)))
+    assert np.isnan(sp.zmp_margin_m([np.nan, 0.0], [(np.zeros(3), np.eye(3))], (0.2, 0.1)))
+
+
+def test_the_hull_is_counter_clockwise_and_drops_inner_points():
+    pts = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0.5], [0.2, 0.8]], float)
+    hull = sp.convex_hull(pts)
+    assert len(hull) == 4
+    area = 0.5 * sum(a[0] * b[1] - a[1] * b[0] for a, b in zip(hull, np.roll(hull, -1, 0)))
+    assert area == pytest.approx(1.0)
