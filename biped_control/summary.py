@@ -49,8 +49,8 @@ def markdown(summary: dict) -> str:
               'that have ZMP samples in it; max over all trials (the error to a time-indexed '
               'nominal: a late or early touchdown makes it large while the ZMP stays inside the '
               'feet). Least margin: the smallest distance of the measured ZMP inside the support '
-              'polygon (the loaded soles\' convex hull; negative outside) over the window, the '
-              'least over all trials and the mean of each trial\'s least. "Ended astray": did '
+              "polygon (the loaded soles' convex hull; negative outside) over the window, the "
+              "least over all trials and the mean of each trial's least. 'Ended astray': did "
               f'not fall but ended the window with a joint more than {ASTRAY_DEG:g} deg from its '
               'reference. Walk distances: base travel along x (about 3.8 m for 10 steps; '
               'less: a fall).', '']
