@@ -44,13 +44,16 @@ def sole_zmp_m(rm: dyn.RobotModel, data, q: np.ndarray, v: np.ndarray, qdd: np.n
     return foot_cop_m(force, torque, 0.0)
 
 
+#: The step of P2's moment studied: four times the additive rule base's largest output (4 N m).
+ADDITIVE_MOMENT_NM = 20.0
+
+
 def main() -> None:
     """Print, per axis, the ZMP shift of a P2 step over time and the steady-state numbers."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     gains = TrackingGains()
-    ap.add_argument('--moment-nm', type=float,
-                    default=compensator.CompensatorParams().moment_limit_nm,
-                    help="P2's recommended moment (default: the node's moment_limit_nm)")
+    ap.add_argument('--moment-nm', type=float, default=ADDITIVE_MOMENT_NM,
+                    help="P2's recommended moment (default: %(default)s N m)")
     ap.add_argument('--wn', type=float, default=gains.natural_frequency_rad_s,
                     help='tracking natural frequency [rad/s]')
     ap.add_argument('--zeta', type=float, default=gains.damping_ratio)

@@ -204,6 +204,9 @@ class AEN:
         self.c += beta * r_hat * y
 
 
+ACTOR_GRADIENTS = ('garic', 'perturbation')
+
+
 @dataclass(frozen=True)
 class Rates:
     """Learning rates and constants of GARIC."""
@@ -217,6 +220,17 @@ class Rates:
     hidden: int = 5
     sigma_scale: float = 1.0
     critic_output_init: float = 0.1
+    #: 'garic': p += eta r_hat s sign(dv/dF) dF/dp, sign(dv/dF) from the last two steps
+    #: (Berenji & Khedkar); 'perturbation': without that factor, p += eta r_hat s dF/dp, the
+    #: stochastic actor of Barto, Sutton & Anderson's ASE (a better than expected r_hat after an
+    #: exploration s moves the action towards it).
+    actor_gradient: str = 'garic'
+
+    def __post_init__(self):
+        """Reject an unknown actor gradient."""
+        if self.actor_gradient not in ACTOR_GRADIENTS:
+            raise ValueError(f'actor_gradient must be one of {ACTOR_GRADIENTS}, '
+                             f'not {self.actor_gradient!r}')
 
 
 class Garic:
@@ -268,7 +282,8 @@ class Garic:
                 self.aen.learn(self.r_hat, prev['x'], prev['y'], r.beta, r.beta_h)
                 for k, asn in enumerate(self.asns):
                     asn._cache = prev['asn_cache'][k]
-                    asn.learn(r.eta * self.r_hat * prev['s'][k] * prev['dv_df_sign'][k],
+                    sign = (prev['dv_df_sign'][k] if r.actor_gradient == 'garic' else 1.0)
+                    asn.learn(r.eta * self.r_hat * prev['s'][k] * sign,
                               r.eta_antecedent_factor)
         if failed:
             self.prev = None

@@ -2,7 +2,7 @@
 
 Usage: ``biped_train [--trials N] [--weights FILE] [--out DIR] [--fresh] [--scenario S]
 [--deviation-max-deg D] [--slope SAG FRONT] [--seed-base B] [--rules FILE]
-[--compensation posture|additive]``.
+[--compensation posture|additive] [--reinforcement failure|continuous]``.
 Each trial is a `paper_half_step` (default) on the 3/2 deg slope, with initial deviations
 uniform in +/- D deg (default 10, the paper's) drawn from seed B + k (held-out evaluation seeds
 start at 0; B defaults to 1000), run in-process in lockstep; the
@@ -58,13 +58,18 @@ def plot_curve(rows: List[dict], path: Path) -> None:
 def train(trials: int, weights: Path, out: Path, fresh: bool = False,
           scenario: str = 'paper_half_step', deviation_max_deg: float = 10.0,
           slope=(3.0, 2.0), seed_base: int = 1000, rules: Optional[Path] = None,
-          progress=print, compensation: str = 'posture') -> List[dict]:
-    """Train for `trials` more trials; return every row of the learning curve."""
+          progress=print, compensation: str = 'posture',
+          params: Optional[comp.CompensatorParams] = None) -> List[dict]:
+    """Train for `trials` more trials; return every row of the learning curve.
+
+    `params` (default: the node's defaults in the `compensation` mode) sets the learner's
+    limits and reinforcement.
+    """
     out.mkdir(parents=True, exist_ok=True)
     curve = out / 'learning_curve.csv'
-    config = study.load_rules(rules, compensation)
-    learner = comp.from_config(config, comp.CompensatorParams(compensation=compensation),
-                               seed=seed_base, learning=True)
+    params = params or comp.CompensatorParams(compensation=compensation)
+    config = study.load_rules(rules, params.compensation)
+    learner = comp.from_config(config, params, seed=seed_base, learning=True)
     rows = [] if fresh else read_curve(curve)
     if rows and not weights.is_file():
         raise garic_weights.WeightsError(
@@ -122,13 +127,15 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--seed-base', type=int, default=1000)
     ap.add_argument('--rules', type=Path, default=None)
     ap.add_argument('--compensation', choices=comp.COMPENSATIONS, default='posture')
+    ap.add_argument('--reinforcement', choices=comp.REINFORCEMENTS, default='failure')
     args = ap.parse_args(argv)
     if args.trials < 0 or not 0.0 <= args.deviation_max_deg <= 10.0:
         ap.error('--trials must be >= 0 and --deviation-max-deg in [0, 10]')
     try:
         train(args.trials, args.weights, args.out, args.fresh, args.scenario,
               args.deviation_max_deg, tuple(args.slope), args.seed_base, args.rules,
-              compensation=args.compensation)
+              params=comp.CompensatorParams(compensation=args.compensation,
+                                            reinforcement=args.reinforcement))
     except garic_weights.WeightsError as err:
         print(f'biped_train: {err}', file=sys.stderr)
         return 2
