@@ -61,6 +61,8 @@ torque_mux:
   ros__parameters:
     garic_wait_s: 0.05           # wall time P1 waits for its P2 while GARIC is alive
     garic_stale_s: 0.1           # sim time after which GARIC counts as absent
+    stamp_horizon_s: 1.0         # P1/P2 stamps further than this from the newest /clock: refused
+    p2_limit_fraction: 1.0       # a P2 beyond this fraction of a joint's effort limit: refused
 
 garic_compensator:
   ros__parameters:

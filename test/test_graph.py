@@ -91,6 +91,28 @@ def test_the_mux_adds_p2_by_name_and_falls_back_when_it_stops(harness):
     assert mux.mux.counters['rejected_p1'] == 1
 
 
+def test_a_p2_from_the_future_or_beyond_its_bound_is_refused_and_the_walk_goes_on(harness):
+    sim = harness.add(SimNode)
+    harness.add(ZmpEstimatorNode)
+    harness.add(TrackingNode)
+    mux = harness.add(TorqueMuxNode)
+    helper = harness.helper()
+    p2_pub = helper.create_publisher(JointState, topics.GARIC_TORQUE, 10)
+    assert harness.spin_until(lambda: sim.t_ns >= 0.2e9, 60)
+    future = JointState(name=['waist_roll'], effort=[1.0])
+    future.header.stamp.sec = 1_000_000            # one P2 'from the future'
+    huge = JointState(name=['waist_roll'], effort=[1e9])
+    huge.header.stamp.sec, huge.header.stamp.nanosec = divmod(sim.t_ns + 4_000_000, 10**9)
+    p2_pub.publish(future)
+    p2_pub.publish(huge)
+    assert harness.spin_until(lambda: sim.t_ns >= 1.2e9 or sim.physics.fallen, 120)
+    assert not sim.physics.fallen
+    c = mux.mux.counters
+    assert c['p2_future'] == 1 and c['rejected_p2'] == 1
+    # Nothing made P1 wait for a P2 that never comes.
+    assert c['p2_late'] == 0 and c['sent_p1_only'] == c['sent'] > 400
+
+
 def test_zmp_estimator_publishes_nothing_without_contact(harness):
     zmp = harness.add(ZmpEstimatorNode)
     helper = harness.helper()

@@ -1,6 +1,6 @@
 """ZMP from sole wrenches (property-based) and the torque sum."""
 
-from biped_control.torque_mux import MuxInputError, TorqueMux
+from biped_control.torque_mux import MuxInputError, StampPolicy, TorqueMux
 from biped_control.zmp import estimate_zmp, foot_cop_m
 from biped_sim.description import effort_limits_nm, JOINT_NAMES
 from hypothesis import given, settings
@@ -151,3 +151,56 @@ def test_feasible_correction_without_a_feasible_wrench_is_none():
     unloaded = np.zeros(6)
     no_effect = np.zeros((6, 18))
     assert feasible_correction(unloaded, no_effect, np.ones(18), 0.1, 0.05) is None
+
+
+def test_mux_refuses_a_p2_beyond_its_bound():
+    mux = TorqueMux()
+    with pytest.raises(MuxInputError, match='bound'):
+        mux.add_p2(1, ['waist_roll'], [1e9])
+    assert mux.counters['rejected_p2'] == 1 and not mux.has_p2(1)
+    mux.p2_limits_nm = mux.limits_nm * 0.1
+    limit = mux.p2_limits_nm[JOINT_NAMES.index('waist_roll')]
+    mux.add_p2(2, ['waist_roll'], [0.99 * limit])
+    with pytest.raises(MuxInputError, match='bound'):
+        mux.add_p2(3, ['waist_roll'], [1.01 * limit])
+
+
+def test_stamps_far_from_the_newest_state_are_not_believed():
+    mux = TorqueMux()
+    policy = StampPolicy(horizon_ns=10**9, stale_ns=10**8)
+    assert policy.judge(5) is None                       # no state yet: nothing to judge by
+    policy.on_state(2 * 10**9, mux)
+    assert policy.judge(2 * 10**9 + 2_000_000) is None   # a P1 a period ahead of /clock
+    assert policy.judge(10**15) == 'future'
+    assert policy.judge(0) == 'stale'
+
+
+def test_a_future_p2_does_not_keep_garic_alive_and_a_dead_garic_costs_one_wait():
+    mux = TorqueMux()
+    policy = StampPolicy(horizon_ns=10**9, stale_ns=10**8)
+    policy.on_state(10**9, mux)
+    mux.add_p2(10**9, ['waist_roll'], [1.0])
+    assert policy.should_wait(10**9 + 2_000_000, mux)    # GARIC alive, P2 not yet there
+    assert not policy.should_wait(10**9, mux)            # its P2 is there: send
+    # A wait timed out: no more waiting until a P2 arrives.
+    policy.suspect = True
+    assert not policy.should_wait(10**9 + 4_000_000, mux)
+    policy.suspect = False
+    # Older than garic_stale_s: absent. A P2 'from the future' (stored before the policy
+    # could judge it) never makes a P1 wait.
+    assert not policy.should_wait(10**9 + 2 * 10**8, mux)
+    mux.add_p2(10**15, ['waist_roll'], [1.0])
+    assert not policy.should_wait(10**9 + 6_000_000, mux)
+
+
+def test_a_clock_that_goes_back_forgets_the_old_runs_p2():
+    mux = TorqueMux()
+    policy = StampPolicy(horizon_ns=10**9, stale_ns=10**8)
+    for k in range(1, 20):
+        policy.on_state(k * 10**9, mux)
+        mux.add_p2(k * 10**9, ['waist_roll'], [1.0])
+    assert policy.on_state(2_000_000, mux)               # a restarted simulator
+    assert mux.counters['clock_back'] == 1 and mux.latest_p2_stamp() is None
+    mux.add_p2(2_000_000, ['waist_roll'], [1.0])
+    assert mux.has_p2(2_000_000)                         # kept, not dropped as the oldest
+    assert not policy.on_state(4_000_000, mux)
