@@ -38,6 +38,34 @@ def split_ground_wrench(zmp_world_m: np.ndarray, sole_left_m: np.ndarray,
     return alpha, sole_left_m + d, sole_right_m + d
 
 
+def feasible_share(zmp_world_m: np.ndarray, sole_left_m: np.ndarray, sole_right_m: np.ndarray,
+                   rotation_sole: np.ndarray, alpha_wanted: float, half_length_m: float,
+                   half_width_m: float) -> float:
+    """Return the left foot's share nearest `alpha_wanted` that keeps both CoPs on their soles.
+
+    With share alpha both CoPs sit at their sole centres plus the common offset
+    d(alpha) = zmp - (alpha p_L + (1 - alpha) p_R) (`split_ground_wrench`); d, in the soles'
+    axes (`rotation_sole`, sole to world), must stay within the half-sizes. d is affine in alpha,
+    so the shares that keep it there form an interval; `alpha_wanted` is clipped into it. If no
+    share does, the one nearest the feasible box along d (the ZMP's own place between the feet).
+    """
+    rot_t = np.asarray(rotation_sole, float).T
+    base = rot_t @ (np.asarray(zmp_world_m, float) - sole_right_m)
+    slope = rot_t @ (sole_left_m - sole_right_m)        # d(alpha) = base - alpha slope
+    lo, hi = 0.0, 1.0
+    for k, half in ((0, half_length_m), (1, half_width_m)):
+        if abs(slope[k]) < 1e-12:
+            if abs(base[k]) > half:
+                lo, hi = 1.0, 0.0                        # no share helps along this axis
+            continue
+        a, b = sorted(((base[k] - half) / slope[k], (base[k] + half) / slope[k]))
+        lo, hi = max(lo, a), min(hi, b)
+    if lo <= hi:
+        return float(np.clip(alpha_wanted, lo, hi))
+    seg = slope[:2]
+    return float(np.clip(base[:2] @ seg / max(seg @ seg, 1e-12), 0.0, 1.0))
+
+
 def inverse_dynamics(rm: dyn.RobotModel, data: pin.Data, q: np.ndarray, v: np.ndarray,
                      qdd_joints: np.ndarray, share_point_world_m: Optional[np.ndarray] = None,
                      base_from: Optional[str] = None) -> Tuple[np.ndarray, dict]:

@@ -60,8 +60,8 @@ LEG_INDICES = {side: np.array([desc.JOINT_NAMES.index(f'{p}_{j}') for j in desc.
 class PostureParams:
     """The damping law and its limits (the garic_compensator node's `posture_*` parameters)."""
 
-    damping_n_s: float = 200.0             # D: N m of command per m/s of pelvis shift
-    time_constant_s: float = 2.0           # T: the leak back to the nominal posture
+    damping_n_s: float = 400.0             # D: N m of command per m/s of pelvis shift
+    time_constant_s: float = 4.0           # T: the leak back to the nominal posture
     shift_limit_m: float = 0.12            # |s| per axis
     joint_offset_limit_deg: float = 15.0   # |dq0| per joint
     joint_limit_margin_deg: float = 2.0    # q0 + dq0 stays this far inside the URDF limits
@@ -121,6 +121,7 @@ class PostureCompensation:
         self.shift_m = np.zeros(2)
         self.moment_nm = np.zeros(2)          # the filtered command
         self._stage1 = np.zeros(2)
+        self.shift_accel_m_s2 = np.zeros(2)
         self._lmap: Optional[np.ndarray] = None
         self._dq: Optional[np.ndarray] = None
         self._dqd = np.zeros(desc.NUM_JOINTS)
@@ -184,6 +185,7 @@ class PostureCompensation:
             accel = np.zeros(2)
         lmap_rate = np.zeros_like(lmap) if self._lmap is None else (lmap - self._lmap) / self.dt
         self.shift_m, self._lmap = shift, lmap
+        self.shift_accel_m_s2 = accel
         dq = lmap @ shift
         dqd = lmap @ rate + lmap_rate @ shift
         dqdd = lmap @ accel + 2.0 * lmap_rate @ rate

@@ -47,6 +47,10 @@ import pinocchio as pin
 
 
 ZMP_FEASIBLE_METHODS = ('project', 'scale')
+#: How double support shares the ground reaction: by the nominal ZMP's place between the feet,
+#: moved only as far as both feet's CoPs need to stay on their soles ('feasible'), or always by
+#: the nominal's place ('nominal').
+DOUBLE_SUPPORT_SHARES = ('feasible', 'nominal')
 
 
 @dataclass(frozen=True)
@@ -118,7 +122,8 @@ class TrackingController:
     def __init__(self, gait: NominalGait, gains: TrackingGains = TrackingGains(),
                  zmp_margin_m: Optional[float] = 0.01,
                  landing_clearance_m: Optional[float] = 0.01,
-                 zmp_feasible_method: str = 'project'):
+                 zmp_feasible_method: str = 'project',
+                 double_support_share: str = 'feasible'):
         """Keep the nominal and build the Pinocchio model.
 
         `zmp_margin_m`: the ZMP-feasible feedback keeps the model ZMP this far inside the sole
@@ -137,6 +142,10 @@ class TrackingController:
             raise ValueError(f'zmp_feasible_method must be one of {ZMP_FEASIBLE_METHODS}, '
                              f'not {zmp_feasible_method!r}')
         self.zmp_feasible_method = zmp_feasible_method
+        if double_support_share not in DOUBLE_SUPPORT_SHARES:
+            raise ValueError(f'double_support_share must be one of {DOUBLE_SUPPORT_SHARES}, '
+                             f'not {double_support_share!r}')
+        self.double_support_share = double_support_share
         self.feedback_scaled = 0             # control periods with a limited (projected/scaled) PD
         self.rm = dyn.RobotModel()
         self.data = self.rm.new_data()
@@ -188,8 +197,14 @@ class TrackingController:
             tau = dyn.floating_inverse_dynamics(self.rm, self.data, q, v, qdd)
         elif support == 'double':
             soles = dyn.sole_placements(self.rm, self.data, q)
-            share = (ref.left_share * soles['left'].translation
-                     + (1.0 - ref.left_share) * soles['right'].translation)
+            alpha = ref.left_share
+            if (self.double_support_share == 'feasible'
+                    and (in_contact is None or all(in_contact.values()))):
+                # Only with both soles loaded: a share moved onto a landing foot that is not
+                # yet loaded asked for 1e5 N m (seed 13 at 2 deg).
+                alpha = self._feasible_share(q, v, qdd, soles, stance, alpha)
+            share = (alpha * soles['left'].translation
+                     + (1.0 - alpha) * soles['right'].translation)
             tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
                                                 base_from=stance)
             if (self.zmp_margin_m is not None and self.zmp_feasible_method == 'project'
@@ -202,6 +217,22 @@ class TrackingController:
             if self.zmp_margin_m is not None:
                 tau = self._zmp_feasible(q, v, ref.qdd, qdd - ref.qdd, full, support)
         return TrackingOutput(tau, support, ref)
+
+    def _feasible_share(self, q, v, qdd, soles, stance: str, alpha_nominal: float) -> float:
+        """Return the nominal left share, moved only as far as both CoPs need to stay on.
+
+        The CoPs are those of the full law's motion `qdd` in the measured state: where the body
+        stands off the nominal (a frontal slope) the share follows it. (From the nominal
+        accelerations alone the posture mode fell on 5 deg frontal ground at 2.0 s.)
+        """
+        w_jac, w0 = ds.wrench_map(self.rm, self.data, q, v, stance, soles[stance].translation)
+        w = w_jac @ qdd + w0                     # total wrench about the stance sole, its axes
+        if not w[2] > 1e-6:
+            return alpha_nominal
+        rot = soles[stance].rotation
+        zmp = soles[stance].translation + rot @ np.array([-w[4] / w[2], w[3] / w[2], 0.0])
+        return ds.feasible_share(zmp, soles['left'].translation, soles['right'].translation,
+                                 rot, alpha_nominal, *self._sole_half_m)
 
     def sole_height_m(self, q: np.ndarray, stance: str) -> float:
         """Return how far the other sole is above the `stance` sole's plane [m] (Pinocchio q)."""

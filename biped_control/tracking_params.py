@@ -8,7 +8,8 @@ both nodes declare them.
 from typing import Any, Dict
 
 from biped_control.gait import NominalGait
-from biped_control.tracking import TrackingController, TrackingGains, ZMP_FEASIBLE_METHODS
+from biped_control.tracking import DOUBLE_SUPPORT_SHARES, TrackingController, TrackingGains
+from biped_control.tracking import ZMP_FEASIBLE_METHODS
 from biped_sim.params import ParamSpec
 
 TRACKING_LAW_PARAMS = (
@@ -32,6 +33,11 @@ TRACKING_LAW_PARAMS = (
     ParamSpec('landing_clearance_m', 0.01, 'float',
               'In a planned double support, an unloaded landing sole higher than this above '
               'the loaded one keeps single support (0: always share) [m].', 0.0, 0.1),
+    ParamSpec('double_support_share', 'feasible', 'str',
+              "How double support shares the ground reaction between the feet: 'nominal' (by "
+              "the nominal ZMP's place between them) or 'feasible' (that share, moved only as "
+              "far as both feet's CoPs need to stay on their soles).",
+              choices=DOUBLE_SUPPORT_SHARES),
 )
 
 
@@ -45,4 +51,5 @@ def controller_from_params(gait: NominalGait, p: Dict[str, Any]) -> TrackingCont
     """Return the tracking core for `gait` configured by validated parameters."""
     return TrackingController(gait, gains_from_params(p),
                               p['zmp_margin_m'] if p['zmp_feasible_feedback'] else None,
-                              p['landing_clearance_m'] or None, p['zmp_feasible_method'])
+                              p['landing_clearance_m'] or None, p['zmp_feasible_method'],
+                              p['double_support_share'])

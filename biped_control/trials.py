@@ -37,16 +37,19 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
               observer: Optional[Callable[[BipedPhysics], None]] = None,
               zmp_margin_m: Optional[float] = 0.01,
               landing_clearance_m: Optional[float] = 0.01,
-              zmp_feasible_method: str = 'project') -> TrialLog:
+              zmp_feasible_method: str = 'project',
+              double_support_share: str = 'feasible') -> TrialLog:
     """Run `scenario` under tracking (P1, plus `extra_torque(t, state, out)` if given).
 
     `observer(sim)`, if given, is called after every control period (e.g. to render frames).
     `zmp_margin_m` is the tracking's ZMP-feasible feedback margin (None: eq. 2 as it is),
     `landing_clearance_m` its late-touchdown rule (None: a planned double support is shared),
-    `zmp_feasible_method` how the feedback is limited ('project' or 'scale').
+    `zmp_feasible_method` how the feedback is limited ('project' or 'scale'),
+    `double_support_share` how double support shares the reaction ('feasible' or 'nominal'; the
+    compensator's copy of the tracking core uses the defaults).
     """
     ctl = TrackingController(scenario.gait, gains, zmp_margin_m, landing_clearance_m,
-                             zmp_feasible_method)
+                             zmp_feasible_method, double_support_share)
     ic = scenario.initial
     sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1]))
     try:

@@ -28,6 +28,8 @@
     zmp_feasible_method: project   # project: nearest feasible feedback; scale: all of it scaled
     landing_clearance_m: 0.01      # planned double support, landing sole unloaded and higher
                                    # than this above the other: stay single (0: always share)
+    double_support_share: feasible # nominal: share by the nominal ZMP; feasible: moved as far
+                                   # as both feet's CoPs need to stay on their soles
 
 biped_sim:
   ros__parameters:
@@ -78,8 +80,8 @@ garic_compensator:
     reinforcement: failure         # failure | continuous
     moment_limit_nm: 40.0          # clip of the moment command per axis [N m]
     control_period_s: 0.002        # period of the states, for dM/dt [s]
-    posture_damping_n_s: 200.0     # posture: D of ds/dt = (-M_y, M_x) / D - s / T
-    posture_time_constant_s: 2.0   # posture: T, the leak back to the nominal posture [s]
+    posture_damping_n_s: 400.0     # posture: D of ds/dt = (-M_y, M_x) / D - s / T
+    posture_time_constant_s: 4.0   # posture: T, the leak back to the nominal posture [s]
     posture_command_filter_s: 0.4  # posture: low-pass of the moment command (two stages) [s]
     posture_shift_limit_m: 0.12    # posture: |pelvis shift| per axis [m]
     posture_joint_offset_limit_deg: 15.0   # posture: |dq0| per joint [deg]

@@ -114,7 +114,7 @@ def test_the_hold_is_h_s_times_the_offset_acceleration_in_single_support():
     assert p2 == pytest.approx(model, abs=1e-6 * np.abs(model).max())
 
 
-def closed_loop_rms(compensation, slope=(4.0, 3.0), steps=4):
+def closed_loop(compensation, slope, steps=4, share='feasible'):
     sc = scenarios.build('walk', steps=steps, slope_sagittal_deg=slope[0],
                          slope_frontal_deg=slope[1])
     hook = None
@@ -124,7 +124,13 @@ def closed_loop_rms(compensation, slope=(4.0, 3.0), steps=4):
                              learning=False)
         c.garic.explore = False
         hook = CompensatorHook.for_trial(c, sc.gait)
-    log = run_trial(sc, slope=slope, extra_torque=hook)
+        if c.controller is not None:         # the holding torque's copy of the law
+            c.controller.double_support_share = share
+    return run_trial(sc, slope=slope, extra_torque=hook, double_support_share=share)
+
+
+def closed_loop_rms(compensation, slope=(4.0, 3.0), steps=4):
+    log = closed_loop(compensation, slope, steps)
     assert log.fell_at_s is None
     err = log.zmp_error_m[np.all(np.isfinite(log.zmp_error_m), axis=1)]
     return np.sqrt(np.mean(err ** 2, axis=0))
@@ -136,3 +142,12 @@ def test_on_a_slope_the_experiment_does_not_use_posture_halves_the_zmp_error_add
     additive = closed_loop_rms('additive')
     assert np.all(post <= 0.5 * tracking), (post, tracking)
     assert not np.all(additive <= 0.5 * tracking), (additive, tracking)
+
+
+def test_on_5_deg_frontal_ground_posture_with_the_feasible_share_walks_where_others_fall():
+    slope = (0.0, 5.0)
+    assert closed_loop('posture', slope).fell_at_s is None
+    # Tracking alone falls; so does posture when double support shares by the nominal ZMP
+    # (both feet's CoPs are then asked to sit 7.7 cm downhill, beyond the soles).
+    assert closed_loop(None, slope).fell_at_s is not None
+    assert closed_loop('posture', slope, share='nominal').fell_at_s is not None

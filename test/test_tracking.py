@@ -141,11 +141,16 @@ def test_lower_double_support_gains_tolerate_commands_two_periods_late():
             return history[-1] - out.tau_nm
         return delay_torque
 
+    # (With the double-support share moved to keep both CoPs on the soles, the default, the
+    # stiff scaled case walks too; the comparison is of the nominal share.)
     sc = build('walk', steps=10)
-    stiff = run_trial(sc, duration_s=3.5, extra_torque=delayed([]), zmp_feasible_method='scale')
+    nominal = {'double_support_share': 'nominal'}
+    stiff = run_trial(sc, duration_s=3.5, extra_torque=delayed([]), zmp_feasible_method='scale',
+                      **nominal)
     soft = run_trial(sc, duration_s=3.5, extra_torque=delayed([]), zmp_feasible_method='scale',
-                     gains=TrackingGains(double_support_natural_frequency_rad_s=10.0))
-    projected = run_trial(sc, duration_s=3.5, extra_torque=delayed([]))
+                     gains=TrackingGains(double_support_natural_frequency_rad_s=10.0), **nominal)
+    projected = run_trial(sc, duration_s=3.5, extra_torque=delayed([]), **nominal)
+    default = run_trial(sc, duration_s=3.5, extra_torque=delayed([]))
     assert stiff.fell_at_s is not None
-    for log in (soft, projected):
+    for log in (soft, projected, default):
         assert log.fell_at_s is None and log.base_position_m[-1, 0] > 0.9
