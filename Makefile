@@ -1,6 +1,6 @@
 # Fresh-machine entry points. Each target creates the virtual environment on first use.
 #   make experiment  the main job: the paper's study, headless, report in report/
-#   make quick       the same as a one-minute smoke run (report in report_quick/)
+#   make quick       the same as a two-minute smoke run (report in report_quick/)
 #   make demo        the four-node ROS graph walks 10 steps on P1, flat and on the slope
 #   make test        the test suite
 #   make bench   the benchmarks (figures go to bench/RESULTS.md by hand)

@@ -40,7 +40,7 @@ class Settings:
 
     @classmethod
     def quick(cls) -> 'Settings':
-        """Return the smoke-run settings (about a minute)."""
+        """Return the smoke-run settings (about two minutes)."""
         return cls(train_trials=2, eval_seeds=2, walk_steps=2)
 
 

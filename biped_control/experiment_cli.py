@@ -17,7 +17,7 @@ from biped_control.garic_weights import WeightsError
 def main(argv: Optional[List[str]] = None) -> int:
     """Entry point of ``biped_experiment``."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--quick', action='store_true', help='a smoke run of about a minute')
+    ap.add_argument('--quick', action='store_true', help='a smoke run of about two minutes')
     ap.add_argument('--report', type=Path, default=Path('report'))
     ap.add_argument('--video', action='store_true', help='also render the slope walk as GIF')
     ap.add_argument('--retrain', action='store_true',
