@@ -4,17 +4,20 @@
 (PointStamped in the frame of the more loaded sole, l_sole or r_sole). The sole poses come from the
 joint angles (Pinocchio kinematics) and, for the world frame only, the base pose of
 /ground_truth/odom (a real robot would use its kinematic odometry there). No loaded sole: nothing
-is published for that instant, and /diagnostics counts it.
+is published for that instant, and /diagnostics counts it. A non-finite joint angle, odometry
+pose or sole wrench publishes nothing either (counted as malformed): the node never publishes a
+non-finite ZMP. A negative normal force and a CoP outside its sole are counted (the ZMP is still
+published: a CoP just past the edge happens while a foot tips).
 """
 
 import sys
 
 from biped_control import dynamics as dyn
 from biped_control.stamp_sync import StampSync
-from biped_control.zmp import estimate_zmp
+from biped_control.zmp import estimate_zmp, foot_cop_m
 from biped_sim import ros_messages as rm
 from biped_sim import topics
-from biped_sim.description import JOINT_NAMES, SOLE_FRAMES
+from biped_sim.description import JOINT_NAMES, SOLE_FRAMES, sole_size_m
 from biped_sim.params import ParamSpec, SHARED_PARAMS
 from biped_sim.ros_io import make_publisher, make_subscription, make_timer
 from biped_sim.ros_main import run_node
@@ -42,7 +45,9 @@ class ZmpEstimatorNode(Node):
         self.rm = dyn.RobotModel()
         self.data = self.rm.new_data()
         self.sync = StampSync(('joints', 'odom', 'left', 'right'))
-        self.counters = {'published': 0, 'no_contact': 0, 'malformed': 0}
+        self.counters = {'published': 0, 'no_contact': 0, 'malformed': 0,
+                         'negative_normal_force': 0, 'cop_outside_sole': 0}
+        self._sole_half_m = np.array(sole_size_m()) / 2.0
         self.pub_zmp = make_publisher(self, PointStamped, topics.ZMP, 10)
         self.pub_stance = make_publisher(self, PointStamped, topics.ZMP_STANCE, 10)
         self.pub_diag = make_publisher(self, DiagnosticArray, topics.DIAGNOSTICS, 10)
@@ -61,19 +66,28 @@ class ZmpEstimatorNode(Node):
         if full is None:
             return
         js, pose = full['joints'], full['odom'].pose.pose
-        if list(js.name) != list(JOINT_NAMES) or not np.all(np.isfinite(js.position)):
+        position = [pose.position.x, pose.position.y, pose.position.z]
+        quat = np.array([pose.orientation.x, pose.orientation.y, pose.orientation.z,
+                         pose.orientation.w])
+        wrench_values = [getattr(getattr(full[s].wrench, part), axis)
+                         for s in ('left', 'right') for part in ('force', 'torque')
+                         for axis in 'xyz']
+        if (list(js.name) != list(JOINT_NAMES) or not np.all(np.isfinite(js.position))
+                or not np.all(np.isfinite(position)) or not np.all(np.isfinite(quat))
+                or not np.linalg.norm(quat) > 0.5 or not np.all(np.isfinite(wrench_values))):
             self.counters['malformed'] += 1
-            self.get_logger().error('malformed /joint_states: no ZMP', throttle_duration_sec=1.0)
+            self.get_logger().error('malformed /joint_states, /ground_truth/odom or sole '
+                                    'wrench (a name, a non-finite value or a zero '
+                                    'quaternion): no ZMP', throttle_duration_sec=1.0)
             return
-        q = dyn.configuration([pose.position.x, pose.position.y, pose.position.z],
-                              [pose.orientation.x, pose.orientation.y, pose.orientation.z,
-                               pose.orientation.w], js.position)
+        q = dyn.configuration(position, quat / np.linalg.norm(quat), js.position)
         poses = {side: (sole.translation, sole.rotation)
                  for side, sole in dyn.sole_placements(self.rm, self.data, q).items()}
         wrenches = {s: (np.array([full[s].wrench.force.x, full[s].wrench.force.y,
                                   full[s].wrench.force.z]),
                         np.array([full[s].wrench.torque.x, full[s].wrench.torque.y,
                                   full[s].wrench.torque.z])) for s in ('left', 'right')}
+        self._flag(wrenches)
         est = estimate_zmp(wrenches, poses, self.p['min_normal_force_n'])
         if est.zmp_m is None:
             self.counters['no_contact'] += 1
@@ -84,8 +98,20 @@ class ZmpEstimatorNode(Node):
                                              SOLE_FRAMES[est.stance]))
         self.counters['published'] += 1
 
+    def _flag(self, wrenches) -> None:
+        """Count a negative normal force and a CoP beyond its sole (1 mm tolerance)."""
+        for force, torque in wrenches.values():
+            if force[2] < 0.0:
+                self.counters['negative_normal_force'] += 1
+            cop = foot_cop_m(force, torque, self.p['min_normal_force_n'])
+            if cop is not None and np.any(np.abs(cop) > self._sole_half_m + 1e-3):
+                self.counters['cop_outside_sole'] += 1
+
     def _publish_diagnostics(self) -> None:
         warnings = ['no loaded sole'] if self.counters['no_contact'] else []
+        warnings += [f'{k}: {self.counters[k]}' for k in
+                     ('malformed', 'negative_normal_force', 'cop_outside_sole')
+                     if self.counters[k]]
         self.pub_diag.publish(rm.diagnostics_msg(0, 'zmp_estimator', self.counters, {},
                                                  warnings))
 

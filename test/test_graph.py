@@ -136,6 +136,23 @@ def test_zmp_estimator_publishes_nothing_without_contact(harness):
     assert [m.header.stamp.sec for m in log.messages[topics.ZMP]] == [2]
     # Both soles equally loaded at their centres: the ZMP lies midway between them.
     assert abs(log.messages[topics.ZMP][0].point.y) < 1e-9
+    # Non-finite wrench torques (with a valid normal force) or a NaN pose: nothing published.
+    for stamp, (torque, z) in enumerate(((float('nan'), 0.9), (float('inf'), 0.9),
+                                         (0.0, float('nan'))), start=3):
+        js = JointState(name=list(JOINT_NAMES), position=[0.0] * 18, velocity=[0.0] * 18)
+        od = Odometry()
+        od.pose.pose.position.z, od.pose.pose.orientation.w = z, 1.0
+        msgs = {'joints': js, 'odom': od, 'left': WrenchStamped(), 'right': WrenchStamped()}
+        msgs['left'].wrench.force.z = msgs['right'].wrench.force.z = 350.0
+        msgs['left'].wrench.torque.x = torque
+        for key, m in msgs.items():
+            m.header.stamp.sec = stamp
+            pubs[key].publish(m)
+        harness.spin_for(0.2)
+    assert zmp.counters['malformed'] == 3
+    assert [m.header.stamp.sec for m in log.messages[topics.ZMP]] == [2]
+    assert all(np.isfinite([m.point.x, m.point.y, m.point.z]).all()
+               for m in log.messages[topics.ZMP])
 
 
 @pytest.mark.parametrize('executor', ['single_threaded', 'events'])
