@@ -12,7 +12,11 @@ from biped_sim.description import JOINT_NAMES
 import numpy as np
 
 REJECT_REASONS: Tuple[str, ...] = (
-    'length_mismatch', 'unknown_joint', 'duplicate_joint', 'missing_joint', 'non_finite', 'stale')
+    'length_mismatch', 'unknown_joint', 'duplicate_joint', 'missing_joint', 'non_finite',
+    'implausible', 'stale')
+#: An effort beyond this many times its joint's URDF limit is not a command but a fault: it is
+#: rejected (up to it, efforts are clipped to the limit and counted).
+IMPLAUSIBLE_FACTOR = 10.0
 
 
 class CommandRejected(ValueError):
@@ -72,10 +76,16 @@ class CommandGate:
             CommandRejected: with the reason counted.
         """
         try:
+            # The content first: a hand-made command with a NaN is reported as that.
+            tau = order_efforts(names, efforts)
+            wild = np.abs(tau) > IMPLAUSIBLE_FACTOR * self.effort_limit_nm
+            if np.any(wild):
+                raise CommandRejected(
+                    'implausible', f'efforts beyond {IMPLAUSIBLE_FACTOR:g} x the limit at '
+                    f'{[n for n, w in zip(JOINT_NAMES, wild) if w]}')
             if not oldest_ns <= stamp_ns <= newest_ns:
                 raise CommandRejected(
                     'stale', f'stamped {stamp_ns} ns, accepted [{oldest_ns}, {newest_ns}] ns')
-            tau = order_efforts(names, efforts)
         except CommandRejected as err:
             self.counters[err.reason] += 1
             raise

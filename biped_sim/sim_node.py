@@ -9,7 +9,7 @@ from typing import Optional
 
 from biped_sim import ros_messages as rm
 from biped_sim import topics
-from biped_sim.command import CommandGate, CommandRejected
+from biped_sim.command import CommandGate, CommandRejected, REJECT_REASONS
 from biped_sim.physics import BipedPhysics
 from biped_sim.realtime_pacing import RealtimePacer
 from biped_sim.ros_io import make_publisher, make_subscription, make_timer
@@ -227,10 +227,7 @@ class SimNode(Node):
             warnings.append('fallen')
         if c['fallback_steps']:
             warnings.append(f"{c['fallback_steps']} fallback steps")
-        rejected = sum(c[k] for k in ('length_mismatch', 'unknown_joint', 'duplicate_joint',
-                                      'missing_joint', 'non_finite'))
-        if rejected:
-            warnings.append(f'{rejected} malformed commands rejected')
+        warnings += [f'{c[k]} commands rejected: {k}' for k in REJECT_REASONS if c[k]]
         extra = {'fallen': str(self.physics.fallen).lower(),
                  'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'stepping': self.p['stepping']}
         if not self.lockstep:

@@ -48,3 +48,19 @@ def test_accepted_efforts_are_clipped_and_counted():
     assert gate.counters['clipped_commands'] == 1
     gate.accept(list(JOINT_NAMES), [1.0] * 18, 0, 0, 0)
     assert gate.counters['clipped_commands'] == 1
+
+
+def test_the_content_is_checked_before_the_stamp():
+    gate = CommandGate(LIMITS)
+    with pytest.raises(CommandRejected) as err:       # a NaN with a wrong stamp: a NaN
+        gate.accept(list(JOINT_NAMES), [math.nan] + [0.0] * 17, 8, 10, 12)
+    assert err.value.reason == 'non_finite' and gate.counters['stale'] == 0
+
+
+def test_an_implausible_effort_is_rejected_not_clipped():
+    gate = CommandGate(LIMITS)
+    with pytest.raises(CommandRejected) as err:
+        gate.accept(list(JOINT_NAMES), [1e9] + [0.0] * 17, 0, 0, 0)
+    assert err.value.reason == 'implausible' and gate.counters['accepted'] == 0
+    tau = gate.accept(list(JOINT_NAMES), [999.0] + [0.0] * 17, 0, 0, 0)   # 9.99 x: clipped
+    assert tau[0] == 100.0 and gate.counters['clipped_commands'] == 1

@@ -7,7 +7,7 @@ import sys
 import time
 
 from biped_sim import topics
-from biped_sim.description import JOINT_NAMES, NUM_JOINTS
+from biped_sim.description import effort_limits_nm, JOINT_NAMES, NUM_JOINTS
 from biped_sim.harness import PDHoldNode, TopicLog
 from biped_sim.params import ParameterError
 from biped_sim.physics import GRAVITY_M_S2
@@ -148,6 +148,7 @@ BAD_COMMANDS = {
     'duplicate_joint': (list(JOINT_NAMES[:-1]) + [JOINT_NAMES[0]], [0.0] * NUM_JOINTS),
     'missing_joint': (list(JOINT_NAMES[:-1]), [0.0] * (NUM_JOINTS - 1)),
     'non_finite': (list(JOINT_NAMES), [0.0] * 5 + [math.nan] + [0.0] * 6 + [math.inf] + [0.0] * 5),
+    'implausible': (list(JOINT_NAMES), [1e9] * 18),
 }
 
 
@@ -173,11 +174,13 @@ def test_each_bad_command_is_rejected_counted_and_never_applied(harness):
 
 
 def test_efforts_are_clipped_to_the_urdf_limits(harness):
+    # Up to 10 x the limits a command is clipped and counted; beyond, it is rejected.
     sim = harness.add(SimNode)
-    harness.add(ScriptedCommander, efforts=np.full((3, NUM_JOINTS), 1e6))
+    limits = np.array(effort_limits_nm())
+    harness.add(ScriptedCommander, efforts=np.tile(5.0 * limits, (3, 1)))
     assert harness.spin_until(lambda: sim.t_ns >= 3 * 2_000_000, 10)
     assert np.allclose(sim.physics.state().tau_applied_nm, sim.physics.effort_limit_nm)
-    assert sim.gate.counters['clipped_commands'] == 3
+    assert sim.gate.counters['clipped_commands'] == 3 and sim.gate.counters['implausible'] == 0
 
 
 def test_a_missing_command_brakes_the_joints_within_one_timeout(harness):
