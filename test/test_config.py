@@ -100,3 +100,13 @@ def test_shared_gait_defaults_are_the_gait_generator_defaults():
     for name in ('steps', 'step_length_m', 'step_time_s', 'double_support_fraction',
                  'swing_clearance_m', 'com_height_m'):
         assert shared[name] == getattr(defaults, name), name
+
+
+def test_a_runtime_parameter_set_is_refused_with_a_reason(harness):
+    # The nodes read their parameters once: a runtime set must not be answered successful.
+    from biped_control.mux_node import TorqueMuxNode
+    from rclpy.parameter import Parameter
+    mux = harness.add(TorqueMuxNode)
+    result = mux.set_parameters([Parameter('garic_wait_s', Parameter.Type.DOUBLE, -1.0)])[0]
+    assert not result.successful and 'read-only' in result.reason
+    assert mux.get_parameter('garic_wait_s').value == 0.05
