@@ -3,8 +3,10 @@
 Layout (format 1): ``format`` (int array, 1), ``aen_a`` (H, n+1), ``aen_b`` (n+1,), ``aen_c``
 (H,), and for each action axis k ``asn{k}_labels`` (L_k, 3) antecedent labels (centre, left and
 right spread; open sides stored as 1e9) and ``asn{k}_outputs`` (M_k, 3) consequent labels.
-Files are written to a temporary name and renamed, so a crash never leaves half a file. A
-missing, corrupt or mismatched file raises `WeightsError`: the learner is never silently reset.
+Files are written to a temporary name and renamed, so a crash never leaves half a file (and a
+save removes the temporaries a killed writer left). A missing, corrupt (not a zip, arrays that
+are not numbers, an empty or other format) or mismatched file raises `WeightsError`: the
+learner is never silently reset.
 """
 
 import os
@@ -35,6 +37,9 @@ def save(agent: Garic, path: Path) -> None:
     """Write the agent's parameters to `path` atomically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    for orphan in path.parent.glob(f'{path.name}*.tmp'):
+        # Left by a writer that was killed between writing and renaming.
+        orphan.unlink(missing_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=path.name, suffix='.tmp', dir=path.parent)
     try:
         with os.fdopen(fd, 'wb') as f:
@@ -58,6 +63,9 @@ def load(agent: Garic, path: Path) -> None:
     if not path.is_file():
         raise WeightsError(f'no GARIC weights file at {path}')
     want = _arrays(agent)
+    if not zipfile.is_zipfile(path):
+        # np.load would guess 'pickled data' for any bytes that are not an .npz.
+        raise WeightsError(f'corrupt GARIC weights file {path}: not an .npz (zip) archive')
     try:
         with np.load(path, allow_pickle=False) as f:
             got = {k: f[k] for k in f.files}
@@ -66,9 +74,13 @@ def load(agent: Garic, path: Path) -> None:
     missing = sorted(set(want) - set(got))
     if missing:
         raise WeightsError(f'GARIC weights file {path} lacks {missing}')
-    if int(got['format'][0]) != FORMAT:
-        raise WeightsError(f'GARIC weights file {path} has format {got["format"][0]}, '
-                           f'expected {FORMAT}')
+    not_numbers = sorted(k for k in want if not np.issubdtype(got[k].dtype, np.number))
+    if not_numbers:
+        raise WeightsError(f'GARIC weights file {path}: {not_numbers} are not numbers')
+    fmt = got['format'].ravel()
+    if fmt.size != 1 or int(fmt[0]) != FORMAT:
+        raise WeightsError(f'GARIC weights file {path} has format {fmt.tolist()}, '
+                           f'expected [{FORMAT}]')
     for key, arr in want.items():
         if key == 'format':
             continue

@@ -151,3 +151,21 @@ def test_a_falling_robots_errors_do_not_make_the_critic_diverge(limit, monkeypat
         assert weights < 5.0
     else:                                       # what the saturation prevents
         assert not weights < 1e3
+
+
+def test_crafted_weights_files_raise_a_clear_error_and_orphans_are_swept(tmp_path):
+    agent = comp.from_config(CONFIG, ADDITIVE).garic
+    good = tmp_path / 'good.npz'
+    garic_weights.save(agent, good)
+    with np.load(good) as f:
+        arrays = {k: f[k] for k in f.files}
+    np.savez(tmp_path / 'empty_format.npz', **{**arrays, 'format': np.array([])})
+    np.savez(tmp_path / 'strings.npz', **{**arrays, 'aen_b': np.array(['a'] * 3)})
+    (tmp_path / 'random.npz').write_bytes(np.random.default_rng(0).bytes(512))
+    for name, match in (('empty_format', 'format'), ('strings', 'not numbers'),
+                        ('random', 'not an .npz')):
+        with pytest.raises(garic_weights.WeightsError, match=match):
+            garic_weights.load(agent, tmp_path / f'{name}.npz')
+    (tmp_path / 'good.npzabc.tmp').write_bytes(b'half')       # a killed writer's leftover
+    garic_weights.save(agent, good)
+    assert not list(tmp_path.glob('*.tmp'))
