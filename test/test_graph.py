@@ -122,16 +122,20 @@ def test_zmp_estimator_publishes_nothing_without_contact(harness):
             'left': helper.create_publisher(WrenchStamped, topics.FOOT_WRENCH['left'], 10),
             'right': helper.create_publisher(WrenchStamped, topics.FOOT_WRENCH['right'], 10)}
     harness.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 5)
-    for fz, stamp in ((0.0, 1), (350.0, 2)):
+
+    def publish_state(stamp, fz, torque_x=0.0, base_z=0.9):
         js = JointState(name=list(JOINT_NAMES), position=[0.0] * 18, velocity=[0.0] * 18)
         od = Odometry()
-        od.pose.pose.position.z, od.pose.pose.orientation.w = 0.9, 1.0
+        od.pose.pose.position.z, od.pose.pose.orientation.w = base_z, 1.0
         msgs = {'joints': js, 'odom': od, 'left': WrenchStamped(), 'right': WrenchStamped()}
         msgs['left'].wrench.force.z = msgs['right'].wrench.force.z = fz
+        msgs['left'].wrench.torque.x = torque_x
         for key, m in msgs.items():
             m.header.stamp.sec = stamp
             pubs[key].publish(m)
         harness.spin_for(0.2)
+    for fz, stamp in ((0.0, 1), (350.0, 2)):
+        publish_state(stamp, fz)
     assert zmp.counters['no_contact'] == 1
     assert [m.header.stamp.sec for m in log.messages[topics.ZMP]] == [2]
     # Both soles equally loaded at their centres: the ZMP lies midway between them.
@@ -139,16 +143,7 @@ def test_zmp_estimator_publishes_nothing_without_contact(harness):
     # Non-finite wrench torques (with a valid normal force) or a NaN pose: nothing published.
     for stamp, (torque, z) in enumerate(((float('nan'), 0.9), (float('inf'), 0.9),
                                          (0.0, float('nan'))), start=3):
-        js = JointState(name=list(JOINT_NAMES), position=[0.0] * 18, velocity=[0.0] * 18)
-        od = Odometry()
-        od.pose.pose.position.z, od.pose.pose.orientation.w = z, 1.0
-        msgs = {'joints': js, 'odom': od, 'left': WrenchStamped(), 'right': WrenchStamped()}
-        msgs['left'].wrench.force.z = msgs['right'].wrench.force.z = 350.0
-        msgs['left'].wrench.torque.x = torque
-        for key, m in msgs.items():
-            m.header.stamp.sec = stamp
-            pubs[key].publish(m)
-        harness.spin_for(0.2)
+        publish_state(stamp, 350.0, torque, z)
     assert zmp.counters['malformed'] == 3
     assert [m.header.stamp.sec for m in log.messages[topics.ZMP]] == [2]
     assert all(np.isfinite([m.point.x, m.point.y, m.point.z]).all()
