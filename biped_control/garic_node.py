@@ -219,8 +219,9 @@ class GaricNode(Node):
     def _publish_diagnostics(self) -> None:
         warnings = [f'{k}: {self.counters[k]}'
                     for k in ('no_stance', 'malformed', 'model_error') if self.counters[k]]
-        self.pub_diag.publish(rm.diagnostics_msg(0, 'garic_compensator', self.counters, {},
-                                                 warnings))
+        now_ns = self.get_clock().now().nanoseconds
+        self.pub_diag.publish(rm.diagnostics_msg(now_ns, 'garic_compensator', self.counters,
+                                                 {}, warnings))
 
     def destroy_node(self) -> None:
         """Save the weights (if `weights_out` is set) before going."""

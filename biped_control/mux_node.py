@@ -138,7 +138,8 @@ class TorqueMuxNode(Node):
         warnings = [f'{k} {c[k]}' for k in ('rejected_p1', 'rejected_p2', 'p2_late', 'p1_future',
                                             'p1_stale', 'p2_future', 'p2_stale', 'clock_back')
                     if c[k]]
-        self.pub_diag.publish(rm.diagnostics_msg(0, 'torque_mux', c, {}, warnings))
+        now_ns = self.get_clock().now().nanoseconds
+        self.pub_diag.publish(rm.diagnostics_msg(now_ns, 'torque_mux', c, {}, warnings))
 
 
 def main(args=None) -> int:

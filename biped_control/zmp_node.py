@@ -112,7 +112,8 @@ class ZmpEstimatorNode(Node):
         warnings += [f'{k}: {self.counters[k]}' for k in
                      ('malformed', 'negative_normal_force', 'cop_outside_sole')
                      if self.counters[k]]
-        self.pub_diag.publish(rm.diagnostics_msg(0, 'zmp_estimator', self.counters, {},
+        now_ns = self.get_clock().now().nanoseconds
+        self.pub_diag.publish(rm.diagnostics_msg(now_ns, 'zmp_estimator', self.counters, {},
                                                  warnings))
 
 

@@ -96,9 +96,13 @@ def odom_msg(state: RobotState, t_ns: int) -> Odometry:
 
 
 def diagnostics_msg(t_ns: int, name: str, counters: Dict[str, int], extra: Dict[str, str],
-                    warnings: List[str]) -> DiagnosticArray:
-    """Build a DiagnosticArray with one status holding `counters` and `extra` as key/values."""
-    status = DiagnosticStatus(name=name, hardware_id='biped_sim')
+                    warnings: List[str], hardware_id: str = '') -> DiagnosticArray:
+    """Build a DiagnosticArray with one status holding `counters` and `extra` as key/values.
+
+    `hardware_id` names what is diagnosed (default: `name`); stamp it with the publishing
+    node's clock (`t_ns`).
+    """
+    status = DiagnosticStatus(name=name, hardware_id=hardware_id or name)
     status.level = DiagnosticStatus.WARN if warnings else DiagnosticStatus.OK
     status.message = '; '.join(warnings) if warnings else 'ok'
     status.values = ([KeyValue(key=k, value=str(v)) for k, v in sorted(counters.items())]

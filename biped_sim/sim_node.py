@@ -234,7 +234,8 @@ class SimNode(Node):
             extra.update({f'applied_command_age_{k}_periods': str(n)
                           for k, n in self.command_age_counts.items()})
             extra['realtime_periods_dropped'] = str(self.pacer.dropped)
-        self.pub_diag.publish(rm.diagnostics_msg(self.t_ns, DIAGNOSTIC_NAME, c, extra, warnings))
+        self.pub_diag.publish(rm.diagnostics_msg(self.t_ns, DIAGNOSTIC_NAME, c, extra, warnings,
+                                                 hardware_id='biped_sim'))
 
     def destroy_node(self) -> None:
         """Close the physics client with the node."""

@@ -221,3 +221,20 @@ def test_after_a_reset_the_tracking_restarts_the_nominal(harness):
     # 0.1 s into the new episode the reference is the nominal's sample at t = 0.1 s again.
     assert np.allclose(after[0].position, gait.q[50])
     assert not sim.physics.fallen
+
+
+def test_each_nodes_diagnostics_carry_its_clock_and_its_own_hardware_id(harness):
+    harness.add(TorqueMuxNode)
+    harness.add(ZmpEstimatorNode)
+    log = TopicLog(harness.helper(), {topics.DIAGNOSTICS: DiagnosticArray})
+    seen = {}
+
+    def collect():
+        for m in log.messages[topics.DIAGNOSTICS]:
+            for status in m.status:
+                seen[status.name] = (status.hardware_id, stamp_ns(m.header.stamp))
+        return {'torque_mux', 'zmp_estimator'} <= set(seen)
+    assert harness.spin_until(collect, 5)
+    for name in ('torque_mux', 'zmp_estimator'):
+        hardware_id, stamp = seen[name]
+        assert hardware_id == name and stamp > 0
