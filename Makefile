@@ -47,3 +47,4 @@ bench: venv
 	$(PY) bench/compensator_authority.py
 	$(PY) bench/compensator_scale.py --compensation posture --scales 0.5 0.75 1 1.25 1.5 2
 	$(PY) bench/posture_learning.py
+	$(PY) bench/compensator_step.py

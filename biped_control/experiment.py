@@ -19,6 +19,7 @@ import shutil
 import time
 from typing import Callable, Dict, List, Tuple
 
+from biped_control import compensator as comp
 from biped_control import report, scenarios, study, train_cli
 from biped_control.summary import markdown
 from biped_sim.bag import BagWriter
@@ -73,7 +74,7 @@ def aggregate(results: List[study.TrialResult]) -> dict:
 
 
 #: The compensation modes of the study (`compensator.COMPENSATIONS`), the default first.
-MODES = ('posture', 'additive')
+MODES = comp.COMPENSATIONS
 #: The 10-step walks: name -> slope (sagittal, frontal) [deg]; None = the study's slope.
 WALKS = {'flat': (0.0, 0.0), 'slope': None, 'frontal_5deg': (0.0, 5.0),
          'sagittal_5deg': (5.0, 0.0)}

@@ -172,19 +172,20 @@ class GaricNode(Node):
         js, ref = full['joints'], full['reference']
         arrays = [np.asarray(a, float) for a in (js.position, js.velocity, ref.position,
                                                  ref.velocity)]
+        names = [list(js.name), list(ref.name)]
+        # Posture mode's holding torque also needs P1 and the trunk orientation of the state.
+        p1, quat = np.zeros(len(JOINT_NAMES)), np.array([0.0, 0.0, 0.0, 1.0])
         if 'p1' in full:
-            p1 = full['p1']
             o = full['imu'].orientation
-            arrays += [np.asarray(p1.effort, float), np.array([o.x, o.y, o.z, o.w])]
-            names_ok = list(p1.name) == list(JOINT_NAMES)
-        else:
-            names_ok = True
+            p1, quat = np.asarray(full['p1'].effort, float), np.array([o.x, o.y, o.z, o.w])
+            arrays.append(p1)
+            names.append(list(full['p1'].name))
         zmp = np.array([full['zmp'].point.x - full['nominal'].point.x,
                         full['zmp'].point.y - full['nominal'].point.y])
-        if (list(js.name) != list(JOINT_NAMES) or list(ref.name) != list(JOINT_NAMES)
-                or not names_ok
-                or any(a.shape != (len(JOINT_NAMES),) for a in arrays[:5])
-                or not all(np.all(np.isfinite(a)) for a in arrays + [zmp])):
+        if (any(n != list(JOINT_NAMES) for n in names)
+                or any(a.shape != (len(JOINT_NAMES),) for a in arrays)
+                or not all(np.all(np.isfinite(a)) for a in arrays + [zmp, quat])
+                or not np.linalg.norm(quat) > 0.5):
             self.counters['malformed'] += 1
             self.get_logger().error('malformed joint states, reference, P1, IMU or ZMP: no P2 '
                                     'for this state', throttle_duration_sec=1.0)
@@ -195,8 +196,6 @@ class GaricNode(Node):
             self.counters['no_stance'] += 1
             return
         q, qd, q0, qd0 = arrays[:4]
-        p1, quat = (arrays[4], arrays[5]) if len(arrays) > 4 else (np.zeros(len(q)),
-                                                                   np.array([0., 0., 0., 1.]))
         threshold = self.p['contact_threshold_n']
         t_s = self.scenario.t_start_s + (stamp_ns - self.episode_start_ns) * 1e-9
         try:

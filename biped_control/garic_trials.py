@@ -27,7 +27,6 @@ class CompensatorHook:
     """Adds P2 to a trial's torques; `log` rows follow `LOG_COLUMNS`."""
 
     compensator: ZmpCompensator
-    contact_threshold_n: float = 30.0      # the trial's: what the tracking loop counts as loaded
     rows: List[tuple] = field(default_factory=list)
     skipped: int = 0
     last: Optional[CompensatorOutput] = None        # the latest step's result
@@ -54,7 +53,9 @@ class CompensatorHook:
             self.skipped += 1
             return tau
         ref = out.reference
-        contact = {side: f > self.contact_threshold_n for side, f in fz.items()}
+        # The loaded soles as the tracking loop counts them (the shared contact threshold).
+        threshold = self.compensator.params.contact_threshold_n
+        contact = {side: f > threshold for side, f in fz.items()}
         res = self.compensator.step(zmp - ref.zmp_nominal_m, sum(fz.values()), stance,
                                     TrackingInputs(t_s, state.q_rad, state.qd_rad_s, ref.q,
                                                    ref.qd, state.trunk_quat_world_xyzw,
