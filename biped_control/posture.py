@@ -121,7 +121,6 @@ class PostureCompensation:
         self.shift_m = np.zeros(2)
         self.moment_nm = np.zeros(2)          # the filtered command
         self._stage1 = np.zeros(2)
-        self.shift_accel_m_s2 = np.zeros(2)
         self._lmap: Optional[np.ndarray] = None
         self._dq: Optional[np.ndarray] = None
         self._dqd = np.zeros(desc.NUM_JOINTS)
@@ -185,7 +184,6 @@ class PostureCompensation:
             accel = np.zeros(2)
         lmap_rate = np.zeros_like(lmap) if self._lmap is None else (lmap - self._lmap) / self.dt
         self.shift_m, self._lmap = shift, lmap
-        self.shift_accel_m_s2 = accel
         dq = lmap @ shift
         dqd = lmap @ rate + lmap_rate @ shift
         dqdd = lmap @ accel + 2.0 * lmap_rate @ rate
