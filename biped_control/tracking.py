@@ -197,16 +197,20 @@ class TrackingController:
             tau = dyn.floating_inverse_dynamics(self.rm, self.data, q, v, qdd)
         elif support == 'double':
             soles = dyn.sole_placements(self.rm, self.data, q)
-            alpha = ref.left_share
+            share = (ref.left_share * soles['left'].translation
+                     + (1.0 - ref.left_share) * soles['right'].translation)
+            tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
+                                                base_from=stance)
             if (self.double_support_share == 'feasible'
                     and (in_contact is None or all(in_contact.values()))):
                 # Only with both soles loaded: a share moved onto a landing foot that is not
                 # yet loaded asked for 1e5 N m (seed 13 at 2 deg).
-                alpha = self._feasible_share(q, v, qdd, soles, stance, alpha)
-            share = (alpha * soles['left'].translation
-                     + (1.0 - alpha) * soles['right'].translation)
-            tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
-                                                base_from=stance)
+                alpha = self._feasible_share(wrenches, soles, stance, ref.left_share)
+                if alpha != ref.left_share:
+                    share = (alpha * soles['left'].translation
+                             + (1.0 - alpha) * soles['right'].translation)
+                    tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
+                                                        base_from=stance)
             if (self.zmp_margin_m is not None and self.zmp_feasible_method == 'project'
                     and not cop_inside(ds.total_wrench(wrenches, soles, stance, share),
                                        *self._sole_half_m)):
@@ -218,21 +222,22 @@ class TrackingController:
                 tau = self._zmp_feasible(q, v, ref.qdd, qdd - ref.qdd, full, support)
         return TrackingOutput(tau, support, ref)
 
-    def _feasible_share(self, q, v, qdd, soles, stance: str, alpha_nominal: float) -> float:
+    def _feasible_share(self, wrenches: dict, soles: dict, stance: str,
+                        alpha_nominal: float) -> float:
         """Return the nominal left share, moved only as far as both CoPs need to stay on.
 
-        The CoPs are those of the full law's motion `qdd` in the measured state: where the body
-        stands off the nominal (a frontal slope) the share follows it. (From the nominal
-        accelerations alone the posture mode fell on 5 deg frontal ground at 2.0 s.)
+        `wrenches` are the feet's shares of the full law's ground reaction in the measured
+        state; their total (whatever the share) gives the ZMP: where the body stands off the
+        nominal (a frontal slope) the share follows it. (From the nominal accelerations alone
+        the posture mode fell on 5 deg frontal ground at 2.0 s.)
         """
-        w_jac, w0 = ds.wrench_map(self.rm, self.data, q, v, stance, soles[stance].translation)
-        w = w_jac @ qdd + w0                     # total wrench about the stance sole, its axes
+        sole = soles[stance]
+        w = ds.total_wrench(wrenches, soles, stance, sole.translation)   # stance sole axes
         if not w[2] > 1e-6:
             return alpha_nominal
-        rot = soles[stance].rotation
-        zmp = soles[stance].translation + rot @ np.array([-w[4] / w[2], w[3] / w[2], 0.0])
+        zmp = sole.translation + sole.rotation @ np.array([-w[4] / w[2], w[3] / w[2], 0.0])
         return ds.feasible_share(zmp, soles['left'].translation, soles['right'].translation,
-                                 rot, alpha_nominal, *self._sole_half_m)
+                                 sole.rotation, alpha_nominal, *self._sole_half_m)
 
     def sole_height_m(self, q: np.ndarray, stance: str) -> float:
         """Return how far the other sole is above the `stance` sole's plane [m] (Pinocchio q)."""
