@@ -60,16 +60,17 @@ LEG_INDICES = {side: np.array([desc.JOINT_NAMES.index(f'{p}_{j}') for j in desc.
 class PostureParams:
     """The damping law and its limits (the garic_compensator node's `posture_*` parameters)."""
 
-    damping_n_s: float = 400.0             # D: N m of command per m/s of pelvis shift
+    damping_n_s: float = 1000.0            # D: N m of (small) command per m/s of pelvis shift
     time_constant_s: float = 4.0           # T: the leak back to the nominal posture
     shift_limit_m: float = 0.12            # |s| per axis
     joint_offset_limit_deg: float = 15.0   # |dq0| per joint
     joint_limit_margin_deg: float = 2.0    # q0 + dq0 stays this far inside the URDF limits
     command_filter_s: float = 0.4          # low-pass of the moment command (two stages)
+    damping_knee_nm: float = 3.0           # M_k: the damping falls as D / (1 + |M| / M_k)
 
     def __post_init__(self):
         """Reject values the law cannot run with."""
-        for name in ('damping_n_s', 'time_constant_s', 'shift_limit_m',
+        for name in ('damping_n_s', 'damping_knee_nm', 'time_constant_s', 'shift_limit_m',
                      'joint_offset_limit_deg', 'command_filter_s'):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0.0):
@@ -87,17 +88,31 @@ class PostureOffset:
     limited: bool                # the shift was scaled down by a limit this period
 
 
+def effective_moment_nm(moment_nm: np.ndarray, params: PostureParams) -> np.ndarray:
+    """Return M (1 + |M| / M_k) per axis [N m]: the command as the damping law divides it by D.
+
+    Dividing this by D is dividing M by the command-dependent damping D / (1 + |M| / M_k).
+    """
+    m = np.asarray(moment_nm, float)
+    return m * (1.0 + np.abs(m) / params.damping_knee_nm)
+
+
+def effective_moment_slope(moment_nm: np.ndarray, params: PostureParams) -> np.ndarray:
+    """Return d/dM of `effective_moment_nm` per axis, 1 + 2 |M| / M_k."""
+    return 1.0 + 2.0 * np.abs(np.asarray(moment_nm, float)) / params.damping_knee_nm
+
+
 def shift_rate_m_s(moment_nm: np.ndarray, shift_m: np.ndarray,
                    params: PostureParams) -> np.ndarray:
     """Return ds/dt [m/s] of the damping law for a moment command (M_x, M_y) [N m]."""
-    m = np.asarray(moment_nm, float)
+    m = effective_moment_nm(moment_nm, params)
     return (np.array([-m[1], m[0]]) / params.damping_n_s
             - np.asarray(shift_m) / params.time_constant_s)
 
 
 def steady_shift_m(moment_nm: np.ndarray, params: PostureParams) -> np.ndarray:
     """Return the shift [m] the law settles at under a constant moment command [N m]."""
-    m = np.asarray(moment_nm, float)
+    m = effective_moment_nm(moment_nm, params)
     return params.time_constant_s * np.array([-m[1], m[0]]) / params.damping_n_s
 
 
@@ -178,8 +193,8 @@ class PostureCompensation:
         if limited:
             shift = shift * scale
         rate = (shift - self.shift_m) / self.dt
-        accel = np.array([-filtered_rate[1], filtered_rate[0]]) / p.damping_n_s \
-            - rate / p.time_constant_s
+        m_rate = effective_moment_slope(filtered, p) * filtered_rate
+        accel = np.array([-m_rate[1], m_rate[0]]) / p.damping_n_s - rate / p.time_constant_s
         if limited:
             accel = np.zeros(2)
         lmap_rate = np.zeros_like(lmap) if self._lmap is None else (lmap - self._lmap) / self.dt

@@ -80,7 +80,8 @@ garic_compensator:
     reinforcement: failure         # failure | continuous
     moment_limit_nm: 40.0          # clip of the moment command per axis [N m]
     control_period_s: 0.002        # period of the states, for dM/dt [s]
-    posture_damping_n_s: 400.0     # posture: D of ds/dt = (-M_y, M_x) / D - s / T
+    posture_damping_n_s: 1000.0    # posture: D of ds/dt = (-M_y, M_x) / D(M) - s / T [N s]
+    posture_damping_knee_nm: 3.0   # posture: D(M) = D / (1 + |M| / M_k) [N m]
     posture_time_constant_s: 4.0   # posture: T, the leak back to the nominal posture [s]
     posture_command_filter_s: 0.4  # posture: low-pass of the moment command (two stages) [s]
     posture_shift_limit_m: 0.12    # posture: |pelvis shift| per axis [m]

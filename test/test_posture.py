@@ -23,7 +23,8 @@ def settle(law, moment, q0, seconds):
 
 
 def test_a_constant_command_settles_at_t_m_over_d():
-    p = posture.PostureParams(damping_n_s=200.0, time_constant_s=0.5, command_filter_s=0.05)
+    p = posture.PostureParams(damping_n_s=200.0, time_constant_s=0.5, command_filter_s=0.05,
+                              damping_knee_nm=1e12)
     law = posture.PostureCompensation(p, DT)
     moment = np.array([4.0, -6.0])
     out = settle(law, moment, desc.standing_pose(), 8.0)
@@ -31,6 +32,29 @@ def test_a_constant_command_settles_at_t_m_over_d():
     assert expected == pytest.approx([0.5 * 6.0 / 200.0, 0.5 * 4.0 / 200.0])
     assert out.shift_m == pytest.approx(expected, rel=1e-6)
     assert np.abs(out.dqd_rad_s).max() < 1e-6 and not out.limited
+
+
+def test_the_damping_falls_as_the_command_grows():
+    # Small commands (what tracking leaves on flat ground) meet D; at |M| = M_k the damping
+    # has halved, so a large error moves the pelvis three times as fast per N m at 2 M_k.
+    p = posture.PostureParams(damping_n_s=1000.0, damping_knee_nm=3.0, time_constant_s=0.5,
+                              command_filter_s=0.05)
+    for m, factor in ((1e-6, 1.0), (3.0, 2.0), (6.0, 3.0), (-6.0, 3.0)):
+        expected = 0.5 * m * factor / 1000.0
+        assert posture.steady_shift_m(np.array([m, 0.0]), p)[1] == pytest.approx(expected)
+        assert posture.steady_shift_m(np.array([0.0, m]), p)[0] == pytest.approx(-expected)
+    law = posture.PostureCompensation(p, DT)
+    out = settle(law, np.array([6.0, -3.0]), desc.standing_pose(), 8.0)
+    assert out.shift_m == pytest.approx([0.5 * 3.0 * 2.0 / 1000.0, 0.5 * 6.0 * 3.0 / 1000.0],
+                                        rel=1e-6)
+    # The offsets' acceleration is the derivative of the rate through the same slope.
+    law.reset()
+    outs = [law.step(np.array([6.0, 0.0]), desc.standing_pose()) for _ in range(400)]
+    fd = np.diff([o.shift_m[1] for o in outs], 2) / DT**2
+    column = law.shift_map(desc.standing_pose())[:, 1]
+    predicted = np.array([column @ o.dqdd_rad_s2 / (column @ column) for o in outs])
+    # (Past the filter's first periods, where the backward-differenced rate lags the analytic.)
+    assert predicted[100:398] == pytest.approx(fd[99:397], rel=0.02)
 
 
 def test_the_leak_returns_to_the_nominal_posture():
