@@ -29,7 +29,7 @@ from nav_msgs.msg import Odometry
 NODES = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'torque_mux')
 CONTROL_PERIOD_S = SimConfig().control_period_s    # the node's default, config/biped.yaml
 DIAG_PERIOD_S = 0.2          # the simulator's diagnostics period during the bench [s, wall]
-REALTIME_TIMEOUT_S = 0.1      # realtime stepping: a command 50 periods old is stale [s]
+REALTIME_HOLD_S = 0.1         # realtime stepping: a command 50 periods old is stale [s]
 AGES = ('0', '1', '2+')
 
 
@@ -71,8 +71,8 @@ def separate_processes(seconds: float, executor: str, stepping: str
     # subscription of its own would take CPU from the graph it measures.
     sim_args = ['-p', f'stepping:={stepping}', '-p', f'diagnostics_period_s:={DIAG_PERIOD_S}']
     if stepping == 'realtime':
-        sim_args += ['-p', f'command_timeout_s:={REALTIME_TIMEOUT_S}']
-    # Since session 5 the tracking's default gains tolerate late commands (bench/command_delay.py).
+        sim_args += ['-p', f'realtime_hold_s:={REALTIME_HOLD_S}']
+    # The tracking's default gains tolerate late commands (bench/command_delay.py).
     node_args = {'biped_sim': sim_args}
     procs = [subprocess.Popen([os.path.join(exe, n), '--ros-args', '-p',
                                f'executor:={executor}'] + node_args.get(n, []),

@@ -1,7 +1,7 @@
 """The GARIC compensator node: publishes P2 for every state.
 
-``ros2 run biped_garic garic_compensator`` (parameters: config/biped.yaml, section
-``garic_compensator`` and the shared keys; the rule base and rates: config/garic_posture.yaml
+``ros2 run biped_garic garic_compensator`` (parameters: config/biped.yaml, its
+garic_compensator keys and the shared ones; the rule base and rates: config/garic_posture.yaml
 or, with ``compensation:=additive``, config/garic_biped.yaml).
 Per state it waits for /joint_states, /tracking/reference, /zmp, /zmp/nominal and both sole
 wrenches of the same stamp, and in posture mode (the default) also /imu and /tracking/torque

@@ -21,6 +21,10 @@ import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
 GRAVITY_M_S2 = 9.81
+#: Bullet position-motor gains of the hold fallback (`BipedPhysics.hold`): the share of the
+#: position and of the velocity error the constraint removes per step.
+HOLD_POSITION_GAIN = 0.2
+HOLD_VELOCITY_GAIN = 1.0
 
 
 @dataclass(frozen=True)
@@ -179,6 +183,22 @@ class BipedPhysics:
         limit = np.clip(np.asarray(max_effort_nm, dtype=float), 0.0, None)
         self._advance(pybullet.VELOCITY_CONTROL,
                       {'targetVelocities': [0.0] * desc.NUM_JOINTS, 'forces': limit.tolist()})
+
+    def hold(self, q_ref_rad: np.ndarray, max_effort_nm: np.ndarray) -> None:
+        """Safe fallback for one control period: hold the joints at `q_ref_rad`, at rest.
+
+        Bullet's position motor, a constraint solved with the rest of the step: the torque it
+        finds includes what gravity and the contacts load each joint with (an implicit gravity
+        compensation, with no dynamics model here), and a joint-space PD to the pose
+        (`HOLD_POSITION_GAIN`, `HOLD_VELOCITY_GAIN`), with at most `max_effort_nm` per joint.
+        """
+        limit = np.clip(np.asarray(max_effort_nm, dtype=float), 0.0, None)
+        self._advance(pybullet.POSITION_CONTROL, {
+            'targetPositions': np.asarray(q_ref_rad, dtype=float).tolist(),
+            'targetVelocities': [0.0] * desc.NUM_JOINTS,
+            'positionGains': [HOLD_POSITION_GAIN] * desc.NUM_JOINTS,
+            'velocityGains': [HOLD_VELOCITY_GAIN] * desc.NUM_JOINTS,
+            'forces': limit.tolist()})
 
     def servo(self, q_ref_rad: np.ndarray, qd_ref_rad_s: np.ndarray, position_gain: float = 0.5,
               velocity_gain: float = 1.0) -> None:

@@ -1,7 +1,10 @@
 """Declaring a node's parameters from `ParamSpec`s and validating them (the rclpy side)."""
 
-from typing import Any, Dict, Iterable
+import difflib
+from functools import lru_cache
+from typing import Any, Dict, FrozenSet, Iterable, List
 
+from biped_sim.description import config_path
 from biped_sim.params import ParameterError, ParamSpec
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
@@ -40,7 +43,44 @@ def declare_validated(node: Node, specs: Iterable[ParamSpec]) -> Dict[str, Any]:
         elif spec.kind.endswith('_list'):
             value = list(value)
         values[spec.name] = spec.validate(value)
+    for warning in unknown_override_warnings(set(node._parameters),
+                                             set(getattr(node, '_parameter_overrides', {}))):
+        node.get_logger().warning(warning)
     return values
 
 
-__all__ = ['ParameterError', 'declare_validated']
+@lru_cache(maxsize=1)
+def package_parameter_names() -> FrozenSet[str]:
+    """Return every key of the package's config/biped.yaml (the graph's parameters).
+
+    Those are other nodes' keys when a node does not declare them: one file feeds all nodes.
+    An unreadable file gives the empty set (every undeclared override is then reported).
+    """
+    import yaml
+    try:
+        config = yaml.safe_load(config_path('biped.yaml').read_text(encoding='utf-8'))
+        return frozenset(k for section in config.values()
+                         for k in (section or {}).get('ros__parameters', {}))
+    except (OSError, ValueError, AttributeError, yaml.YAMLError):
+        return frozenset()
+
+
+def unknown_override_warnings(declared: set, overrides: set) -> List[str]:
+    """Return one warning per override no node of the package declares (a misspelling).
+
+    `declared` are the node's parameter names, `overrides` the names given to it by params
+    files and `-p`. Another node's key is silent: the same file serves every node.
+    """
+    known = declared | package_parameter_names()
+    out = []
+    for name in sorted(overrides - known):
+        if name.startswith('qos_overrides.'):
+            continue
+        close = difflib.get_close_matches(name, sorted(known), n=1)
+        hint = f" (did you mean '{close[0]}'?)" if close else ''
+        out.append(f"parameter '{name}' is not a parameter of this node or of any node of "
+                   f'the graph: ignored{hint}')
+    return out
+
+
+__all__ = ['ParameterError', 'declare_validated', 'unknown_override_warnings']

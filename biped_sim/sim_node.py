@@ -1,6 +1,6 @@
 """The simulator node: publishes the sensors each control period and applies torque commands.
 
-``ros2 run biped_garic biped_sim`` (parameters: config/biped.yaml, section ``biped_sim``).
+``ros2 run biped_garic biped_sim`` (parameters: config/biped.yaml, its biped_sim keys).
 """
 
 import sys
@@ -53,6 +53,8 @@ class SimNode(Node):
         self.fallback_effort_nm = self.p['fallback_effort_fraction'] * self.physics.effort_limit_nm
         self.lockstep = self.p['stepping'] == 'lockstep'
         self.timeout_s = self.p['command_timeout_s']
+        self.hold_ns = rm.seconds_to_ns(self.p['realtime_hold_s'])
+        self.fallback_pose: Optional[np.ndarray] = None   # hold: the pose when it began
         self.period_ns = rm.seconds_to_ns(config.substeps * config.physics_dt_s)
 
         self.pub_clock = make_publisher(self, ClockMsg, topics.CLOCK, 10)
@@ -117,8 +119,14 @@ class SimNode(Node):
         """Step one control period with `tau`, or the safe fallback when None; publish."""
         if tau is None:
             self.gate.counters['fallback_steps'] += 1
-            self.physics.brake(self.fallback_effort_nm)
+            if self.p['fallback'] == 'damp':
+                self.physics.brake(self.fallback_effort_nm)
+            else:
+                if self.fallback_pose is None:
+                    self.fallback_pose = self.physics.state().q_rad.copy()
+                self.physics.hold(self.fallback_pose, self.fallback_effort_nm)
         else:
+            self.fallback_pose = None
             self.physics.step(tau)
         self.t_ns += self.period_ns
         self._apply_deviation_if_due()
@@ -143,7 +151,7 @@ class SimNode(Node):
 
     def _on_command(self, msg: JointState) -> None:
         stamp = rm.stamp_ns(msg.header.stamp)
-        oldest = self.t_ns if self.lockstep else self.t_ns - rm.seconds_to_ns(self.timeout_s)
+        oldest = self.t_ns if self.lockstep else self.t_ns - self.hold_ns
         try:
             tau = self.gate.accept(list(msg.name), list(msg.effort), stamp, oldest, self.t_ns)
         except CommandRejected as err:
@@ -170,7 +178,7 @@ class SimNode(Node):
         self.gate.counters['missed_deadlines'] += 1
         self.get_logger().warning(
             f'no valid command for t = {self.t_ns * 1e-9:.3f} s within {self.timeout_s:g} s: '
-            'braking the joints', throttle_duration_sec=1.0)
+            f'{self._fallback_words()}', throttle_duration_sec=1.0)
         self._advance(None)
 
     def _realtime_tick(self) -> None:
@@ -192,14 +200,19 @@ class SimNode(Node):
                 'wall clock: that sim time is dropped', throttle_duration_sec=1.0)
         for k in range(due):
             fresh = (self.held_tau is not None
-                     and self.t_ns - self.held_stamp_ns <= rm.seconds_to_ns(self.timeout_s))
+                     and self.t_ns - self.held_stamp_ns <= self.hold_ns)
             if fresh:
                 age = (self.t_ns - self.held_stamp_ns) // self.period_ns
                 self.command_age_counts['2+' if age >= 2 else str(age)] += 1
             elif self.any_command:
-                self.get_logger().warning('torque command stale: braking the joints',
-                                          throttle_duration_sec=1.0)
+                self.get_logger().warning(
+                    f'torque command older than {self.p["realtime_hold_s"]:g} s: '
+                    f'{self._fallback_words()}', throttle_duration_sec=1.0)
             self._advance(self.held_tau if fresh else None, publish=k == due - 1)
+
+    def _fallback_words(self) -> str:
+        return ('braking the joints' if self.p['fallback'] == 'damp'
+                else 'holding the posture')
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response):
         # Sim time keeps increasing across resets so /clock never jumps backwards.
@@ -207,6 +220,7 @@ class SimNode(Node):
         self.physics.reset(self.initial, t_s=self.t_ns * 1e-9)
         self.reported_fall = False
         self.held_tau, self.any_command = None, False
+        self.fallback_pose = None
         self.pacer.restart(time.monotonic())
         self.episode_start_ns = self.t_ns
         self.deviation_pending = self._has_scheduled_deviation()

@@ -1,8 +1,13 @@
-# Parameters of every node of the graph. Pass to each node with
+# Parameters of every node of the graph, all in the wildcard section: pass the file to each
+# node and override after it,
 #   ros2 run biped_garic <node> --ros-args --params-file config/biped.yaml [-p key:=value ...]
+# A -p after the file wins over it; a node takes the keys it declares and ignores the others
+# (a key no node declares is reported as unknown). A node-name section (`biped_sim:`) in a file
+# of your own wins over a plain -p; override its keys with -p biped_sim:key:=value.
 # Without the file, each node uses the same defaults (test/test_config.py keeps them equal).
 /**:
   ros__parameters:
+    # --- every node ---
     scenario: walk              # walk | paper_half_step
     steps: 10                   # steps of the walk scenario
     seed: 0                     # random draws (initial deviations, exploration)
@@ -30,14 +35,14 @@
                                    # than this above the other: stay single (0: always share)
     double_support_share: feasible # nominal: share by the nominal ZMP; feasible: moved as far
                                    # as both feet's CoPs need to stay on their soles
-
-biped_sim:
-  ros__parameters:
+    # --- biped_sim ---
     physics_dt_s: 0.001
     control_period_s: 0.002
     stepping: lockstep          # lockstep | realtime
-    command_timeout_s: 0.5
+    command_timeout_s: 0.5      # lockstep: wall time to wait for a command [s]
+    realtime_hold_s: 0.05       # realtime: the latest command is applied this long [s]
     hold_until_first_command: true
+    fallback: hold              # safe fallback: hold (the pose at its start) | damp
     fallback_effort_fraction: 0.3
     solver_iterations: 50       # Bullet's constraint-solver iterations per physics step
     sole_stiffness_n_m: 0.0     # per sole contact point; 0: rigid (Bullet's default contact)
@@ -54,20 +59,14 @@ biped_sim:
     initial_anchor_xy_m: [0.0, 0.0]
     diagnostics_period_s: 1.0
     gui: false
-
-zmp_estimator:
-  ros__parameters:
+    # --- zmp_estimator ---
     min_normal_force_n: 10.0     # a sole counts for the ZMP above this normal force
-
-torque_mux:
-  ros__parameters:
+    # --- torque_mux ---
     garic_wait_s: 0.05           # wall time P1 waits for its P2 while GARIC is alive
     garic_stale_s: 0.1           # sim time after which GARIC counts as absent
     stamp_horizon_s: 1.0         # P1/P2 stamps further than this from the newest /clock: refused
     p2_limit_fraction: 1.0       # a P2 beyond this fraction of a joint's effort limit: refused
-
-garic_compensator:
-  ros__parameters:
+    # --- garic_compensator (control_period_s: the simulator's, above) ---
     compensation: posture          # posture: P2 holds a posture offset; additive: the paper's P2
     rules_file: ''                 # rule base and rates ('' = the mode's: garic_posture.yaml or
                                    # garic_biped.yaml); a bare name = the package's config/
@@ -79,7 +78,6 @@ garic_compensator:
     zmp_error_limit_m: 0.05        # a ZMP error beyond this is a failure (R = -1)
     reinforcement: failure         # failure | continuous
     moment_limit_nm: 40.0          # clip of the moment command per axis [N m]
-    control_period_s: 0.002        # period of the states, for dM/dt [s]
     posture_damping_n_s: 1000.0    # posture: D of ds/dt = (-M_y, M_x) / D(M) - s / T [N s]
     posture_damping_knee_nm: 3.0   # posture: D(M) = D / (1 + |M| / M_k) [N m]
     posture_time_constant_s: 4.0   # posture: T, the leak back to the nominal posture [s]

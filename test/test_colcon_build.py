@@ -47,7 +47,8 @@ def test_every_executable_lands_in_lib_package(install_space):
 def test_package_xml_and_config_land_in_share(install_space):
     share = install_space / PACKAGE / 'share' / PACKAGE
     assert (share / 'package.xml').is_file()
-    assert yaml.safe_load((share / 'config' / 'biped.yaml').read_text())['biped_sim']
+    assert 'stepping' in yaml.safe_load(
+        (share / 'config' / 'biped.yaml').read_text())['/**']['ros__parameters']
     marker = install_space / PACKAGE / 'share/ament_index/resource_index/packages' / PACKAGE
     assert marker.is_file()
 

@@ -20,42 +20,48 @@ def load():
     return yaml.safe_load(CONFIG.read_text(encoding='utf-8'))
 
 
-#: The wildcard section: every node's keys, and the tracking law's (two nodes run it).
-WILDCARD = SHARED_PARAMS + TRACKING_LAW_PARAMS
-
-
-def test_shared_keys_live_under_the_wildcard_section():
-    shared = load()['/**']['ros__parameters']
-    assert shared == {s.name: s.default for s in WILDCARD}
-
-
-def section(cfg, node):
-    return (cfg.get(node) or {}).get('ros__parameters', {})
-
-
 NODES = {'biped_sim': SIM_PARAMS, 'zmp_estimator': ZMP_PARAMS,
          'tracking_controller': TRACKING_PARAMS, 'torque_mux': MUX_PARAMS,
          'garic_compensator': GARIC_PARAMS}
 
 
+def wildcard():
+    return load()['/**']['ros__parameters']
+
+
+def test_the_file_has_only_the_wildcard_section():
+    # A node-name section would win over a plain -p on the command line (rcl resolves the
+    # node's own section after the wildcard), so every key lives under /**.
+    assert list(load()) == ['/**']
+
+
 @pytest.mark.parametrize('node', sorted(NODES))
-def test_node_sections_match_the_spec_defaults(node):
-    own_section = section(load(), node)
-    own = [s for s in NODES[node] if s not in WILDCARD]
-    # Empty lists cannot be written in a ROS params file: those stay unset (commented) there.
-    expected = {s.name: s.default for s in own if s.default != []}
-    assert own_section == expected
+def test_every_node_default_is_in_the_file(node):
+    values = wildcard()
     text = CONFIG.read_text(encoding='utf-8')
-    for s in own:
+    for s in NODES[node]:
         if s.default == []:
-            assert f'# {s.name}:' in text, s.name
+            # Empty lists cannot be written in a ROS params file: those stay commented there.
+            assert f'# {s.name}:' in text and s.name not in values, s.name
+        else:
+            assert values[s.name] == s.default, (node, s.name)
+
+
+def test_the_file_holds_nothing_no_node_declares():
+    declared = {s.name for specs in NODES.values() for s in specs}
+    assert set(wildcard()) <= declared
+
+
+def test_a_name_two_nodes_declare_has_one_default():
+    defaults = {}
+    for specs in NODES.values():
+        for s in specs:
+            assert defaults.setdefault(s.name, s.default) == s.default, s.name
 
 
 @pytest.mark.parametrize('node', sorted(NODES))
 def test_yaml_values_validate(node):
-    cfg = load()
-    values = {**cfg['/**']['ros__parameters'], **section(cfg, node)}
-    validate_all(NODES[node], values)
+    validate_all(NODES[node], wildcard())
 
 
 def test_every_node_reads_the_shared_keys():
@@ -65,6 +71,17 @@ def test_every_node_reads_the_shared_keys():
 
 def test_the_tracking_law_is_read_by_both_nodes_that_run_it():
     assert all(s in TRACKING_PARAMS and s in GARIC_PARAMS for s in TRACKING_LAW_PARAMS)
+
+
+def test_an_unknown_override_is_reported_with_the_nearest_name():
+    from biped_sim.ros_params import unknown_override_warnings
+    declared = {s.name for s in SIM_PARAMS} | {'use_sim_time'}
+    # 'garic_wait_s' is the mux's: silent, the same file feeds every node.
+    warnings = unknown_override_warnings(declared, {'steping', 'garic_wait_s', 'stepping',
+                                                    'zzz_nothing_like_it'})
+    assert len(warnings) == 2
+    assert "'steping'" in warnings[0] and "did you mean 'stepping'" in warnings[0]
+    assert "'zzz_nothing_like_it'" in warnings[1] and 'did you mean' not in warnings[1]
 
 
 @pytest.mark.parametrize('spec, value, ok', [

@@ -1,4 +1,4 @@
-"""The simulation core without ROS: standing, collapse, slope placement, determinism, brake."""
+"""The simulation core without ROS: standing, collapse, slope placement, determinism, fallbacks."""
 
 from biped_sim import description as desc
 from biped_sim.pd_hold import pd_hold_torque
@@ -112,6 +112,29 @@ def test_brake_slows_the_joints_within_its_torque_bound():
         assert np.abs(sim.state().qd_rad_s).max() < 0.5 * speed_before
     finally:
         sim.close()
+
+
+@pytest.mark.parametrize('slope', [(0.0, 0.0), (0.0, 5.0)])
+def test_the_hold_fallback_keeps_a_standing_robot_up_where_the_damper_does_not(slope):
+    # The robot stands on its own pose with no controller for 5 s: held, it barely moves; a
+    # damper lets it sink until it falls.
+    outcome = {}
+    for mode in ('hold', 'damp'):
+        sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1]))
+        try:
+            sim.reset(standing_initial_state(slope[0]))
+            q0 = sim.state().q_rad
+            bound = 0.3 * sim.effort_limit_nm
+            for _ in range(2500):
+                sim.hold(q0, bound) if mode == 'hold' else sim.brake(bound)
+                assert np.all(np.abs(sim.state().tau_applied_nm) <= bound + 1e-6)
+                if sim.fallen:
+                    break
+            outcome[mode] = (sim.fallen, np.degrees(np.abs(sim.state().q_rad - q0)).max())
+        finally:
+            sim.close()
+    assert not outcome['hold'][0] and outcome['hold'][1] < 0.5
+    assert outcome['damp'][0]
 
 
 def test_step_refuses_non_finite_torques():

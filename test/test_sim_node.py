@@ -2,6 +2,7 @@
 
 import math
 import os
+from pathlib import Path
 import subprocess
 import sys
 import time
@@ -225,8 +226,8 @@ def test_reset_service_restores_the_initial_state_and_time_moves_on(harness):
     assert not sim.physics.fallen
 
 
-def test_realtime_mode_holds_the_command_and_brakes_when_it_goes_stale(harness):
-    sim = harness.add(SimNode, {'stepping': 'realtime', 'command_timeout_s': 0.05})
+def test_realtime_mode_holds_the_command_and_falls_back_when_it_goes_stale(harness):
+    sim = harness.add(SimNode, {'stepping': 'realtime', 'realtime_hold_s': 0.05})
     pd = harness.add(PDHoldNode)
     assert harness.spin_until(lambda: sim.t_ns >= 0.2 * SECOND_NS, 30)
     assert pd.answered > 0 and sim.gate.counters['accepted'] > 0
@@ -237,7 +238,26 @@ def test_realtime_mode_holds_the_command_and_brakes_when_it_goes_stale(harness):
     before = sim.gate.counters['fallback_steps']
     t_stop = sim.t_ns
     assert harness.spin_until(lambda: sim.t_ns >= t_stop + 0.15 * SECOND_NS, 10)
+    # The dead controller's last torque is applied for at most realtime_hold_s of sim time.
+    held = sim.t_ns - t_stop - (sim.gate.counters['fallback_steps'] - before) * sim.period_ns
     assert sim.gate.counters['fallback_steps'] > before
+    assert held <= 0.05 * SECOND_NS + 2 * sim.period_ns
+    harness.executor.add_node(pd)
+
+
+def test_a_standing_robot_whose_controller_dies_still_stands_after_5_s(harness):
+    # Realtime: the fallback runs every period once the held command is older than 0.05 s.
+    sim = harness.add(SimNode, {'stepping': 'realtime', 'initial_state': 'standing'})
+    pd = harness.add(PDHoldNode)
+    assert harness.spin_until(lambda: sim.t_ns >= 0.2 * SECOND_NS, 30)
+    harness.executor.remove_node(pd)
+    t_stop, q_stop = sim.t_ns, sim.physics.state().q_rad
+    assert harness.spin_until(lambda: sim.t_ns >= t_stop + 5.2 * SECOND_NS, 60)
+    assert sim.gate.counters['fallback_steps'] * sim.period_ns >= 5.0 * SECOND_NS
+    assert not sim.physics.fallen
+    assert np.degrees(np.abs(sim.physics.state().q_rad - q_stop)).max() < 1.0
+    bound = sim.p['fallback_effort_fraction'] * sim.physics.effort_limit_nm
+    assert np.all(np.abs(sim.physics.state().tau_applied_nm) <= bound + 1e-6)
     harness.executor.add_node(pd)
 
 
@@ -263,8 +283,6 @@ def test_a_bad_parameter_stops_the_node_naming_it(harness, name, value):
 
 
 def test_the_params_file_and_command_line_overrides_reach_the_node():
-    from pathlib import Path
-
     from biped_sim.harness import GraphHarness
     config = Path(__file__).resolve().parents[1] / 'config' / 'biped.yaml'
     args = ['--ros-args', '--params-file', str(config), '-p', 'slope_sagittal_deg:=3',
@@ -275,6 +293,48 @@ def test_the_params_file_and_command_line_overrides_reach_the_node():
         assert sim.p['command_timeout_s'] == 0.25
         assert sim.physics.config.slope_sagittal_deg == 3.0
         assert sim.p['stepping'] == 'lockstep'
+
+
+@pytest.mark.parametrize('extra, expected', [
+    # The README's recipe: a -p after the file wins over the file.
+    (['-p', 'stepping:=realtime', '-p', 'realtime_hold_s:=0.1'],
+     {'stepping': 'realtime', 'realtime_hold_s': 0.1}),
+    (['-p', 'friction:=2'], {'friction': 2.0, 'stepping': 'lockstep'}),
+])
+def test_a_command_line_override_wins_over_the_params_file(extra, expected):
+    from biped_sim.harness import GraphHarness
+    config = Path(__file__).resolve().parents[1] / 'config' / 'biped.yaml'
+    with GraphHarness(args=['--ros-args', '--params-file', str(config)] + extra) as h:
+        sim = h.add(SimNode)
+        for name, value in expected.items():
+            assert sim.p[name] == value, name
+
+
+@pytest.mark.parametrize('extra, name', [
+    (['-p', 'stepping:=warp'], 'stepping'), (['-p', 'command_timeout_s:=-1.0'],
+                                             'command_timeout_s'),
+    (['-p', 'natural_frequency_rad_s:=-5.0'], 'natural_frequency_rad_s')])
+def test_a_bad_command_line_override_of_the_file_stops_the_node(extra, name):
+    from biped_control.tracking_node import TrackingNode
+    from biped_sim.harness import GraphHarness
+    config = Path(__file__).resolve().parents[1] / 'config' / 'biped.yaml'
+    node = TrackingNode if name == 'natural_frequency_rad_s' else SimNode
+    with GraphHarness(args=['--ros-args', '--params-file', str(config)] + extra) as h:
+        with pytest.raises(ParameterError, match=name):
+            h.add(node)
+
+
+def test_a_misspelled_override_is_reported():
+    from biped_sim.harness import GraphHarness
+    from biped_sim.ros_params import unknown_override_warnings
+    config = Path(__file__).resolve().parents[1] / 'config' / 'biped.yaml'
+    args = ['--ros-args', '--params-file', str(config), '-p', 'steping:=realtime']
+    with GraphHarness(args=args) as h:
+        sim = h.add(SimNode)
+        assert sim.p['stepping'] == 'lockstep'
+        warnings = unknown_override_warnings(set(sim._parameters),
+                                             set(sim._parameter_overrides))
+        assert len(warnings) == 1 and "did you mean 'stepping'" in warnings[0]
 
 
 def test_the_executable_exits_with_a_message_on_a_bad_parameter():
