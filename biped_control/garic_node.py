@@ -83,7 +83,8 @@ GARIC_PARAMS = SHARED_PARAMS + TRACKING_LAW_PARAMS + (
     ParamSpec('posture_joint_offset_limit_deg', _POSTURE.joint_offset_limit_deg, 'float',
               'Posture: |reference offset| per joint [deg].', 0.1, 45.0),
 )
-COUNTERS = ('published', 'no_stance', 'malformed', 'model_error', 'failures', 'trials')
+COUNTERS = ('published', 'no_episode', 'no_stance', 'malformed', 'model_error', 'failures',
+            'trials')
 
 
 def rules_path(name: str) -> Path:
@@ -171,7 +172,11 @@ class GaricNode(Node):
         if full is None:
             return
         if self.episode_start_ns is None:
-            self.episode_start_ns = stamp_ns
+            # The nominal's time (posture mode's holding torque) needs the episode's start.
+            self.counters['no_episode'] += 1
+            self.get_logger().warning(f'no {topics.EPISODE_START} yet: no P2 for this state',
+                                      throttle_duration_sec=1.0)
+            return
         js, ref = full['joints'], full['reference']
         arrays = [np.asarray(a, float) for a in (js.position, js.velocity, ref.position,
                                                  ref.velocity)]

@@ -1,7 +1,9 @@
 """The trajectory-tracking node: publishes P1 for every state of the simulator.
 
 ``ros2 run biped_garic tracking_controller`` (parameters: config/biped.yaml, the shared keys;
-the tracking law's keys are shared with garic_compensator, `tracking_params.py`).
+the tracking law's keys are shared with garic_compensator, `tracking_params.py`). Started (or
+restarted) while an episode is under way, it publishes nothing until the next episode starts:
+the nominal has moved on without the robot, and the simulator's safe fallback holds it.
 """
 
 import sys
@@ -27,6 +29,10 @@ from std_msgs.msg import String
 TRACKING_PARAMS = SHARED_PARAMS + TRACKING_LAW_PARAMS
 
 
+#: A first state later than this after its episode's start means the node joined mid-episode.
+JOIN_TOLERANCE_NS = 10_000_000
+
+
 class TrackingNode(Node):
     """Thin ROS wrapper around `TrackingController`."""
 
@@ -38,6 +44,9 @@ class TrackingNode(Node):
         self.controller = controller_from_params(self.scenario.gait, self.p)
         self.sync = StampSync(('joints', 'imu', 'left', 'right'))
         self.episode_start_ns = None
+        self.last_stamp_ns = None
+        # Set when the node joins an episode already under way: it does not track until the next.
+        self.idle_episode_ns = None
         self.pub_torque = make_publisher(self, JointState, topics.TRACKING_TORQUE, 10)
         self.pub_ref = make_publisher(self, JointState, topics.TRACKING_REFERENCE, 10)
         self.pub_zmp = make_publisher(self, PointStamped, topics.ZMP_NOMINAL, 10)
@@ -56,7 +65,16 @@ class TrackingNode(Node):
                                f't = {self.scenario.t_start_s:.3f} s')
 
     def _on_episode(self, msg: Time) -> None:
-        self.episode_start_ns = rm.stamp_ns(msg)
+        start = rm.stamp_ns(msg)
+        self.episode_start_ns = start
+
+    def _join_late(self, episode_ns: int, stamp_ns: int) -> None:
+        self.idle_episode_ns = episode_ns
+        self.get_logger().warning(
+            f'joined the episode started at {episode_ns * 1e-9:.3f} s at t = '
+            f'{stamp_ns * 1e-9:.3f} s: the nominal is {(stamp_ns - episode_ns) * 1e-9:.3f} s '
+            'along and the robot is not on it, so no torque until the next episode '
+            "(/biped_sim/reset); the simulator's safe fallback holds the robot meanwhile")
 
     def _on(self, key: str, msg) -> None:
         stamp = rm.stamp_ns(msg.header.stamp)
@@ -64,7 +82,18 @@ class TrackingNode(Node):
         if full is None:
             return
         if self.episode_start_ns is None:
-            self.episode_start_ns = stamp
+            # The nominal's time comes from the episode's start: without it, no torque.
+            self.get_logger().warning(f'no {topics.EPISODE_START} yet: no torque for this state',
+                                      throttle_duration_sec=1.0)
+            return
+        if self.last_stamp_ns is None and stamp - self.episode_start_ns > JOIN_TOLERANCE_NS:
+            self._join_late(self.episode_start_ns, stamp)
+        self.last_stamp_ns = stamp
+        if self.idle_episode_ns is not None:
+            if self.episode_start_ns == self.idle_episode_ns:
+                return
+            self.idle_episode_ns = None
+            self.get_logger().info('a new episode: tracking the nominal')
         js, imu = full['joints'], full['imu']
         q, qd = np.asarray(js.position), np.asarray(js.velocity)
         if list(js.name) != list(JOINT_NAMES) or not (np.all(np.isfinite(q))

@@ -10,9 +10,11 @@ from biped_sim.harness import GraphHarness, TopicLog
 from biped_sim.params import ParameterError
 from biped_sim.ros_messages import stamp_ns
 from biped_sim.sim_node import SimNode
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
 import numpy as np
 import pytest
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 
 SLOPE = {'slope_sagittal_deg': 3.0, 'slope_frontal_deg': 2.0}
@@ -80,19 +82,33 @@ def test_no_loaded_sole_gives_no_p2_and_is_counted(compensation):
             kinds.update({topics.IMU: Imu, topics.TRACKING_TORQUE: JointState})
         pubs = {name: helper.create_publisher(kind, name, 10) for name, kind in kinds.items()}
         h.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 5)
+        # A state before the episode's start is known: no P2, counted.
+        publish_state(kinds, pubs, 0, 400.0, 0.0)
+        h.spin_for(0.2)
+        assert garic.counters['no_episode'] == 1
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                             reliability=ReliabilityPolicy.RELIABLE)
+        episode = helper.create_publisher(Time, topics.EPISODE_START, latched)
+        episode.publish(Time())
+        h.spin_for(0.2)
         for stamp, fz, position in ((1, 0.0, 0.0), (2, 400.0, float('nan')), (3, 400.0, 0.0)):
-            for name, kind in kinds.items():
-                m = kind()
-                m.header.stamp.sec = stamp
-                if kind is JointState:
-                    m.name = list(JOINT_NAMES)
-                    m.position, m.velocity = [position] * 18, [0.0] * 18
-                    m.effort = [0.0] * 18
-                if kind is Imu:
-                    m.orientation.w = 1.0
-                if kind is WrenchStamped:
-                    m.wrench.force.z = fz
-                pubs[name].publish(m)
+            publish_state(kinds, pubs, stamp, fz, position)
             h.spin_for(0.2)
         assert garic.counters['no_stance'] == 1 and garic.counters['malformed'] == 1
         assert [m.header.stamp.sec for m in log.messages[topics.GARIC_TORQUE]] == [3]
+
+
+def publish_state(kinds, pubs, stamp, fz, position):
+    """Publish one state's messages, stamped `stamp` s, to the GARIC node's inputs."""
+    for name, kind in kinds.items():
+        m = kind()
+        m.header.stamp.sec = stamp
+        if kind is JointState:
+            m.name = list(JOINT_NAMES)
+            m.position, m.velocity = [position] * 18, [0.0] * 18
+            m.effort = [0.0] * 18
+        if kind is Imu:
+            m.orientation.w = 1.0
+        if kind is WrenchStamped:
+            m.wrench.force.z = fz
+        pubs[name].publish(m)

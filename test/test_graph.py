@@ -223,6 +223,36 @@ def test_after_a_reset_the_tracking_restarts_the_nominal(harness):
     assert not sim.physics.fallen
 
 
+def test_a_restarted_tracking_controller_waits_for_the_next_episode(harness):
+    # Restarted mid-walk, the nominal has moved on without the robot: the new controller
+    # sends nothing, the simulator's hold fallback keeps the robot up, and the next episode
+    # is tracked from its start.
+    sim = harness.add(SimNode, {'command_timeout_s': 0.02})
+    tracking = harness.add(TrackingNode)
+    harness.add(TorqueMuxNode)
+    assert harness.spin_until(lambda: sim.t_ns >= 1.5e9, 120)
+    harness.executor.remove_node(tracking)
+    harness.nodes.remove(tracking)
+    tracking.destroy_node()
+    died_at = sim.t_ns
+    harness.spin_for(0.2)
+    log = TopicLog(harness.helper(), {topics.TRACKING_TORQUE: JointState}, depth=5000)
+    again = harness.add(TrackingNode)
+    assert harness.spin_until(lambda: sim.t_ns >= died_at + 0.1e9, 60)
+    assert again.idle_episode_ns == 0 and not log.messages[topics.TRACKING_TORQUE]
+    assert sim.gate.counters['fallback_steps'] >= 50 and not sim.physics.fallen
+    from std_srvs.srv import Trigger
+    client = harness.helper('reset_client').create_client(Trigger, '/biped_sim/reset')
+    assert client.wait_for_service(timeout_sec=5)
+    future = client.call_async(Trigger.Request())
+    assert harness.spin_until(future.done, 10) and future.result().success
+    reset_at = sim.t_ns
+    assert harness.spin_until(lambda: sim.t_ns >= reset_at + 0.5e9, 60)
+    assert again.idle_episode_ns is None and not sim.physics.fallen
+    stamps = [stamp_ns(m.header.stamp) for m in log.messages[topics.TRACKING_TORQUE]]
+    assert stamps and min(stamps) >= reset_at
+
+
 def test_each_nodes_diagnostics_carry_its_clock_and_its_own_hardware_id(harness):
     harness.add(TorqueMuxNode)
     harness.add(ZmpEstimatorNode)
