@@ -55,9 +55,14 @@ GARIC_PARAMS = SHARED_PARAMS + TRACKING_LAW_PARAMS + (
     ParamSpec('learning', True, 'bool', 'Update the AEN and ASN online.'),
     ParamSpec('output_scale', 1.0, 'float', 'Multiplies every consequent label.', 0.0, 10.0),
     ParamSpec('weights_in', '', 'str', 'Weights file to start from (empty: the rule base).'),
-    ParamSpec('weights_out', '', 'str', 'Weights file written at shutdown (empty: none).'),
-    ParamSpec('save_every_trials', 0, 'int', 'Also save every N trials (0: only at shutdown).',
-              0, 100000),
+    ParamSpec('weights_out', '', 'str',
+              'Weights file written at shutdown, every save_every_trials episodes and every '
+              'save_period_s (empty: none).'),
+    ParamSpec('save_every_trials', 1, 'int',
+              'Also save at the start of every N-th episode (0: never on episodes).', 0, 100000),
+    ParamSpec('save_period_s', 30.0, 'float',
+              'Also save every this many seconds of wall time, so that a killed node loses at '
+              'most that much learning (0: never on time) [s].', 0.0, 86400.0),
     ParamSpec('zmp_error_limit_m', _DEFAULT.zmp_error_limit_m, 'float',
               'A ZMP error beyond this on either axis is a failure [m].', 0.005, 0.5),
     ParamSpec('reinforcement', _DEFAULT.reinforcement, 'str', 'External reinforcement signal.',
@@ -149,6 +154,8 @@ class GaricNode(Node):
                              reliability=ReliabilityPolicy.RELIABLE)
         make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
         make_timer(self, 1.0, self._publish_diagnostics)
+        if p['weights_out'] and p['save_period_s'] > 0.0 and p['learning']:
+            make_timer(self, p['save_period_s'], self.save)
         self.get_logger().info(f"GARIC compensator ({p['compensation']}), rules {path}, "
                                f"learning {p['learning']}")
 

@@ -76,6 +76,21 @@ class BagWriter:
         self._writer.write(self._connections[name], int(t_ns), bytes(data))
         self.counts[name] += 1
 
+    def flush(self) -> None:
+        """Write the messages buffered so far to the file, as a complete MCAP chunk.
+
+        rosbags keeps up to 1 MiB of messages in memory before it writes a chunk; a process
+        killed before `close` loses them. After a flush they are on disk, and
+        `biped_sim.bag_repair` recovers them from a bag that was never closed.
+        """
+        storage = getattr(self._writer, 'storage', None)
+        chunk = getattr(storage, 'chunk', None)
+        if self.closed or chunk is None or not hasattr(storage, 'close_chunk'):
+            return
+        if chunk.bio.tell():
+            storage.close_chunk()
+        storage.bio.flush()
+
     def close(self) -> None:
         """Flush and close the bag (idempotent)."""
         if not self.closed:

@@ -6,7 +6,9 @@ Subscribes to each topic serialized (no deserialization on the way) and writes t
 the default empty `topics` it records every topic of the graph (`topics.GRAPH_TOPIC_TYPES`);
 named topics of other types are recorded once their type shows up in the graph. The bag is
 closed (metadata written) on shutdown, Ctrl-C and SIGTERM included, so a stopped recording is
-a complete bag.
+a complete bag. Every `flush_period_s` the messages received so far are written to the file as a
+complete MCAP chunk, so a recorder killed outright (SIGKILL, power loss) loses at most that much:
+``biped_report --repair BAG`` (`biped_sim.bag_repair`) makes a closed bag of what it wrote.
 """
 
 import importlib
@@ -28,6 +30,9 @@ RECORDER_PARAMS = (
     ParamSpec('topics', [], 'str_list', 'Topics to record (empty: every topic of the graph).'),
     ParamSpec('discovery_period_s', 0.5, 'float',
               'How often to look for the types of topics not seen yet [s].', 0.05, 60.0),
+    ParamSpec('flush_period_s', 0.1, 'float',
+              'How often the messages received are written to the file (what a killed '
+              'recorder can lose at most) [s, wall time].', 0.01, 60.0),
 )
 
 
@@ -51,6 +56,7 @@ class BagRecorderNode(Node):
         self._subs = {}
         self._discover()
         self.create_timer(self.p['discovery_period_s'], self._discover)
+        self.create_timer(self.p['flush_period_s'], self.writer.flush)
         self.get_logger().info(f'recording {len(self.wanted)} topics into {out}')
 
     def _discover(self) -> None:

@@ -73,8 +73,9 @@
     learning: true
     output_scale: 1.0              # multiplies every consequent label
     weights_in: ''                 # start from this weights file ('' = the rule base)
-    weights_out: ''                # save here at shutdown ('' = do not save)
-    save_every_trials: 0           # also save every N trials (episodes); 0 = only at shutdown
+    weights_out: ''                # save here at shutdown and as below ('' = do not save)
+    save_every_trials: 1           # also save every N episodes (0: not on episodes)
+    save_period_s: 30.0            # also save every this many wall seconds (0: not on time)
     zmp_error_limit_m: 0.05        # a ZMP error beyond this is a failure (R = -1)
     reinforcement: failure         # failure | continuous
     moment_limit_nm: 40.0          # clip of the moment command per axis [N m]

@@ -122,3 +122,69 @@ def test_sigterm_leaves_a_complete_bag(tmp_path):
     assert (bag / 'metadata.yaml').is_file(), proc.stderr.read()
     got = [m.point.x for _, m in read_ros2_messages(mcap_of(bag))]
     assert got == [0.5 * i for i in range(10)]
+
+
+def test_sigkill_loses_at_most_one_flush_period_and_the_bag_is_repaired(tmp_path):
+    # SIGKILL runs nothing: no metadata.yaml, no MCAP summary. What the recorder flushed is
+    # on disk, and biped_report --repair turns it into a closed bag.
+    from biped_control import report_cli
+    from biped_sim import bag_repair
+    bag = tmp_path / 'killed'
+    exe = Path(sys.executable).parent / 'bag_recorder'
+    proc = subprocess.Popen([str(exe), '--ros-args', '-p', f'output:={bag}', '-p',
+                             f'topics:=[{topics.ZMP}]', '-p', 'flush_period_s:=0.05'],
+                            env=dict(os.environ), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        with GraphHarness() as h:
+            pub = h.helper().create_publisher(PointStamped, topics.ZMP, 10)
+            assert h.spin_until(lambda: pub.get_subscription_count() > 0, 20)
+            time.sleep(0.5)
+            for i in range(40):
+                pub.publish(point(i))
+                h.spin_for(0.02)
+            h.spin_for(0.3)                     # more than a flush period after the last
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert not (bag / 'metadata.yaml').is_file()
+    with pytest.raises(Exception):
+        read_bag(bag)
+    with pytest.raises(SystemExit):
+        report_cli.main([str(bag), '--out', str(tmp_path / 'fig')])   # says: add --repair
+    out, found = bag_repair.repair(bag)
+    assert found.truncated and out == tmp_path / 'killed_repaired'
+    msgs, meta = read_bag(out)
+    assert [m.point.x for _, m in msgs[topics.ZMP]] == [0.5 * i for i in range(40)]
+    assert meta['repaired_from'] == str(bag)
+
+
+def test_repair_keeps_what_a_killed_writer_flushed_and_refuses_a_non_mcap(tmp_path):
+    from biped_sim import bag_repair
+    bag = tmp_path / 'b'
+    writer = BagWriter(bag)
+    writer.add_topic(topics.ZMP, 'geometry_msgs/msg/PointStamped',
+                     TopicQos(reliable=False, depth=3))
+    for i in range(25):
+        writer.write(topics.ZMP, i, serialize_message(point(i)))
+    writer.flush()
+    writer.write(topics.ZMP, 99, serialize_message(point(99)))   # in memory only: lost
+    mcap = next(bag.glob('*.mcap'))
+    found = bag_repair.read_mcap(mcap)
+    assert found.truncated and len(found.messages) == 25
+    assert found.channels[1][2] == TopicQos(reliable=False, depth=3)
+    # A file cut in its last chunk (one message, ~200 bytes, then a ~50-byte message index)
+    # keeps the chunks before it; cut in the index only, it keeps that chunk too.
+    writer.flush()
+    whole = mcap.read_bytes()
+    (tmp_path / 'cut').mkdir()
+    for cut, kept in ((100, 25), (10, 26)):
+        (tmp_path / 'cut' / 'cut.mcap').write_bytes(whole[:-cut])
+        assert len(bag_repair.read_mcap(tmp_path / 'cut' / 'cut.mcap').messages) == kept
+    (tmp_path / 'junk').mkdir()
+    (tmp_path / 'junk' / 'junk.mcap').write_bytes(os.urandom(100))
+    with pytest.raises(bag_repair.BagRepairError, match='not an MCAP file'):
+        bag_repair.repair(tmp_path / 'junk')
+    writer.close()

@@ -112,3 +112,33 @@ def publish_state(kinds, pubs, stamp, fz, position):
         if kind is WrenchStamped:
             m.wrench.force.z = fz
         pubs[name].publish(m)
+
+
+def test_a_killed_node_leaves_the_learning_of_its_last_save_period(tmp_path):
+    # SIGKILL runs no shutdown hook: the timed save is what remains, a loadable weights file.
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from biped_control import garic_weights
+    weights = tmp_path / 'w.npz'
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'biped_control.garic_node', '--ros-args', '-p',
+         f'weights_out:={weights}', '-p', 'save_period_s:=0.5'],
+        env=dict(os.environ), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        end = time.monotonic() + 60
+        while not weights.is_file() and time.monotonic() < end and proc.poll() is None:
+            time.sleep(0.1)
+        assert weights.is_file(), proc.stderr.read().decode() if proc.poll() is not None else ''
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    with GraphHarness() as h:
+        garic = h.add(GaricNode, {'learning': False})
+        garic_weights.load(garic.core.garic, weights)       # complete and loadable
+    assert not list(tmp_path.glob('*.tmp'))
