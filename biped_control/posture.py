@@ -70,11 +70,13 @@ class PostureParams:
 
     def __post_init__(self):
         """Reject values the law cannot run with."""
-        for name in ('damping_n_s', 'damping_knee_nm', 'time_constant_s', 'shift_limit_m',
+        for name in ('damping_n_s', 'time_constant_s', 'shift_limit_m',
                      'joint_offset_limit_deg', 'command_filter_s'):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0.0):
                 raise ValueError(f'{name} must be a positive finite number, not {value!r}')
+        if not self.damping_knee_nm > 0.0:      # inf: the linear law, D for every command
+            raise ValueError(f'damping_knee_nm must be > 0, not {self.damping_knee_nm!r}')
 
 
 @dataclass
