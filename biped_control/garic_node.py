@@ -197,15 +197,15 @@ class GaricNode(Node):
             names.append(list(full['p1'].name))
         zmp = np.array([full['zmp'].point.x - full['nominal'].point.x,
                         full['zmp'].point.y - full['nominal'].point.y])
+        fz = {s: full[s].wrench.force.z for s in ('left', 'right')}
         if (any(n != list(JOINT_NAMES) for n in names)
                 or any(a.shape != (len(JOINT_NAMES),) for a in arrays)
                 or not all(np.all(np.isfinite(a)) for a in arrays + [zmp, quat])
-                or not np.linalg.norm(quat) > 0.5):
+                or not np.linalg.norm(quat) > 0.5 or not np.all(np.isfinite(list(fz.values())))):
             self.counters['malformed'] += 1
-            self.get_logger().error('malformed joint states, reference, P1, IMU or ZMP: no P2 '
-                                    'for this state', throttle_duration_sec=1.0)
+            self.get_logger().error('malformed joint states, reference, P1, IMU, ZMP or sole '
+                                    'force: no P2 for this state', throttle_duration_sec=1.0)
             return
-        fz = {s: full[s].wrench.force.z for s in ('left', 'right')}
         stance = comp.stance_from_normal_forces(fz, self.core.params.contact_threshold_n)
         if stance is None:
             self.counters['no_stance'] += 1
@@ -220,6 +220,13 @@ class GaricNode(Node):
             # The models cannot be evaluated for this state (e.g. a degenerate pose).
             self.counters['model_error'] += 1
             self.get_logger().error(f'no P2 for this state: {err}', throttle_duration_sec=1.0)
+            return
+        outputs = [out.tau_nm.values(), [out.reinforcement, out.internal_reinforcement,
+                                         out.value], out.moment_nm, out.delta_m_nm]
+        if not all(np.all(np.isfinite(list(v))) for v in outputs):
+            self.counters['model_error'] += 1
+            self.get_logger().error('the compensator gave a non-finite value: no P2 for this '
+                                    'state', throttle_duration_sec=1.0)
             return
         self.counters['failures'] += int(out.failure)
         stamp = js.header.stamp

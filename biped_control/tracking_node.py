@@ -95,17 +95,30 @@ class TrackingNode(Node):
             self.idle_episode_ns = None
             self.get_logger().info('a new episode: tracking the nominal')
         js, imu = full['joints'], full['imu']
-        q, qd = np.asarray(js.position), np.asarray(js.velocity)
-        if list(js.name) != list(JOINT_NAMES) or not (np.all(np.isfinite(q))
-                                                      and np.all(np.isfinite(qd))):
-            self.get_logger().error('malformed /joint_states: no torque for this state',
-                                    throttle_duration_sec=1.0)
-            return
+        q, qd = np.asarray(js.position, float), np.asarray(js.velocity, float)
         o = imu.orientation
-        contact = {s: full[s].wrench.force.z > self.p['contact_threshold_n']
+        quat = np.array([o.x, o.y, o.z, o.w])
+        n = len(JOINT_NAMES)
+        if (list(js.name) != list(JOINT_NAMES) or q.shape != (n,) or qd.shape != (n,)
+                or not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)))
+                or not (np.all(np.isfinite(quat)) and np.linalg.norm(quat) > 0.5)):
+            self.get_logger().error('malformed /joint_states or /imu (names, lengths, a '
+                                    'non-finite value or a zero quaternion): no torque for '
+                                    'this state', throttle_duration_sec=1.0)
+            return
+        # A NaN force compares False: that sole counts as unloaded.
+        contact = {s: bool(full[s].wrench.force.z > self.p['contact_threshold_n'])
                    for s in ('left', 'right')}
         t_s = self.scenario.t_start_s + (stamp - self.episode_start_ns) * 1e-9
-        out = self.controller.torque(t_s, q, qd, np.array([o.x, o.y, o.z, o.w]), contact)
+        try:
+            out = self.controller.torque(t_s, q, qd, quat / np.linalg.norm(quat), contact)
+        except (np.linalg.LinAlgError, ValueError) as err:
+            self.get_logger().error(f'no torque for this state: {err}', throttle_duration_sec=1.0)
+            return
+        if not np.all(np.isfinite(out.tau_nm)):
+            self.get_logger().error('the tracking law gave a non-finite torque: none sent',
+                                    throttle_duration_sec=1.0)
+            return
         header = js.header
         self.pub_torque.publish(JointState(header=header, name=list(JOINT_NAMES),
                                            effort=out.tau_nm.tolist()))

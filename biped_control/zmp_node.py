@@ -72,7 +72,8 @@ class ZmpEstimatorNode(Node):
         wrench_values = [getattr(getattr(full[s].wrench, part), axis)
                          for s in ('left', 'right') for part in ('force', 'torque')
                          for axis in 'xyz']
-        if (list(js.name) != list(JOINT_NAMES) or not np.all(np.isfinite(js.position))
+        if (list(js.name) != list(JOINT_NAMES) or len(js.position) != len(JOINT_NAMES)
+                or not np.all(np.isfinite(js.position))
                 or not np.all(np.isfinite(position)) or not np.all(np.isfinite(quat))
                 or not np.linalg.norm(quat) > 0.5 or not np.all(np.isfinite(wrench_values))):
             self.counters['malformed'] += 1
