@@ -5,8 +5,11 @@ client, so several simulations can live in one process. World frame: REP 103 (x 
 z up); the ground plane passes through the world origin.
 """
 
+from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Dict, Optional
+import os
+import sys
+from typing import Dict, Iterator, Optional
 
 from biped_sim import description as desc
 from biped_sim.contact_model import configure_contacts
@@ -19,6 +22,30 @@ from biped_sim.transforms import (pose_matrix, quat_from_rotation, rotation_from
 import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
+
+@contextmanager
+def _stdout_silenced() -> Iterator[None]:
+    """Send the C library's stdout to /dev/null meanwhile (Python's own output is flushed)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, 'wb') as null:
+            os.dup2(null.fileno(), 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def quiet_client(mode: int) -> BulletClient:
+    """Return a new PyBullet client without the banner it prints on every connect.
+
+    PyBullet's C code prints `argv[0]=` (and, with the GUI, its build info) to stdout on each
+    connection: one line per trial in the main job's log.
+    """
+    with _stdout_silenced():
+        return BulletClient(mode)
+
 
 GRAVITY_M_S2 = 9.81
 #: Bullet position-motor gains of the hold fallback (`BipedPhysics.hold`): the share of the
@@ -55,7 +82,7 @@ class BipedPhysics:
     def __init__(self, config: SimConfig, client: Optional[BulletClient] = None):
         """Create the world in `client` (a new headless client by default)."""
         self.config = config
-        self.client = client if client is not None else BulletClient(pybullet.DIRECT)
+        self.client = client if client is not None else quiet_client(pybullet.DIRECT)
         c = self.client
         c.resetSimulation()
         c.setGravity(0.0, 0.0, -GRAVITY_M_S2)

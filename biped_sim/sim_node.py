@@ -10,7 +10,7 @@ from typing import Optional
 from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.command import CommandGate, CommandRejected, REJECT_REASONS
-from biped_sim.physics import BipedPhysics
+from biped_sim.physics import BipedPhysics, quiet_client
 from biped_sim.realtime_pacing import RealtimePacer
 from biped_sim.ros_io import make_publisher, make_subscription, make_timer
 from biped_sim.ros_main import run_node
@@ -23,7 +23,6 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 import pybullet
-from pybullet_utils.bullet_client import BulletClient
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -48,7 +47,7 @@ class SimNode(Node):
         self.scenario = (scenario_from_params(self.p) if self.p['initial_state'] == 'scenario'
                          else None)
         mode = pybullet.GUI if self.p['gui'] else pybullet.DIRECT
-        self.physics = BipedPhysics(config, BulletClient(mode))
+        self.physics = BipedPhysics(config, quiet_client(mode))
         self.gate = CommandGate(self.physics.effort_limit_nm)
         self.fallback_effort_nm = self.p['fallback_effort_fraction'] * self.physics.effort_limit_nm
         self.lockstep = self.p['stepping'] == 'lockstep'
