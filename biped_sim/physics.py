@@ -23,6 +23,13 @@ import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
 
+GRAVITY_M_S2 = 9.81
+#: Bullet position-motor gains of the hold fallback (`BipedPhysics.hold`): the share of the
+#: position and of the velocity error the constraint removes per step.
+HOLD_POSITION_GAIN = 0.2
+HOLD_VELOCITY_GAIN = 1.0
+
+
 @contextmanager
 def _stdout_silenced() -> Iterator[None]:
     """Send the C library's stdout to /dev/null meanwhile (Python's own output is flushed)."""
@@ -45,13 +52,6 @@ def quiet_client(mode: int) -> BulletClient:
     """
     with _stdout_silenced():
         return BulletClient(mode)
-
-
-GRAVITY_M_S2 = 9.81
-#: Bullet position-motor gains of the hold fallback (`BipedPhysics.hold`): the share of the
-#: position and of the velocity error the constraint removes per step.
-HOLD_POSITION_GAIN = 0.2
-HOLD_VELOCITY_GAIN = 1.0
 
 
 @dataclass(frozen=True)
