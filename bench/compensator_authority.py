@@ -20,8 +20,8 @@ import argparse
 from biped_control import compensator, dynamics as dyn
 from biped_control.experiment import Settings
 from biped_control.tracking import TrackingGains
-from biped_control.zmp import foot_cop_m
 from biped_sim.description import JOINT_NAMES, standing_pose
+from biped_sim.sole_wrench import foot_cop_m
 import numpy as np
 import pinocchio as pin
 

@@ -17,13 +17,12 @@ from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.bag import BagWriter
 from biped_sim.description import JOINT_NAMES, sole_size_m
-from biped_sim.sole_wrench import measured_zmp_world_m
+from biped_sim.sole_wrench import measured_zmp_world_m, ZMP_MIN_NORMAL_FORCE_N
 from biped_sim.transforms import rotation_from_quat
 import numpy as np
 from rclpy.serialization import serialize_message
 
 ODOM_EVERY = 10
-ZMP_MIN_FZ_N = 20.0      # measured_zmp_world_m's: the soles that count for the ZMP
 #: Topic -> ROS type of everything a Recorder writes.
 RECORDED_TOPICS: Dict[str, str] = {
     topics.JOINT_STATES: 'sensor_msgs/msg/JointState',
@@ -72,7 +71,7 @@ class Recorder:
         self.base_m.append(np.asarray(state.base_position_world_m, float))
         self.margin_m.append(zmp_margin_m(zmp, [
             (w.sole_position_world_m, rotation_from_quat(w.sole_quat_world_xyzw))
-            for w in state.sole_wrenches.values() if w.force_n[2] > ZMP_MIN_FZ_N],
+            for w in state.sole_wrenches.values() if w.force_n[2] > ZMP_MIN_NORMAL_FORCE_N],
             sole_size_m()))
         if self.bag is None:
             return tau

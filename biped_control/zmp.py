@@ -1,61 +1,12 @@
-"""ZMP from the sole force/torque sensors (Kajita et al., Introduction to Humanoid Robotics, 3).
+"""ZMP-feasible wrenches: when a sole's CoP stays inside the sole, and the nearest one that does.
 
-Each sole's wrench (ground on foot, at the sole centre, sole axes) gives its CoP; in double
-support the ZMP is the normal-force weighted mean of both CoPs, expressed in a common frame.
-A foot counts only above `min_normal_force_n`. Pure numpy.
+The ZMP *measured* from the sole sensors is `biped_sim.sole_wrench` (`estimate_zmp`, one
+implementation for the node and the in-process study). Pure numpy.
 """
 
-from dataclasses import dataclass
-from typing import Dict, Optional, Tuple
+from typing import Optional
 
 import numpy as np
-
-Pose = Tuple[np.ndarray, np.ndarray]     # (origin (3,), rotation (3, 3)) of a sole in a frame
-
-
-def foot_cop_m(force_sole_n: np.ndarray, torque_sole_nm: np.ndarray,
-               min_normal_force_n: float) -> Optional[np.ndarray]:
-    """Return the CoP (x, y) [m] in the sole frame, or None below the normal-force threshold.
-
-    The sensor origin lies on the sole (d = 0): p_x = -tau_y / f_z, p_y = tau_x / f_z.
-    """
-    fz = float(force_sole_n[2])
-    if not fz > max(min_normal_force_n, 0.0) or not np.isfinite(fz):
-        return None
-    return np.array([-torque_sole_nm[1] / fz, torque_sole_nm[0] / fz])
-
-
-@dataclass
-class ZmpEstimate:
-    """The ZMP of one instant (None where no sole is loaded)."""
-
-    in_contact: Dict[str, bool]
-    normal_force_n: Dict[str, float]
-    zmp_m: Optional[np.ndarray]          # (3,) in the frame of `sole_poses`
-    stance: Optional[str]                # the more loaded foot
-    zmp_stance_m: Optional[np.ndarray]   # (2,) in the stance sole frame
-
-
-def estimate_zmp(wrenches: Dict[str, Tuple[np.ndarray, np.ndarray]],
-                 sole_poses: Dict[str, Pose], min_normal_force_n: float = 10.0) -> ZmpEstimate:
-    """Combine the feet's CoPs into the ZMP, in the frame the sole poses are given in."""
-    points, weights = {}, {}
-    fz = {s: float(w[0][2]) for s, w in wrenches.items()}
-    for side, (force, torque) in wrenches.items():
-        cop = foot_cop_m(force, torque, min_normal_force_n)
-        if cop is not None:
-            origin, rot = sole_poses[side]
-            points[side] = origin + rot @ np.array([cop[0], cop[1], 0.0])
-            weights[side] = fz[side]
-    contact = {s: s in points for s in wrenches}
-    if not points:
-        return ZmpEstimate(contact, fz, None, None, None)
-    total = sum(weights.values())
-    zmp = sum(weights[s] * points[s] for s in points) / total
-    stance = max(weights, key=weights.get)
-    origin, rot = sole_poses[stance]
-    return ZmpEstimate(contact, fz, zmp, stance, (rot.T @ (zmp - origin))[:2])
-
 
 #: Active sets of the CoP edges (rows of `_edge_rows`): opposite edges never bind together.
 _EDGE_PAIRS = ((), (0,), (1,), (2,), (3,), (0, 2), (0, 3), (1, 2), (1, 3))

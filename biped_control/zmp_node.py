@@ -14,7 +14,6 @@ import sys
 
 from biped_control import dynamics as dyn
 from biped_control.stamp_sync import StampSync
-from biped_control.zmp import estimate_zmp, foot_cop_m
 from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES, SOLE_FRAMES, sole_size_m
@@ -22,6 +21,7 @@ from biped_sim.params import ParamSpec, SHARED_PARAMS
 from biped_sim.ros_io import make_publisher, make_subscription, make_timer
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
+from biped_sim.sole_wrench import estimate_zmp, foot_cop_m, ZMP_MIN_NORMAL_FORCE_N
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
@@ -30,7 +30,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 ZMP_PARAMS = SHARED_PARAMS + (
-    ParamSpec('min_normal_force_n', 10.0, 'float',
+    ParamSpec('min_normal_force_n', ZMP_MIN_NORMAL_FORCE_N, 'float',
               'A sole counts for the ZMP above this normal force [N].', 0.0, 500.0),
 )
 

@@ -3,9 +3,16 @@
 Pure numpy; the simulator feeds it PyBullet's contact points. Convention: the wrench is the one the
 ground exerts on the foot, expressed in the sole frame (origin at the sole centre, z up out of the
 sole), torque taken about the sole origin. On flat ground under a standing robot Fz > 0.
+
+The CoP of a sole and the ZMP of both (Kajita et al., Introduction to Humanoid Robotics, 2014,
+ch. 3) are computed here once, for the `zmp_estimator` node (sole poses from the joint states)
+and the in-process study (sole poses from the simulator) alike: in double support the ZMP is
+the normal-force weighted mean of both CoPs, and a sole counts only above one threshold,
+`ZMP_MIN_NORMAL_FORCE_N` (the node's `min_normal_force_n`).
 """
 
-from typing import Tuple
+from dataclasses import dataclass
+from typing import Dict, Optional, Tuple
 
 from biped_sim.robot_state import RobotState
 from biped_sim.transforms import rotation_from_quat
@@ -41,27 +48,62 @@ def contact_wrench_in_sole(points_world_m: np.ndarray, forces_world_n: np.ndarra
     return rot_t @ force_w, rot_t @ torque_w
 
 
-def cop_in_sole(force_sole_n: np.ndarray, torque_sole_nm: np.ndarray,
-                min_normal_force_n: float = 1e-6) -> np.ndarray:
-    """Centre of pressure (x, y) [m] in the sole frame, or NaNs below `min_normal_force_n`.
+#: A sole counts for the CoP and the ZMP above this normal force [N] (the default everywhere).
+ZMP_MIN_NORMAL_FORCE_N = 20.0
+Pose = Tuple[np.ndarray, np.ndarray]     # (origin (3,), rotation (3, 3)) of a sole in a frame
 
-    The sensor origin lies in the sole plane, so p_x = -tau_y / f_z and p_y = tau_x / f_z
-    (Kajita et al., Introduction to Humanoid Robotics, 2014, ch. 3, with sensor height d = 0).
+
+def foot_cop_m(force_sole_n: np.ndarray, torque_sole_nm: np.ndarray,
+               min_normal_force_n: float = ZMP_MIN_NORMAL_FORCE_N) -> Optional[np.ndarray]:
+    """Return the CoP (x, y) [m] in the sole frame, or None at or below `min_normal_force_n`.
+
+    The sensor origin lies on the sole (d = 0): p_x = -tau_y / f_z, p_y = tau_x / f_z.
     """
     fz = float(force_sole_n[2])
-    if not fz > min_normal_force_n:
-        return np.array([np.nan, np.nan])
+    if not fz > max(min_normal_force_n, 0.0) or not np.isfinite(fz):
+        return None
     return np.array([-torque_sole_nm[1] / fz, torque_sole_nm[0] / fz])
 
 
-def measured_zmp_world_m(state: RobotState, min_fz_n: float = 20.0) -> np.ndarray:
-    """Return the ZMP (x, y) in world from both sole wrenches, NaN when no sole is loaded."""
-    num, fz_sum = np.zeros(3), 0.0
-    for w in state.sole_wrenches.values():
-        fz = w.force_n[2]
-        if fz > min_fz_n:
-            cop = np.array([-w.torque_nm[1] / fz, w.torque_nm[0] / fz, 0.0])
-            rot = rotation_from_quat(w.sole_quat_world_xyzw)
-            num += fz * (w.sole_position_world_m + rot @ cop)
-            fz_sum += fz
-    return num[:2] / fz_sum if fz_sum > 0 else np.full(2, np.nan)
+@dataclass
+class ZmpEstimate:
+    """The ZMP of one instant (None where no sole is loaded)."""
+
+    in_contact: Dict[str, bool]
+    normal_force_n: Dict[str, float]
+    zmp_m: Optional[np.ndarray]          # (3,) in the frame of `sole_poses`
+    stance: Optional[str]                # the more loaded foot
+    zmp_stance_m: Optional[np.ndarray]   # (2,) in the stance sole frame
+
+
+def estimate_zmp(wrenches: Dict[str, Tuple[np.ndarray, np.ndarray]],
+                 sole_poses: Dict[str, Pose],
+                 min_normal_force_n: float = ZMP_MIN_NORMAL_FORCE_N) -> ZmpEstimate:
+    """Combine the feet's CoPs into the ZMP, in the frame the sole poses are given in."""
+    points, weights = {}, {}
+    fz = {s: float(w[0][2]) for s, w in wrenches.items()}
+    for side, (force, torque) in wrenches.items():
+        cop = foot_cop_m(force, torque, min_normal_force_n)
+        if cop is not None:
+            origin, rot = sole_poses[side]
+            points[side] = origin + rot @ np.array([cop[0], cop[1], 0.0])
+            weights[side] = fz[side]
+    contact = {s: s in points for s in wrenches}
+    if not points:
+        return ZmpEstimate(contact, fz, None, None, None)
+    total = sum(weights.values())
+    zmp = sum(weights[s] * points[s] for s in points) / total
+    stance = max(weights, key=weights.get)
+    origin, rot = sole_poses[stance]
+    return ZmpEstimate(contact, fz, zmp, stance, (rot.T @ (zmp - origin))[:2])
+
+
+def measured_zmp_world_m(state: RobotState,
+                         min_normal_force_n: float = ZMP_MIN_NORMAL_FORCE_N) -> np.ndarray:
+    """Return the ZMP (x, y) in world of a simulator state, NaN when no sole is loaded."""
+    wrenches = {s: (w.force_n, w.torque_nm) for s, w in state.sole_wrenches.items()}
+    poses = {s: (np.asarray(w.sole_position_world_m, float),
+                 rotation_from_quat(w.sole_quat_world_xyzw))
+             for s, w in state.sole_wrenches.items()}
+    est = estimate_zmp(wrenches, poses, min_normal_force_n)
+    return np.full(2, np.nan) if est.zmp_m is None else est.zmp_m[:2]

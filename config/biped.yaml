@@ -60,7 +60,7 @@
     diagnostics_period_s: 1.0
     gui: false
     # --- zmp_estimator ---
-    min_normal_force_n: 10.0     # a sole counts for the ZMP above this normal force
+    min_normal_force_n: 20.0     # a sole counts for the ZMP above this normal force [N]
     # --- torque_mux ---
     garic_wait_s: 0.05           # wall time P1 waits for its P2 while GARIC is alive
     garic_stale_s: 0.1           # sim time after which GARIC counts as absent

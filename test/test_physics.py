@@ -51,7 +51,7 @@ def test_quiet_standing_carries_the_weight_with_the_cop_under_the_com():
             if k >= 2000:              # the last second
                 s = sim.state()
                 fz.append(sum(w.force_n[2] for w in s.sole_wrenches.values()))
-                zmp.append(measured_zmp_world_m(s, min_fz_n=5.0))
+                zmp.append(measured_zmp_world_m(s, min_normal_force_n=5.0))
                 com.append(sim.com_world_m())
         assert not sim.state().fallen
         assert np.mean(fz) == pytest.approx(70.0 * GRAVITY_M_S2, rel=0.01)

@@ -1,6 +1,6 @@
 """Sole wrench aggregation and CoP: known contact forces give the analytic wrench."""
 
-from biped_sim.sole_wrench import contact_wrench_in_sole, cop_in_sole
+from biped_sim.sole_wrench import contact_wrench_in_sole, foot_cop_m
 from biped_sim.transforms import quat_from_rotation, rotation_from_quat, slope_rotation
 import numpy as np
 import pytest
@@ -12,14 +12,14 @@ def test_four_equal_corner_forces_put_the_cop_at_the_centre():
     force, torque = contact_wrench_in_sole(pts, f, np.zeros(3), np.eye(3))
     assert force == pytest.approx([0, 0, 400])
     assert torque == pytest.approx([0, 0, 0], abs=1e-12)
-    assert cop_in_sole(force, torque) == pytest.approx([0, 0], abs=1e-12)
+    assert foot_cop_m(force, torque) == pytest.approx([0, 0], abs=1e-12)
 
 
 def test_single_point_force_gives_its_position_as_cop():
     p = np.array([[0.05, -0.02, 0.0]])
     force, torque = contact_wrench_in_sole(p + [1.0, 2.0, 0.0], [[3.0, -1.0, 200.0]],
                                            np.array([1.0, 2.0, 0.0]), np.eye(3))
-    assert cop_in_sole(force, torque) == pytest.approx([0.05, -0.02])
+    assert foot_cop_m(force, torque) == pytest.approx([0.05, -0.02])
     # tau = p x f
     assert torque == pytest.approx(np.cross(p[0], [3.0, -1.0, 200.0]))
 
@@ -35,8 +35,8 @@ def test_no_contact_and_no_load_give_no_cop():
     force, torque = contact_wrench_in_sole(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(3),
                                            np.eye(3))
     assert np.all(force == 0) and np.all(torque == 0)
-    assert np.all(np.isnan(cop_in_sole(force, torque)))
-    assert np.all(np.isnan(cop_in_sole(np.array([0, 0, -5.0]), np.zeros(3))))
+    assert foot_cop_m(force, torque) is None
+    assert foot_cop_m(np.array([0, 0, -5.0]), np.zeros(3)) is None
 
 
 def test_quaternion_round_trip():

@@ -1,8 +1,8 @@
 """ZMP from sole wrenches (property-based) and the torque sum."""
 
 from biped_control.torque_mux import MuxInputError, StampPolicy, TorqueMux
-from biped_control.zmp import estimate_zmp, foot_cop_m
 from biped_sim.description import effort_limits_nm, JOINT_NAMES
+from biped_sim.sole_wrench import estimate_zmp, foot_cop_m
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -24,7 +24,7 @@ def test_zmp_lies_between_the_two_cops(fl, fr, tl, tr):
     wrenches = {'left': (np.array([0, 0, fl]), np.array([tl[0], tl[1], 0.0])),
                 'right': (np.array([0, 0, fr]), np.array([tr[0], tr[1], 0.0]))}
     poses = flat_poses()
-    est = estimate_zmp(wrenches, poses)
+    est = estimate_zmp(wrenches, poses, 10.0)
     cops = {s: poses[s][0][:2] + foot_cop_m(*wrenches[s], 10.0) for s in wrenches}
     # On the segment between the CoPs: the convex hull of two points.
     a, b = cops['right'], cops['left']
