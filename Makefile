@@ -2,7 +2,8 @@
 #   make experiment  the main job: the paper's study, headless, report in report/
 #   make quick       the same as a two-minute smoke run (report in report_quick/)
 #   make demo        the four-node ROS graph walks 10 steps on P1, flat and on the slope
-#   make test        the test suite
+#   make test        the test suite (what CI runs)
+#   make test-fast   the tests not marked slow or integration (about 2 min)
 #   make bench   the benchmarks (figures go to bench/RESULTS.md by hand)
 PYTHON ?= python3
 VENV ?= .venv
@@ -11,7 +12,7 @@ PY := $(VENV)/bin/python
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export ROS_DOMAIN_ID ?= 42
 
-.PHONY: experiment quick demo stand test bench venv
+.PHONY: experiment quick demo stand test test-fast bench venv
 venv: $(VENV)/.installed
 
 $(VENV)/.installed: requirements.txt setup.py
@@ -36,6 +37,9 @@ stand: venv
 
 test: venv
 	$(PY) -m pytest -q test
+
+test-fast: venv
+	$(PY) -m pytest -q test -m "not slow and not integration"
 
 bench: venv
 	$(PY) bench/bench_sim.py

@@ -1,6 +1,7 @@
 """Soak: the graph as separate processes, repeated trials for minutes; memory and deadlines.
 
     .venv/bin/python bench/soak.py [--minutes 10] [--stepping realtime] [--trial-s 4] [--garic]
+        [--executor events] [--realtime-hold-s S]
 
 Starts the nodes as separate processes (the four of the base graph, and `garic_compensator`
 with --garic), and resets the simulator every `--trial-s` seconds of sim time (a new trial:
@@ -48,17 +49,22 @@ def main() -> None:
     ap.add_argument('--stepping', choices=('lockstep', 'realtime'), default='realtime')
     ap.add_argument('--trial-s', type=float, default=4.0)
     ap.add_argument('--garic', action='store_true')
+    ap.add_argument('--executor', choices=('single_threaded', 'events'), default='events')
+    ap.add_argument('--realtime-hold-s', type=float, default=None,
+                    help="the simulator's realtime_hold_s (default: its own)")
     args = ap.parse_args()
     keep_dds_local()
     nodes = BASE + (('garic_compensator',) if args.garic else ())
     exe = os.path.dirname(sys.executable)
-    procs = {n: subprocess.Popen(
-        [os.path.join(exe, n), '--ros-args', '-p', 'diagnostics_period_s:=1.0', '-p',
-         f'stepping:={args.stepping}'], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        for n in nodes}
+    extra = ([] if args.realtime_hold_s is None
+             else ['-p', f'realtime_hold_s:={args.realtime_hold_s}'])
+    args_of = ['--ros-args', '-p', 'diagnostics_period_s:=1.0', '-p',
+               f'stepping:={args.stepping}', '-p', f'executor:={args.executor}'] + extra
+    procs = {n: subprocess.Popen([os.path.join(exe, n)] + args_of, stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL) for n in nodes}
     memory: Dict[str, List[float]] = {n: [] for n in nodes}
     diag: Dict[str, str] = {}
-    trials, falls, fell_this_trial = 0, 0, False
+    trials, falls, fell_this_trial, reset_at_s = 0, 0, False, 0.0
     try:
         with GraphHarness() as h:
             helper = h.helper('soak_observer')
@@ -68,7 +74,9 @@ def main() -> None:
                 for status in msg.status:
                     if status.name == DIAGNOSTIC_NAME:
                         diag.update({kv.key: kv.value for kv in status.values})
-                        if diag.get('fallen') == 'true' and not fell_this_trial:
+                        # A report from before the last reset is the last trial's.
+                        if (diag.get('fallen') == 'true' and not fell_this_trial
+                                and float(diag['sim_time_s']) > reset_at_s):
                             fell_this_trial, falls = True, falls + 1
 
             helper.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, on_diagnostics, 10)
@@ -87,6 +95,8 @@ def main() -> None:
                     h.spin_until(future.done, 30)
                     trials += 1
                     fell_this_trial = False
+                    # 'reset to the initial state at t = X s'
+                    reset_at_s = float(future.result().message.split('t = ')[1].split()[0])
                     h.spin_for(1.5)                  # a diagnostics period of the new trial
                     trial_start = float(diag['sim_time_s'])
             alive = {n: p.poll() is None for n, p in procs.items()}
@@ -98,7 +108,8 @@ def main() -> None:
                 p.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 p.kill()
-    print(f'soak: {args.minutes:g} min, {args.stepping} stepping, {len(nodes)} processes, '
+    print(f'soak: {args.minutes:g} min, {args.stepping} stepping, executor {args.executor}, '
+          f'{len(nodes)} processes, '
           f'{trials} trials of {args.trial_s:g} s sim time, falls seen {falls}')
     print('| process | alive at the end | RSS warm [MiB] | RSS end [MiB] | growth [MiB] |')
     print('| --- | --- | --- | --- | --- |')

@@ -13,6 +13,7 @@ from biped_control import footsteps as fs
 from biped_control.gait import generate, NominalGait
 from biped_control.scenarios import gait_params
 from biped_sim.description import JOINT_NAMES
+from biped_sim.params import SCENARIOS
 import numpy as np
 
 
@@ -68,7 +69,7 @@ def plot(gait: NominalGait, path: str) -> None:
 def main(argv: Optional[List[str]] = None) -> int:
     """Entry point of ``biped_gait``."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--scenario', choices=('walk', 'paper_half_step'), default='walk')
+    ap.add_argument('--scenario', choices=SCENARIOS, default='walk')
     ap.add_argument('--steps', type=int, default=10, help='steps of the walk scenario')
     defaults = fs.GaitParams()
     ap.add_argument('--com-height', type=float, default=defaults.com_height_m, metavar='M')

@@ -16,7 +16,7 @@ Pure numpy, no ROS. Rule bases and rates come from YAML (config/garic_*.yaml).
 """
 
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, NamedTuple, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -102,6 +102,17 @@ def _spread(v: Sequence[float]) -> Tuple[float, float, float]:
             OPEN if right is None else float(right))
 
 
+class AsnTrace(NamedTuple):
+    """One forward pass of the ASN: rule strengths and what dF/dp needs, and the action F."""
+
+    w: np.ndarray            # rule strengths (softmin of the antecedents' memberships)
+    z: np.ndarray            # each rule's defuzzified consequent
+    dw_dmu: np.ndarray       # d w / d (antecedent memberships)
+    dmu: np.ndarray          # d (memberships) / d (label centre, left, right)
+    total: float             # sum of w
+    f: float                 # the recommended action
+
+
 class ASN:
     """The action selection network: a differentiable fuzzy controller (vectorised over rules).
 
@@ -127,22 +138,24 @@ class ASN:
             self.mask[r, :len(ante)] = True
         self.consequent = np.array([out for _, out in rules.rules], dtype=int)
         self.out_labels = np.asarray(rules.output_labels, float).copy()
-        self._cache = None
 
-    def forward(self, x: np.ndarray) -> float:
-        """Return the recommended action F for input x (and keep what the gradient needs)."""
+    def trace(self, x: np.ndarray) -> AsnTrace:
+        """Return the forward pass for input x: the action F and what its gradients need."""
         mu_all, dmu = triangular(np.asarray(x, float)[self.label_input], self.labels)
         w, dw_dmu = softmin(mu_all[self.ante], self.mask, self.k)
         c, sl, sr = self.out_labels[self.consequent].T
         z = c + 0.5 * (sr - sl) * (1.0 - w)
         total = w.sum()
         f = float(w @ z / total) if total > 1e-12 else 0.0
-        self._cache = (w, z, dw_dmu, dmu, total, f)
-        return f
+        return AsnTrace(w, z, dw_dmu, dmu, total, f)
 
-    def gradients(self) -> Tuple[List[np.ndarray], np.ndarray]:
-        """Return dF/d(input labels) per input and dF/d(output labels) at the last `forward`."""
-        w, z, dw_dmu, dmu, total, f = self._cache
+    def forward(self, x: np.ndarray) -> float:
+        """Return the recommended action F for input x."""
+        return self.trace(x).f
+
+    def gradients(self, trace: AsnTrace) -> Tuple[List[np.ndarray], np.ndarray]:
+        """Return dF/d(input labels) per input and dF/d(output labels) at a forward `trace`."""
+        w, z, dw_dmu, dmu, total, f = trace
         g_labels = np.zeros_like(self.labels)
         g_out = np.zeros_like(self.out_labels)
         if total > 1e-12:
@@ -155,13 +168,13 @@ class ASN:
         o = self._offsets
         return [g_labels[o[i]:o[i + 1]] for i in range(len(self.in_labels))], g_out
 
-    def learn(self, step: float, antecedent_factor: float = 1.0) -> None:
-        """Move every parameter by `step` x dF/dp (step = eta r_hat s sign(dv/dF)).
+    def learn(self, trace: AsnTrace, step: float, antecedent_factor: float = 1.0) -> None:
+        """Move every parameter by `step` x dF/dp at `trace` (step = eta r_hat s sign(dv/dF)).
 
         Antecedent labels move by `antecedent_factor` x that step: their gradients are in the
         units of the inputs and are much larger than the consequents' (in those of the action).
         """
-        g_in, g_out = self.gradients()
+        g_in, g_out = self.gradients(trace)
         self.labels += antecedent_factor * step * np.concatenate(g_in)
         np.maximum(self.labels[:, 1:], 1e-3, out=self.labels[:, 1:])     # spreads stay positive
         self.out_labels += step * g_out
@@ -202,6 +215,29 @@ class AEN:
         self.a += beta_h * r_hat * np.outer(y * (1 - y) * np.sign(self.c), xb)
         self.b += beta * r_hat * xb
         self.c += beta * r_hat * y
+
+
+class SAM:
+    """The stochastic action modifier: explores around the ASN's action, the less the better.
+
+    F' = F + sigma n, n ~ N(0, 1), with sigma = sigma_scale exp(-r_hat) (Berenji & Khedkar):
+    a poor last step (r_hat < 0) widens the search. s = (F' - F) / sigma is the perturbation
+    the actor's update is weighted by.
+    """
+
+    def __init__(self, sigma_scale: float, rng: np.random.Generator):
+        """Keep the scale and the random stream."""
+        self.sigma_scale = sigma_scale
+        self.rng = rng
+
+    def perturb(self, f: np.ndarray, r_hat: float, explore: bool
+                ) -> Tuple[np.ndarray, np.ndarray]:
+        """Return (F', s) for the actions `f`; without `explore`, F' = F and s = 0."""
+        sigma = self.sigma_scale * float(np.exp(-r_hat))
+        noise = self.rng.standard_normal(len(f)) if explore else np.zeros(len(f))
+        f_applied = f + sigma * noise
+        s = (f_applied - f) / sigma if sigma > 0 else np.zeros(len(f))
+        return f_applied, s
 
 
 ACTOR_GRADIENTS = ('garic', 'perturbation')
@@ -250,6 +286,7 @@ class Garic:
         self.asns = [ASN(rb, rates.softmin_k) for rb in ([rules] if self.scalar else rules)]
         self.aen = AEN(n_critic_inputs, rates.hidden, self.rng,
                        output_init_scale=rates.critic_output_init)
+        self.sam = SAM(rates.sigma_scale, self.rng)
         self.learning = learning
         self.explore = learning      # the SAM's perturbation; off, the ASN's action is applied
         self.start_trial()
@@ -269,7 +306,10 @@ class Garic:
         """Return the applied action(s) for the current state, after learning from the last step.
 
         `reinforcement` is R for the transition that led to this state; `failed` marks a state
-        that ends the trial (the returned action is then zero).
+        that ends the trial (the returned action is then zero). The order, per period: the
+        internal reinforcement r_hat of the last step (eq. 3); the AEN and each ASN learn from
+        it with the last step's inputs and forward traces; then the AEN values the new state,
+        each ASN recommends F, the SAM perturbs it, and the traces are kept for the next step.
         """
         r = self.rates
         prev = self.prev
@@ -281,26 +321,22 @@ class Garic:
             if self.learning:
                 self.aen.learn(self.r_hat, prev['x'], prev['y'], r.beta, r.beta_h)
                 for k, asn in enumerate(self.asns):
-                    asn._cache = prev['asn_cache'][k]
                     sign = (prev['dv_df_sign'][k] if r.actor_gradient == 'garic' else 1.0)
-                    asn.learn(r.eta * self.r_hat * prev['s'][k] * sign,
+                    asn.learn(prev['traces'][k], r.eta * self.r_hat * prev['s'][k] * sign,
                               r.eta_antecedent_factor)
         if failed:
             self.prev = None
             return 0.0 if self.scalar else np.zeros(len(self.asns))
         v, y = self.aen.value(x_critic)
         self.v = v
-        f = np.array([asn.forward(x) for asn, x in zip(self.asns, actors)])
-        caches = [asn._cache for asn in self.asns]
-        sigma = r.sigma_scale * float(np.exp(-self.r_hat))
-        noise = self.rng.standard_normal(len(f)) if self.explore else np.zeros(len(f))
-        f_applied = f + sigma * noise
-        s = (f_applied - f) / sigma if sigma > 0 else np.zeros(len(f))
+        traces = [asn.trace(x) for asn, x in zip(self.asns, actors)]
+        f = np.array([t.f for t in traces])
+        f_applied, s = self.sam.perturb(f, self.r_hat, self.explore)
         dv_df_sign = np.zeros(len(f))
         if prev is not None:
             df = f - prev['f']
             moved = np.abs(df) > 1e-12
             dv_df_sign[moved] = np.sign((v - prev['v']) / df[moved])
         self.prev = {'x': np.asarray(x_critic, float).copy(), 'y': y, 'v': v, 'f': f, 's': s,
-                     'dv_df_sign': dv_df_sign, 'asn_cache': caches}
+                     'dv_df_sign': dv_df_sign, 'traces': traces}
         return float(f_applied[0]) if self.scalar else f_applied

@@ -14,10 +14,10 @@ from typing import Optional
 
 from biped_control import footsteps as fs
 from biped_control.gait import load_or_generate, NominalGait
+from biped_sim.params import SCENARIOS
 from biped_sim.transforms import slope_rotation
 import numpy as np
 
-SCENARIOS = ('walk', 'paper_half_step')
 HALF_STEP_WALK_STEPS = 5
 HALF_STEP_INDEX = 2
 

@@ -35,8 +35,9 @@ class ParamSpec:
         if self.low is not None or self.high is not None:
             lo = '-inf' if self.low is None else f'{self.low:g}'
             hi = 'inf' if self.high is None else f'{self.high:g}'
-            return f'a {self.kind} in [{lo}, {hi}]'
-        return f'a {self.kind}'
+            article = 'an' if self.kind == 'int' else 'a'
+            return f'{article} {self.kind} in [{lo}, {hi}]'
+        return f'an {self.kind}' if self.kind == 'int' else f'a {self.kind}'
 
     def validate(self, value: Any) -> Any:
         """Return `value` converted to this spec's type, or raise ParameterError."""
@@ -83,10 +84,13 @@ def validate_all(specs: Iterable[ParamSpec], values: Dict[str, Any]) -> Dict[str
     return {s.name: s.validate(values.get(s.name, s.default)) for s in specs}
 
 
+#: The scenarios every node can run (`biped_control.scenarios` builds them).
+SCENARIOS = ('walk', 'paper_half_step')
+
 #: Keys every node reads (config/biped.yaml, `/**: ros__parameters:`).
 SHARED_PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('scenario', 'walk', 'str', 'Nominal gait scenario.',
-              choices=('walk', 'paper_half_step')),
+              choices=SCENARIOS),
     ParamSpec('steps', 10, 'int', 'Number of steps of the walk scenario.', 1, 100),
     ParamSpec('seed', 0, 'int', 'Seed of every random draw (initial deviations, exploration).',
               0, 2**31 - 1),

@@ -61,6 +61,7 @@ def test_a_written_bag_reads_back_with_an_independent_reader(tmp_path):
         BagWriter(bag)
 
 
+@pytest.mark.slow
 def test_the_bag_figures_are_the_in_memory_series(tmp_path):
     sc = scenarios.build('walk', steps=1, slope_sagittal_deg=3.0, slope_frontal_deg=2.0)
     with BagWriter(tmp_path / 'walk') as bag:
@@ -99,6 +100,7 @@ def test_the_recorder_node_records_the_graph_and_closes_the_bag(tmp_path):
     assert 'durability: 1' in meta                              # transient local recorded
 
 
+@pytest.mark.integration
 def test_sigterm_leaves_a_complete_bag(tmp_path):
     bag = tmp_path / 'term'
     exe = Path(sys.executable).parent / 'bag_recorder'
@@ -124,6 +126,7 @@ def test_sigterm_leaves_a_complete_bag(tmp_path):
     assert got == [0.5 * i for i in range(10)]
 
 
+@pytest.mark.integration
 def test_sigkill_loses_at_most_one_flush_period_and_the_bag_is_repaired(tmp_path):
     # SIGKILL runs nothing: no metadata.yaml, no MCAP summary. What the recorder flushed is
     # on disk, and biped_report --repair turns it into a closed bag.

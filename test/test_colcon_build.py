@@ -10,6 +10,8 @@ import sysconfig
 import pytest
 import yaml
 
+pytestmark = pytest.mark.integration
+
 REPO = Path(__file__).resolve().parents[1]
 PACKAGE = 'biped_garic'
 

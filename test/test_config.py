@@ -127,3 +127,14 @@ def test_a_runtime_parameter_set_is_refused_with_a_reason(harness):
     result = mux.set_parameters([Parameter('garic_wait_s', Parameter.Type.DOUBLE, -1.0)])[0]
     assert not result.successful and 'read-only' in result.reason
     assert mux.get_parameter('garic_wait_s').value == 0.05
+
+
+def test_the_nodes_page_is_what_the_nodes_declare():
+    # docs/nodes.md is generated from the nodes (topics, services) and their specs.
+    import importlib.util
+    path = CONFIG.parents[1] / 'docs' / 'make_nodes_md.py'
+    spec = importlib.util.spec_from_file_location('make_nodes_md', path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.PAGE.read_text(encoding='utf-8') == module.render(), \
+        'docs/nodes.md is out of date: run docs/make_nodes_md.py'

@@ -9,6 +9,8 @@ from biped_control.report_cli import main as report_main
 import numpy as np
 import pytest
 
+pytestmark = pytest.mark.slow
+
 KEYS = {'rms_zmp_x_m', 'rms_zmp_y_m', 'max_zmp_m', 'falls', 'trials', 'min_margin_m',
         'mean_min_margin_m'} | {f'walk_distance_{w}_m' for w in WALKS}
 LABELS = [label for label, _, _ in labels()]

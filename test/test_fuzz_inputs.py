@@ -20,6 +20,7 @@ from geometry_msgs.msg import PointStamped, WrenchStamped
 from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 from nav_msgs.msg import Odometry
+import pytest
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
@@ -183,6 +184,7 @@ def check(sent):
     assert not bad, bad
 
 
+@pytest.mark.slow
 def test_the_simulator_takes_any_command():
     with GraphHarness() as h:
         sim = h.add(SimNode)

@@ -135,6 +135,7 @@ def test_support_margin_of_known_points():
     assert fs.support_margin(np.zeros(2), fs.DSP, left, right) == pytest.approx(0.11)
 
 
+@pytest.mark.slow
 def test_position_servo_playback_walks_all_ten_steps(walk):
     # Issue 3's independent check of the nominal: Bullet's own position servo, no project
     # controller, soles with a rubber sole's compliance (playback.PLAYBACK_SOLE): all 10 steps

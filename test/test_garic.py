@@ -52,8 +52,7 @@ def test_asn_gradients_match_finite_differences():
     for _ in range(5):
         x = np.array([rng.uniform(-0.15, 0.15), rng.uniform(-0.6, 0.6),
                       rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5)])
-        asn.forward(x)
-        g_in, g_out = asn.gradients()
+        g_in, g_out = asn.gradients(asn.trace(x))
         eps = 1e-7
         for arr, grad in [(asn.out_labels, g_out)] + list(zip(asn.in_labels, g_in)):
             for idx in np.ndindex(arr.shape):
@@ -67,7 +66,6 @@ def test_asn_gradients_match_finite_differences():
                 arr[idx] = old
                 assert grad[idx] == pytest.approx((f_plus - f_minus) / (2 * eps),
                                                   rel=1e-4, abs=1e-6), idx
-        asn.forward(x)
 
 
 def test_aen_updates_move_the_value_with_the_reinforcement():
@@ -167,6 +165,7 @@ def test_the_cart_rules_recentre_a_cart_at_rest():
     assert res.trials_to_balance == 0
 
 
+@pytest.mark.slow
 def test_learning_rescues_the_weak_rule_base_for_100000_steps():
     # Issue 5's check: the weakened base (ZE shifted) fails every trial when frozen under the same
     # exploration, and learning balances the full 100,000 steps within 100 trials.
@@ -195,6 +194,7 @@ def test_rate_overrides_reach_the_learner_and_bad_ones_are_refused(capsys):
         cartpole.rule_base(old_names, 'weak')
 
 
+@pytest.mark.slow
 def test_learning_keeps_the_paper_rule_base_balancing():
     # Issue 5: <= 20 trials in >= 8 of 10 seeds. The test balances 20,000 steps for speed;
     # bench/RESULTS.md has the 100,000-step run of `biped_cartpole`.

@@ -20,6 +20,7 @@ from sensor_msgs.msg import Imu, JointState
 SLOPE = {'slope_sagittal_deg': 3.0, 'slope_frontal_deg': 2.0}
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize('compensation', ['posture', 'additive'])
 def test_five_node_graph_sums_p2_and_saves_the_learned_weights(tmp_path, compensation):
     weights = tmp_path / 'garic.npz'
@@ -114,6 +115,7 @@ def publish_state(kinds, pubs, stamp, fz, position):
         pubs[name].publish(m)
 
 
+@pytest.mark.integration
 def test_a_killed_node_leaves_the_learning_of_its_last_save_period(tmp_path):
     # SIGKILL runs no shutdown hook: the timed save is what remains, a loadable weights file.
     import os

@@ -33,6 +33,7 @@ def zmp_rms_m(log):
     return np.sqrt(np.mean(err**2, axis=0)), len(pairs)
 
 
+@pytest.mark.slow
 def test_the_graph_walks_ten_steps_on_p1_alone(harness):
     sim = harness.add(SimNode)
     log = TopicLog(harness.helper(), {topics.ZMP: PointStamped,
@@ -150,6 +151,7 @@ def test_zmp_estimator_publishes_nothing_without_contact(harness):
                for m in log.messages[topics.ZMP])
 
 
+@pytest.mark.integration
 @pytest.mark.parametrize('executor', ['single_threaded', 'events'])
 def test_the_graph_walks_as_separate_processes(executor):
     env = dict(os.environ)
@@ -223,6 +225,7 @@ def test_after_a_reset_the_tracking_restarts_the_nominal(harness):
     assert not sim.physics.fallen
 
 
+@pytest.mark.slow
 def test_a_restarted_tracking_controller_waits_for_the_next_episode(harness):
     # Restarted mid-walk, the nominal has moved on without the robot: the new controller
     # sends nothing, the simulator's hold fallback keeps the robot up, and the next episode

@@ -7,7 +7,7 @@ from ament_pep257.main import main as pep257_main
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-CODE = [str(REPO / d) for d in ('biped_sim', 'biped_control', 'bench', 'setup.py')]
+CODE = [str(REPO / d) for d in ('biped_sim', 'biped_control', 'bench', 'docs', 'setup.py')]
 
 
 @pytest.mark.linter

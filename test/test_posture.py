@@ -160,6 +160,7 @@ def closed_loop_rms(compensation, slope=(4.0, 3.0), steps=4):
     return np.sqrt(np.mean(err ** 2, axis=0))
 
 
+@pytest.mark.slow
 def test_on_a_slope_the_experiment_does_not_use_posture_halves_the_zmp_error_additive_not():
     tracking = closed_loop_rms(None)
     post = closed_loop_rms('posture')
@@ -168,6 +169,7 @@ def test_on_a_slope_the_experiment_does_not_use_posture_halves_the_zmp_error_add
     assert not np.all(additive <= 0.5 * tracking), (additive, tracking)
 
 
+@pytest.mark.slow
 def test_on_5_deg_frontal_ground_posture_with_the_feasible_share_walks_where_others_fall():
     slope = (0.0, 5.0)
     assert closed_loop('posture', slope).fell_at_s is None

@@ -88,6 +88,7 @@ def test_topics_types_frames_and_sim_time_stamps(harness, period_s):
         assert stamp_ns(log.messages[name][-1].header.stamp) in stamps
 
 
+@pytest.mark.slow
 def test_quiet_standing_through_the_node(harness):
     sim = harness.add(SimNode, {'initial_state': 'standing'})
     log = TopicLog(harness.helper(), {topics.FOOT_WRENCH['left']: WrenchStamped,
@@ -245,6 +246,7 @@ def test_realtime_mode_holds_the_command_and_falls_back_when_it_goes_stale(harne
     harness.executor.add_node(pd)
 
 
+@pytest.mark.slow
 def test_a_standing_robot_whose_controller_dies_still_stands_after_5_s(harness):
     # Realtime: the fallback runs every period once the held command is older than 0.05 s.
     sim = harness.add(SimNode, {'stepping': 'realtime', 'initial_state': 'standing'})
@@ -337,6 +339,7 @@ def test_a_misspelled_override_is_reported():
         assert len(warnings) == 1 and "did you mean 'stepping'" in warnings[0]
 
 
+@pytest.mark.integration
 def test_the_executable_exits_with_a_message_on_a_bad_parameter():
     env = dict(os.environ)
     proc = subprocess.run(

@@ -17,6 +17,7 @@ def half_step():
                            slope_frontal_deg=SLOPE[1])
 
 
+@pytest.mark.slow
 def test_the_fuzzy_compensator_lowers_the_frontal_zmp_error_on_the_slope(half_step):
     rules = study.load_rules()
     tracking = study.run('tracking', half_step, SLOPE, 0, None)
@@ -39,6 +40,7 @@ def test_cases_are_checked():
         study.make_compensator('garic', study.load_rules(), 0)
 
 
+@pytest.mark.slow
 def test_biped_train_writes_weights_and_a_curve_and_resumes(tmp_path, capsys):
     weights, out = tmp_path / 'w.npz', tmp_path / 'train'
     args = ['--weights', str(weights), '--out', str(out), '--deviation-max-deg', '2']

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 
+@pytest.mark.slow
 def test_p1_alone_walks_ten_steps_on_flat_ground():
     sc = build('walk', steps=10)
     log = run_trial(sc)
@@ -115,6 +116,7 @@ def test_zmp_feasible_feedback_survives_a_stance_knee_error_that_eq2_alone_does_
     assert feasible.fell_at_s is None
 
 
+@pytest.mark.slow
 def test_half_steps_with_two_degree_deviations_do_not_fall():
     for seed in range(3):
         sc = build('paper_half_step', seed=seed, deviation_max_deg=2.0, slope_sagittal_deg=3.0,
@@ -129,6 +131,7 @@ def test_double_support_gains_apply_only_with_both_soles_loaded():
     assert TrackingGains().for_support('double') == (400.0, 40.0)    # None: the same gains
 
 
+@pytest.mark.slow
 def test_lower_double_support_gains_tolerate_commands_two_periods_late():
     # The walk with every torque applied two control periods (4 ms) late: with the
     # single-support gains in double support and the scaled feedback it falls at the first
