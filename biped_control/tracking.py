@@ -42,6 +42,7 @@ from biped_control import footsteps as fs
 from biped_control.gait import NominalGait
 from biped_control.zmp import cop_inside, feasible_correction, feasible_fraction
 from biped_sim import description as desc
+from biped_sim.transforms import quat_from_rotation
 import numpy as np
 import pinocchio as pin
 
@@ -159,7 +160,9 @@ class TrackingController:
         pin.framesForwardKinematics(model, data, q)
         rot_trunk_in_base = data.oMf[self.trunk_frame].rotation
         rot_trunk = pin.Quaternion(np.asarray(trunk_quat_world_xyzw, float)).toRotationMatrix()
-        q[3:7] = pin.Quaternion(rot_trunk @ rot_trunk_in_base.T).coeffs()
+        # Not pin.Quaternion(matrix): that constructor leaks ~60 B per call in the Pinocchio
+        # wheels here (bench/soak.py saw the tracking node grow 18 MiB in 10 min).
+        q[3:7] = quat_from_rotation(rot_trunk @ rot_trunk_in_base.T)
         jac = pin.computeFrameJacobian(model, data, q, self.rm.sole_frame[stance], dyn.LOCAL)
         v = np.concatenate([-np.linalg.solve(jac[:, :6], jac[:, 6:] @ qd_joints), qd_joints])
         return q, v
