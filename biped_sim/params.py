@@ -32,6 +32,8 @@ class ParamSpec:
             return 'one of ' + ', '.join(repr(c) for c in self.choices)
         if self.length is not None:
             return f'a list of {" or ".join(str(n) for n in self.length)} finite numbers'
+        if self.kind == 'str_list':
+            return "a list of strings, e.g. ['/zmp']"
         if self.low is not None or self.high is not None:
             lo = '-inf' if self.low is None else f'{self.low:g}'
             hi = 'inf' if self.high is None else f'{self.high:g}'

@@ -7,6 +7,7 @@ from typing import Any, Dict, FrozenSet, Iterable, List
 from biped_sim.description import config_path
 from biped_sim.params import ParameterError, ParamSpec
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -34,7 +35,17 @@ def declare_validated(node: Node, specs: Iterable[ParamSpec]) -> Dict[str, Any]:
             kind = (Parameter.Type.DOUBLE_ARRAY if spec.kind == 'float_list'
                     else Parameter.Type.STRING_ARRAY)
             descriptor.dynamic_typing = False
-            param = node.declare_parameter(spec.name, kind, descriptor)
+            try:
+                param = node.declare_parameter(spec.name, kind, descriptor)
+            except InvalidParameterTypeException:
+                # e.g. -p initial_base_twist:=[0,0,0,0,0,0] (integers) or -p topics:=/zmp (a
+                # string): validate the given value as the spec would, then declare it typed.
+                raw = node._parameter_overrides[spec.name].value
+                raw = list(raw) if isinstance(raw, (list, tuple)) or hasattr(raw, 'tolist') \
+                    else raw
+                node._parameter_overrides[spec.name] = Parameter(spec.name,
+                                                                 value=spec.validate(raw))
+                param = node.declare_parameter(spec.name, kind, descriptor)
         else:
             param = node.declare_parameter(spec.name, default, descriptor)
         value = param.value

@@ -326,6 +326,19 @@ def test_a_bad_command_line_override_of_the_file_stops_the_node(extra, name):
             h.add(node)
 
 
+def test_list_parameters_take_integers_and_refuse_a_bare_string(tmp_path):
+    from biped_sim.bag_recorder_node import BagRecorderNode
+    from biped_sim.harness import GraphHarness
+    args = ['--ros-args', '-p', 'initial_base_twist:=[0,0,0,0,0,1]', '-p', 'topics:=/zmp',
+            '-p', f'output:={tmp_path / "bag"}']
+    with GraphHarness(args=args) as h:
+        sim = h.add(SimNode, {'initial_state': 'custom'})
+        assert sim.p['initial_base_twist'] == [0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
+        assert list(sim.get_parameter('initial_base_twist').value) == sim.p['initial_base_twist']
+        with pytest.raises(ParameterError, match="'topics' = '/zmp'.*a list of strings"):
+            h.add(BagRecorderNode)
+
+
 def test_a_misspelled_override_is_reported():
     from biped_sim.harness import GraphHarness
     from biped_sim.ros_params import unknown_override_warnings
