@@ -202,40 +202,40 @@ def test_the_simulator_takes_any_command():
         assert sent.total['/joint_states'] > 0
 
 
-def test_the_zmp_estimator_takes_any_state():
+def fuzz_synced_node(node_cls, inputs, topic, episode=False, each=None):
+    """Fuzz a node whose `_on(key, msg)` acts once every input of a stamp is in.
+
+    `topic` must have been published at least once: the fuzz reached the computation.
+    """
     with GraphHarness() as h:
-        node = h.add(ZmpEstimatorNode)
+        node = h.add(node_cls)
+        if episode:
+            node._on_episode(Time())
         sent = capture(node)
 
         @SETTINGS
         @given(st.data())
         def run(data):
-            t = t_ns_of(data.draw)
-            for key, msg in one_dirty(data, t, {'joints': joint_states, 'odom': odometry,
-                                                'left': wrench, 'right': wrench}):
+            if each is not None:
+                each(node)
+            for key, msg in one_dirty(data, t_ns_of(data.draw), inputs):
                 node._on(key, msg)
             check(sent)
         run()
-        assert sent.total.get('/zmp', 0) > 0, sent.total     # the fuzz reached the estimate
+        assert sent.total.get(topic, 0) > 0, sent.total
+
+
+def test_the_zmp_estimator_takes_any_state():
+    fuzz_synced_node(ZmpEstimatorNode, {'joints': joint_states, 'odom': odometry,
+                                        'left': wrench, 'right': wrench}, '/zmp')
 
 
 def test_the_tracking_controller_takes_any_state():
-    with GraphHarness() as h:
-        node = h.add(TrackingNode)
-        node._on_episode(Time())
-        sent = capture(node)
-
-        @SETTINGS
-        @given(st.data())
-        def run(data):
-            node.last_stamp_ns, node.idle_episode_ns = None, None    # each example joins afresh
-            t = t_ns_of(data.draw)
-            for key, msg in one_dirty(data, t, {'joints': joint_states, 'imu': imu,
-                                                'left': wrench, 'right': wrench}):
-                node._on(key, msg)
-            check(sent)
-        run()
-        assert sent.total.get('/tracking/torque', 0) > 0, sent.total
+    def join_afresh(node):
+        node.last_stamp_ns, node.idle_episode_ns = None, None
+    fuzz_synced_node(TrackingNode, {'joints': joint_states, 'imu': imu, 'left': wrench,
+                                    'right': wrench}, '/tracking/torque', episode=True,
+                     each=join_afresh)
 
 
 def test_the_mux_takes_any_p1_p2_and_clock():
@@ -259,20 +259,7 @@ def test_the_mux_takes_any_p1_p2_and_clock():
 
 
 def test_the_garic_compensator_takes_any_state():
-    with GraphHarness() as h:
-        node = h.add(GaricNode)
-        node._on_episode(Time())
-        sent = capture(node)
-
-        @SETTINGS
-        @given(st.data())
-        def run(data):
-            t = t_ns_of(data.draw)
-            for key, msg in one_dirty(data, t, {
-                    'joints': joint_states, 'reference': joint_states, 'p1': joint_states,
-                    'imu': imu, 'zmp': point, 'nominal': point, 'left': wrench,
-                    'right': wrench}):
-                node._on(key, msg)
-            check(sent)
-        run()
-        assert sent.total.get('/garic/torque', 0) > 0, sent.total
+    fuzz_synced_node(GaricNode, {
+        'joints': joint_states, 'reference': joint_states, 'p1': joint_states, 'imu': imu,
+        'zmp': point, 'nominal': point, 'left': wrench, 'right': wrench}, '/garic/torque',
+        episode=True)
