@@ -184,82 +184,78 @@ def check(sent):
     assert not bad, bad
 
 
-@pytest.mark.slow
-def test_the_simulator_takes_any_command():
-    with GraphHarness() as h:
-        sim = h.add(SimNode)
-        sent = capture(sim)
-
-        @SETTINGS
-        @given(st.data())
-        def run(data):
-            cmd = data.draw(joint_states(sim.t_ns + data.draw(st.sampled_from(
-                [0, 0, 0, PERIOD_NS, -PERIOD_NS, 10**12]))))
-            sim._on_command(cmd)
-            check(sent)
-        run()
-        assert sim.t_ns > 0                    # some commands were valid and stepped it
-        assert sent.total['/joint_states'] > 0
-
-
-def fuzz_synced_node(node_cls, inputs, topic, episode=False, each=None):
-    """Fuzz a node whose `_on(key, msg)` acts once every input of a stamp is in.
+def fuzz_node(node_cls, feed, topic, setup=None):
+    """Build `node_cls`, call `feed(node, data)` per hypothesis example and check its output.
 
     `topic` must have been published at least once: the fuzz reached the computation.
     """
     with GraphHarness() as h:
         node = h.add(node_cls)
-        if episode:
-            node._on_episode(Time())
+        if setup is not None:
+            setup(node)
         sent = capture(node)
 
         @SETTINGS
         @given(st.data())
         def run(data):
-            if each is not None:
-                each(node)
-            for key, msg in one_dirty(data, t_ns_of(data.draw), inputs):
-                node._on(key, msg)
+            feed(node, data)
             check(sent)
         run()
         assert sent.total.get(topic, 0) > 0, sent.total
+        return node
+
+
+def synced(inputs, before=None):
+    """Return a feed for a node whose `_on(key, msg)` acts once a stamp's inputs are all in."""
+    def feed(node, data):
+        if before is not None:
+            before(node)
+        for key, msg in one_dirty(data, t_ns_of(data.draw), inputs):
+            node._on(key, msg)
+    return feed
+
+
+def start_episode(node):
+    """Give the node its episode's start (stamp 0)."""
+    node._on_episode(Time())
+
+
+@pytest.mark.slow
+def test_the_simulator_takes_any_command():
+    def feed(sim, data):
+        offset = data.draw(st.sampled_from([0, 0, 0, PERIOD_NS, -PERIOD_NS, 10**12]))
+        sim._on_command(data.draw(joint_states(sim.t_ns + offset)))
+    sim = fuzz_node(SimNode, feed, '/joint_states')
+    assert sim.t_ns > 0                    # some commands were valid and stepped it
 
 
 def test_the_zmp_estimator_takes_any_state():
-    fuzz_synced_node(ZmpEstimatorNode, {'joints': joint_states, 'odom': odometry,
-                                        'left': wrench, 'right': wrench}, '/zmp')
+    fuzz_node(ZmpEstimatorNode, synced({'joints': joint_states, 'odom': odometry,
+                                        'left': wrench, 'right': wrench}), '/zmp')
 
 
 def test_the_tracking_controller_takes_any_state():
     def join_afresh(node):
         node.last_stamp_ns, node.idle_episode_ns = None, None
-    fuzz_synced_node(TrackingNode, {'joints': joint_states, 'imu': imu, 'left': wrench,
-                                    'right': wrench}, '/tracking/torque', episode=True,
-                     each=join_afresh)
+    fuzz_node(TrackingNode, synced({'joints': joint_states, 'imu': imu, 'left': wrench,
+                                    'right': wrench}, join_afresh), '/tracking/torque',
+              start_episode)
 
 
 def test_the_mux_takes_any_p1_p2_and_clock():
-    with GraphHarness() as h:
-        node = h.add(TorqueMuxNode)
-        sent = capture(node)
-
-        @SETTINGS
-        @given(st.data())
-        def run(data):
-            t = t_ns_of(data.draw)
-            clock = Clock()
-            clock.clock.sec, clock.clock.nanosec = divmod(t, 1_000_000_000)
-            node._on_clock(clock)
-            node._on_p2(data.draw(joint_states(t)))
-            node._on_p1(data.draw(joint_states(t)))
-            node._flush_late()
-            check(sent)
-        run()
-        assert sent.total.get('/joint_torque_cmd', 0) > 0, sent.total
+    def feed(node, data):
+        t = t_ns_of(data.draw)
+        clock = Clock()
+        clock.clock.sec, clock.clock.nanosec = divmod(t, 1_000_000_000)
+        node._on_clock(clock)
+        node._on_p2(data.draw(joint_states(t)))
+        node._on_p1(data.draw(joint_states(t)))
+        node._flush_late()
+    fuzz_node(TorqueMuxNode, feed, '/joint_torque_cmd')
 
 
 def test_the_garic_compensator_takes_any_state():
-    fuzz_synced_node(GaricNode, {
+    fuzz_node(GaricNode, synced({
         'joints': joint_states, 'reference': joint_states, 'p1': joint_states, 'imu': imu,
-        'zmp': point, 'nominal': point, 'left': wrench, 'right': wrench}, '/garic/torque',
-        episode=True)
+        'zmp': point, 'nominal': point, 'left': wrench, 'right': wrench}), '/garic/torque',
+        start_episode)
