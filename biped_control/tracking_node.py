@@ -3,7 +3,7 @@
 ``ros2 run biped_garic tracking_controller`` (parameters: config/biped.yaml, the shared keys;
 the tracking law's keys are shared with garic_compensator, `tracking_params.py`). Started (or
 restarted) while an episode is under way, it publishes nothing until the next episode starts:
-the nominal has moved on without the robot, and the simulator's safe fallback holds it.
+the nominal has moved on without the robot; the simulator waits (lockstep) or holds it.
 """
 
 import sys
@@ -74,7 +74,7 @@ class TrackingNode(Node):
             f'joined the episode started at {episode_ns * 1e-9:.3f} s at t = '
             f'{stamp_ns * 1e-9:.3f} s: the nominal is {(stamp_ns - episode_ns) * 1e-9:.3f} s '
             'along and the robot is not on it, so no torque until the next episode '
-            "(/biped_sim/reset); the simulator's safe fallback holds the robot meanwhile")
+            '(/biped_sim/reset); the simulator waits (lockstep) or holds the robot meanwhile')
 
     def _on(self, key: str, msg) -> None:
         stamp = rm.stamp_ns(msg.header.stamp)

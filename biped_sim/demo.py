@@ -57,11 +57,11 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f'  fallen: {state.fallen}')
         h.executor.remove_node(pd)
         t_stop = sim.t_ns
-        h.spin_until(lambda: sim.t_ns >= t_stop + 0.2e9, timeout_s=600)
+        h.spin_for(0.3)
         c = sim.gate.counters
-        print('controller removed; after 0.2 s of sim time on the safe fallback (joint brakes):')
-        print(f"  missed deadlines {c['missed_deadlines']}, fallback steps {c['fallback_steps']}, "
-              f'pelvis height {sim.physics.state().base_position_world_m[2]:.3f} m, '
+        print('controller removed; 0.3 s of wall time later (lockstep waits for its command):')
+        print(f"  sim time {sim.t_ns * 1e-9:.3f} s (was {t_stop * 1e-9:.3f} s), missed "
+              f"deadlines {c['missed_deadlines']}, fallback steps {c['fallback_steps']}, "
               f'fallen: {sim.physics.fallen}')
         h.executor.add_node(pd)
     return 0

@@ -79,6 +79,7 @@ class SimNode(Node):
 
         self.t_ns = 0
         self.state_deferred = False
+        self.waiting = False           # lockstep: the command is overdue
         self.any_command = False
         self.reported_fall = False
         self.held_tau: Optional[np.ndarray] = None
@@ -159,6 +160,7 @@ class SimNode(Node):
             self.publish_diagnostics()
             return
         self.any_command = True
+        self.waiting = False
         if self.lockstep:
             self._advance(tau)
         else:
@@ -174,11 +176,16 @@ class SimNode(Node):
         if not self.any_command and self.p['hold_until_first_command']:
             self._publish_state()
             return
+        # Lockstep never steps without the command: sim time waits (a stalled or dead
+        # controller freezes the world rather than changing its trajectory), and the state
+        # goes out again for a controller that missed it or (re)started meanwhile.
         self.gate.counters['missed_deadlines'] += 1
+        self.waiting = True
         self.get_logger().warning(
-            f'no valid command for t = {self.t_ns * 1e-9:.3f} s within {self.timeout_s:g} s: '
-            f'{self._fallback_words()}', throttle_duration_sec=1.0)
-        self._advance(None)
+            f'no valid command for t = {self.t_ns * 1e-9:.3f} s within {self.timeout_s:g} s of '
+            'wall time: waiting (sim time stands still), state sent again',
+            throttle_duration_sec=5.0)
+        self._publish_state()
 
     def _realtime_tick(self) -> None:
         if not self.any_command and self.p['hold_until_first_command']:
@@ -240,6 +247,8 @@ class SimNode(Node):
             warnings.append('fallen')
         if c['fallback_steps']:
             warnings.append(f"{c['fallback_steps']} fallback steps")
+        if self.waiting:
+            warnings.append('waiting for a command (lockstep)')
         warnings += [f'{c[k]} commands rejected: {k}' for k in REJECT_REASONS if c[k]]
         extra = {'fallen': str(self.physics.fallen).lower(),
                  'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'stepping': self.p['stepping']}

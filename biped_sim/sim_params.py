@@ -19,8 +19,9 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
               'lockstep: wait for the command answering each state; realtime: wall-clock pacing '
               'with zero-order hold of the latest command.', choices=('lockstep', 'realtime')),
     ParamSpec('command_timeout_s', 0.5, 'float',
-              'lockstep: wall time to wait for a command before a period of the safe fallback '
-              '[s].', 1e-3, 60.0),
+              'lockstep: wall time after which an overdue command is reported and the state '
+              'sent again; sim time waits for the command however long it takes [s].',
+              1e-3, 60.0),
     ParamSpec('realtime_hold_s', 0.05, 'float',
               'realtime: sim time the latest command is applied for (zero-order hold) before '
               'the safe fallback takes over; older commands are refused [s].', 1e-3, 10.0),
@@ -28,9 +29,9 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
               'Republish the initial state, without stepping, until a first command arrives '
               '(so a sim started before its controllers does not fall); both steppings.'),
     ParamSpec('fallback', 'hold', 'str',
-              'Safe fallback when no valid command is due: hold (a stiff joint servo to the '
-              'pose measured when the fallback began, gravity included) or damp (each joint '
-              'braked towards zero velocity).', choices=('hold', 'damp')),
+              'realtime: the safe fallback when no valid command is due: hold (a stiff joint '
+              'servo to the pose measured when the fallback began, gravity included) or damp '
+              '(each joint braked towards zero velocity).', choices=('hold', 'damp')),
     ParamSpec('fallback_effort_fraction', 0.3, 'float',
               "Safe fallback: at most this fraction of each joint's effort limit.", 0.0, 1.0),
     ParamSpec('solver_iterations', 50, 'int',

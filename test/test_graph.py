@@ -228,8 +228,8 @@ def test_after_a_reset_the_tracking_restarts_the_nominal(harness):
 @pytest.mark.slow
 def test_a_restarted_tracking_controller_waits_for_the_next_episode(harness):
     # Restarted mid-walk, the nominal has moved on without the robot: the new controller
-    # sends nothing, the simulator's hold fallback keeps the robot up, and the next episode
-    # is tracked from its start.
+    # sends nothing, the lockstep simulator waits (sim time stands still, the state goes out
+    # again), and the next episode is tracked from its start.
     sim = harness.add(SimNode, {'command_timeout_s': 0.02})
     tracking = harness.add(TrackingNode)
     harness.add(TorqueMuxNode)
@@ -241,9 +241,10 @@ def test_a_restarted_tracking_controller_waits_for_the_next_episode(harness):
     harness.spin_for(0.2)
     log = TopicLog(harness.helper(), {topics.TRACKING_TORQUE: JointState}, depth=5000)
     again = harness.add(TrackingNode)
-    assert harness.spin_until(lambda: sim.t_ns >= died_at + 0.1e9, 60)
-    assert again.idle_episode_ns == 0 and not log.messages[topics.TRACKING_TORQUE]
-    assert sim.gate.counters['fallback_steps'] >= 50 and not sim.physics.fallen
+    assert harness.spin_until(lambda: again.idle_episode_ns == 0, 30)
+    harness.spin_for(0.3)
+    assert not log.messages[topics.TRACKING_TORQUE]
+    assert sim.t_ns == died_at and sim.waiting and not sim.physics.fallen
     from std_srvs.srv import Trigger
     client = harness.helper('reset_client').create_client(Trigger, '/biped_sim/reset')
     assert client.wait_for_service(timeout_sec=5)

@@ -185,20 +185,25 @@ def test_efforts_are_clipped_to_the_urdf_limits(harness):
     assert sim.gate.counters['clipped_commands'] == 3 and sim.gate.counters['implausible'] == 0
 
 
-def test_a_missing_command_brakes_the_joints_within_one_timeout(harness):
-    sim = harness.add(SimNode, {'command_timeout_s': 0.2})
+def test_in_lockstep_a_missing_command_stops_sim_time_and_the_state_goes_out_again(harness):
+    # Lockstep never depends on the wall clock: a stalled or dead controller freezes the world.
+    sim = harness.add(SimNode, {'command_timeout_s': 0.1})
     pd = harness.add(PDHoldNode)
     log = TopicLog(harness.helper(), {topics.JOINT_STATES: JointState}, depth=1000)
     assert harness.spin_until(lambda: sim.t_ns >= 0.1 * SECOND_NS, 30)
     harness.executor.remove_node(pd)          # the controller dies
+    harness.spin_for(0.05)
     stopped_at = sim.t_ns
-    harness.spin_for(0.35)                    # more than one timeout of wall time
-    assert sim.gate.counters['missed_deadlines'] >= 1
-    assert sim.gate.counters['fallback_steps'] >= 1
-    after = [m for m in log.messages[topics.JOINT_STATES] if stamp_ns(m.header.stamp) > stopped_at]
-    bound = sim.p['fallback_effort_fraction'] * sim.physics.effort_limit_nm
-    assert after and all(np.all(np.abs(m.effort) <= bound + 1e-6) for m in after)
-    harness.executor.add_node(pd)
+    q = sim.physics.state().q_rad
+    harness.spin_for(0.5)                     # several timeouts of wall time
+    assert sim.t_ns == stopped_at and sim.gate.counters['fallback_steps'] == 0
+    assert sim.gate.counters['missed_deadlines'] >= 3 and sim.waiting
+    assert np.array_equal(sim.physics.state().q_rad, q)
+    again = [m for m in log.messages[topics.JOINT_STATES]
+             if stamp_ns(m.header.stamp) == stopped_at]
+    assert len(again) >= 3                    # the waiting state, sent again each timeout
+    harness.executor.add_node(pd)             # a controller again: the walk goes on
+    assert harness.spin_until(lambda: sim.t_ns > stopped_at, 10) and not sim.waiting
 
 
 @pytest.mark.parametrize('stepping', ['lockstep', 'realtime'])
