@@ -60,7 +60,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         h.spin_for(0.3)
         c = sim.gate.counters
         print('controller removed; 0.3 s of wall time later (lockstep waits for its command):')
-        print(f"  sim time {sim.t_ns * 1e-9:.3f} s (was {t_stop * 1e-9:.3f} s), missed "
+        print(f'  sim time {sim.t_ns * 1e-9:.3f} s (was {t_stop * 1e-9:.3f} s), missed '
               f"deadlines {c['missed_deadlines']}, fallback steps {c['fallback_steps']}, "
               f'fallen: {sim.physics.fallen}')
         h.executor.add_node(pd)
