@@ -31,10 +31,19 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 
+def private_domain_id() -> str:
+    """Return a domain for this process: 10-99, inside the range ROS 2 documents as safe.
+
+    Fast DDS puts domain d on UDP ports 7400 + 250 d + offsets: above 101 they land in Linux's
+    ephemeral range (32768 and up), where another graph's sockets may sit.
+    """
+    return str(10 + os.getpid() % 90)
+
+
 def keep_dds_local() -> None:
     """Keep ROS 2 discovery on localhost in a private domain, unless the caller chose."""
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
+    os.environ.setdefault('ROS_DOMAIN_ID', private_domain_id())
 
 
 class GraphHarness:

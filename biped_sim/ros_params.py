@@ -6,8 +6,8 @@ from typing import Any, Dict, FrozenSet, Iterable, List
 
 from biped_sim.description import config_path
 from biped_sim.params import ParameterError, ParamSpec
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.exceptions import InvalidParameterTypeException
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -29,6 +29,7 @@ def declare_validated(node: Node, specs: Iterable[ParamSpec]) -> Dict[str, Any]:
         descriptor = ParameterDescriptor(
             name=spec.name, description=spec.description + ' (read-only: set at start)',
             additional_constraints=f'{spec.allowed()}', dynamic_typing=True, read_only=True)
+        _add_range(descriptor, spec)
         default = spec.default
         if isinstance(default, list) and not default:
             # An empty list carries no element type; declare the array type explicitly.
@@ -47,7 +48,12 @@ def declare_validated(node: Node, specs: Iterable[ParamSpec]) -> Dict[str, Any]:
                                                                  value=spec.validate(raw))
                 param = node.declare_parameter(spec.name, kind, descriptor)
         else:
-            param = node.declare_parameter(spec.name, default, descriptor)
+            try:
+                param = node.declare_parameter(spec.name, default, descriptor)
+            except InvalidParameterValueException as err:
+                # Outside the descriptor's range: the spec names the parameter and its range.
+                spec.validate(node._parameter_overrides[spec.name].value)
+                raise ParameterError(f"parameter '{spec.name}': {err}") from None
         value = param.value
         if value is None:
             value = []
@@ -58,6 +64,18 @@ def declare_validated(node: Node, specs: Iterable[ParamSpec]) -> Dict[str, Any]:
                                              set(getattr(node, '_parameter_overrides', {}))):
         node.get_logger().warning(warning)
     return values
+
+
+def _add_range(descriptor: ParameterDescriptor, spec: ParamSpec) -> None:
+    """Give the descriptor the spec's range, for `ros2 param describe` (both bounds only)."""
+    if spec.low is None or spec.high is None:
+        return
+    if spec.kind == 'float':
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=float(spec.low), to_value=float(spec.high), step=0.0)]
+    elif spec.kind == 'int':
+        descriptor.integer_range = [IntegerRange(
+            from_value=int(spec.low), to_value=int(spec.high), step=1)]
 
 
 @lru_cache(maxsize=1)

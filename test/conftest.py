@@ -3,12 +3,12 @@
 import os
 import tempfile
 
-from biped_sim.harness import GraphHarness
+from biped_sim.harness import GraphHarness, private_domain_id
 import pytest
 
 # Set at collection, before any test or fixture can start rclpy (importing it starts nothing).
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
+os.environ.setdefault('ROS_DOMAIN_ID', private_domain_id())
 # Nominal gaits are generated once per test session into a private cache.
 os.environ.setdefault('BIPED_GARIC_CACHE', tempfile.mkdtemp(prefix='biped_garic_test_'))
 

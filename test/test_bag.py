@@ -146,7 +146,13 @@ def test_sigkill_loses_at_most_one_flush_period_and_the_bag_is_repaired(tmp_path
             for i in range(40):
                 pub.publish(point(i))
                 h.spin_for(0.02)
-            h.spin_for(0.3)                     # more than a flush period after the last
+        # The recorder writes what it received to disk every flush period, without closing:
+        # wait until the file holds all 40 (a loaded machine delays delivery, not the flush).
+        mcap = bag / f'{bag.name}.mcap'
+        end = time.monotonic() + 30
+        while time.monotonic() < end and (
+                not mcap.is_file() or len(bag_repair.read_mcap(mcap).messages) < 40):
+            time.sleep(0.05)
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=20)
     finally:

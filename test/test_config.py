@@ -119,6 +119,18 @@ def test_shared_gait_defaults_are_the_gait_generator_defaults():
         assert shared[name] == getattr(defaults, name), name
 
 
+def test_ranges_are_in_the_descriptors(harness):
+    # `ros2 param describe` shows them as ranges, not only as text.
+    from biped_sim.sim_node import SimNode
+    sim = harness.add(SimNode)
+    tilt = sim.describe_parameter('fall_tilt_deg')
+    assert (tilt.floating_point_range[0].from_value, tilt.floating_point_range[0].to_value) == \
+        (0.0, 180.0)
+    solver = sim.describe_parameter('solver_iterations')
+    assert (solver.integer_range[0].from_value, solver.integer_range[0].to_value) == (1, 5000)
+    assert not sim.describe_parameter('stepping').floating_point_range
+
+
 def test_a_runtime_parameter_set_is_refused_with_a_reason(harness):
     # The nodes read their parameters once: a runtime set must not be answered successful.
     from biped_control.mux_node import TorqueMuxNode
