@@ -52,7 +52,8 @@ def declare_validated(node: Node, specs: Iterable[ParamSpec]) -> Dict[str, Any]:
                 param = node.declare_parameter(spec.name, default, descriptor)
             except InvalidParameterValueException as err:
                 # Outside the descriptor's range: the spec names the parameter and its range.
-                spec.validate(node._parameter_overrides[spec.name].value)
+                given = node._parameter_overrides.get(spec.name)
+                spec.validate(default if given is None else given.value)
                 raise ParameterError(f"parameter '{spec.name}': {err}") from None
         value = param.value
         if value is None:
