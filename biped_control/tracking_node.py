@@ -65,8 +65,7 @@ class TrackingNode(Node):
                                f't = {self.scenario.t_start_s:.3f} s')
 
     def _on_episode(self, msg: Time) -> None:
-        start = rm.stamp_ns(msg)
-        self.episode_start_ns = start
+        self.episode_start_ns = rm.stamp_ns(msg)
 
     def _join_late(self, episode_ns: int, stamp_ns: int) -> None:
         self.idle_episode_ns = episode_ns

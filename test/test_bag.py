@@ -100,22 +100,37 @@ def test_the_recorder_node_records_the_graph_and_closes_the_bag(tmp_path):
     assert 'durability: 1' in meta                              # transient local recorded
 
 
-@pytest.mark.integration
-def test_sigterm_leaves_a_complete_bag(tmp_path):
-    bag = tmp_path / 'term'
+def record_points_in_a_process(bag, n, *args):
+    """Start `bag_recorder` as a process on /zmp (`args`: more -p overrides), publish n points.
+
+    Returns the running process (the caller stops it).
+    """
     exe = Path(sys.executable).parent / 'bag_recorder'
-    proc = subprocess.Popen([str(exe), '--ros-args', '-p', f'output:={bag}', '-p',
-                             f'topics:=[{topics.ZMP}]'], env=dict(os.environ),
+    ros_args = ['--ros-args', '-p', f'output:={bag}', '-p', f'topics:=[{topics.ZMP}]']
+    for arg in args:
+        ros_args += ['-p', arg]
+    proc = subprocess.Popen([str(exe)] + ros_args, env=dict(os.environ),
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
         with GraphHarness() as h:
             pub = h.helper().create_publisher(PointStamped, topics.ZMP, 10)
             assert h.spin_until(lambda: pub.get_subscription_count() > 0, 20)
             time.sleep(0.5)
-            for i in range(10):
+            for i in range(n):
                 pub.publish(point(i))
                 h.spin_for(0.02)
             h.spin_for(0.5)
+    except BaseException:
+        proc.kill()
+        raise
+    return proc
+
+
+@pytest.mark.integration
+def test_sigterm_leaves_a_complete_bag(tmp_path):
+    bag = tmp_path / 'term'
+    proc = record_points_in_a_process(bag, 10)
+    try:
         proc.send_signal(signal.SIGTERM)
         proc.wait(timeout=20)
     finally:
@@ -127,25 +142,14 @@ def test_sigterm_leaves_a_complete_bag(tmp_path):
 
 
 @pytest.mark.integration
-def test_sigkill_loses_at_most_one_flush_period_and_the_bag_is_repaired(tmp_path):
+def test_what_the_recorder_flushed_survives_sigkill_and_the_bag_is_repaired(tmp_path):
     # SIGKILL runs nothing: no metadata.yaml, no MCAP summary. What the recorder flushed is
     # on disk, and biped_report --repair turns it into a closed bag.
     from biped_control import report_cli
     from biped_sim import bag_repair
     bag = tmp_path / 'killed'
-    exe = Path(sys.executable).parent / 'bag_recorder'
-    proc = subprocess.Popen([str(exe), '--ros-args', '-p', f'output:={bag}', '-p',
-                             f'topics:=[{topics.ZMP}]', '-p', 'flush_period_s:=0.05'],
-                            env=dict(os.environ), stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True)
+    proc = record_points_in_a_process(bag, 40, 'flush_period_s:=0.05')
     try:
-        with GraphHarness() as h:
-            pub = h.helper().create_publisher(PointStamped, topics.ZMP, 10)
-            assert h.spin_until(lambda: pub.get_subscription_count() > 0, 20)
-            time.sleep(0.5)
-            for i in range(40):
-                pub.publish(point(i))
-                h.spin_for(0.02)
         # The recorder writes what it received to disk every flush period, without closing:
         # wait until the file holds all 40 (a loaded machine delays delivery, not the flush).
         mcap = bag / f'{bag.name}.mcap'
