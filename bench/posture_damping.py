@@ -40,7 +40,7 @@ def lateral_error_m(law):
     sc = scenarios.build('walk')
     c = compensator(law)
     rec = Recorder(None if c is None else CompensatorHook.for_trial(c, sc.gait), None)
-    trials.run_trial(sc, slope=(0.0, 0.0), extra_torque=rec)
+    trials.run_trial(sc, slope=(0.0, 0.0), compensator=rec)
     t = np.array(rec.t_s)
     mask = (t >= sc.window_s[0]) & (t <= sc.window_s[1])
     err = np.array(rec.zmp_m).reshape(-1, 2) - np.array(rec.zmp_nominal_m).reshape(-1, 2)

@@ -32,6 +32,7 @@ from biped_control.posture import (hold_torque_nm, PostureCompensation, PostureO
 from biped_control.tracking import TrackingController
 from biped_sim.description import (COMPENSATION_JOINTS, compensation_joints, JOINT_NAMES,
                                    standing_pose)
+from biped_sim.sole_wrench import CONTACT_THRESHOLD_N
 import numpy as np
 
 AXES = ('x', 'y')
@@ -53,7 +54,7 @@ class CompensatorParams:
     joint_rate_scale_rad_s: float = 2.0
     control_period_s: float = 0.002
     rate_filter_s: float = 0.02            # time constant of the first-order filter on dM/dt
-    contact_threshold_n: float = 30.0      # a sole counts as loaded (the stance) above this
+    contact_threshold_n: float = CONTACT_THRESHOLD_N   # a sole counts as loaded above this
     compensation: str = 'posture'          # posture | additive
     posture: PostureParams = PostureParams()
 

@@ -7,9 +7,11 @@ Per state it waits for /joint_states, /tracking/reference, /zmp, /zmp/nominal an
 wrenches of the same stamp, and in posture mode (the default) also /imu and /tracking/torque
 (P1): the holding torque is the tracking law's for the offset reference less that P1, computed
 with a copy of the tracking core (the tracking law's parameters are shared keys). The stance
-foot is the loaded sole (the more loaded in double support); with no loaded sole, or a
-malformed input, nothing is published for that state (the mux then sends P1 alone) and the
-reason is counted on /diagnostics.
+foot is the loaded sole (the more loaded in double support). GARIC answers every state it
+sees: with no loaded sole (known from the sole wrenches alone: such a state has no /zmp),
+before the first episode, or on a malformed input or a model error it publishes an empty
+/garic/torque (no joints: P2 = 0 for that state) and counts the reason on /diagnostics, so that
+a lockstep mux never waits in vain.
 Published, stamped with the state: /garic/torque (JointState effort: the 6 compensation
 joints in additive mode, all 18 in posture mode), /garic/reinforcement (Vector3Stamped:
 x = R, y = r_hat, z = v), /garic/moment (Vector3Stamped: x, y = applied moment command [N m])
@@ -40,6 +42,7 @@ import numpy as np
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Header
 import yaml
 
 _DEFAULT = comp.CompensatorParams()
@@ -125,6 +128,8 @@ class GaricNode(Node):
         self.core = comp.from_config(yaml.safe_load(path.read_text(encoding='utf-8')), params,
                                      p['seed'], p['learning'], p['output_scale'], controller)
         self.episode_start_ns = None
+        self.before_episode = None    # (stamp, messages) of a state older than any episode start
+        self.answered = None          # (stamp, [(publisher, message)]) of the last state answered
         if p['weights_in']:
             try:
                 garic_weights.load(self.core.garic, Path(p['weights_in']))
@@ -166,6 +171,10 @@ class GaricNode(Node):
         every = self.p['save_every_trials']
         if every and self.counters['trials'] % every == 0:
             self.save()
+        early, self.before_episode = self.before_episode, None
+        if early is not None and early[0] >= self.episode_start_ns:
+            # The episode's first state came before its start message: answer it now.
+            self._compensate(*early)
 
     def save(self) -> None:
         """Write the weights to `weights_out` (if set)."""
@@ -173,17 +182,47 @@ class GaricNode(Node):
             garic_weights.save(self.core.garic, Path(self.p['weights_out']))
             self.get_logger().info(f"saved GARIC weights to {self.p['weights_out']}")
 
+    def _answer(self, stamp_ns: int, messages) -> None:
+        """Publish this state's answer, (publisher, message) pairs, and remember it."""
+        for pub, out in messages:
+            pub.publish(out)
+        self.answered = (stamp_ns, messages)
+
+    def _answer_none(self, stamp: Time, reason: str) -> None:
+        """Publish an empty P2 for this state (nothing to add) and count why."""
+        self.counters[reason] += 1
+        self._answer(rm.stamp_ns(stamp),
+                     [(self.pub_torque, JointState(header=Header(stamp=stamp)))])
+
     def _on(self, key: str, msg) -> None:
         stamp_ns = rm.stamp_ns(msg.header.stamp)
         full = self.sync.add(stamp_ns, key, msg)
         if full is None:
+            part = self.sync.partial(stamp_ns)
+            if 'left' in part and 'right' in part and comp.stance_from_normal_forces(
+                    {s: part[s].wrench.force.z for s in ('left', 'right')},
+                    self.core.params.contact_threshold_n) is None:
+                # No loaded sole: the ZMP estimator publishes nothing for this state.
+                self.sync.discard(stamp_ns)
+                self._answer_none(msg.header.stamp, 'no_stance')
+            return
+        if self.answered is not None and self.answered[0] == stamp_ns:
+            # The same state again (lockstep sends an unanswered state again): the same answer,
+            # and no second learning step.
+            for pub, out in self.answered[1]:
+                pub.publish(out)
             return
         if self.episode_start_ns is None:
-            # The nominal's time (posture mode's holding torque) needs the episode's start.
+            # The nominal's time (posture mode's holding torque) needs the episode's start: the
+            # state waits for it (counted, in case it never comes).
             self.counters['no_episode'] += 1
-            self.get_logger().warning(f'no {topics.EPISODE_START} yet: no P2 for this state',
+            self.before_episode = (stamp_ns, full)
+            self.get_logger().warning(f'no {topics.EPISODE_START} yet: the state waits for it',
                                       throttle_duration_sec=1.0)
             return
+        self._compensate(stamp_ns, full)
+
+    def _compensate(self, stamp_ns: int, full: dict) -> None:
         js, ref = full['joints'], full['reference']
         arrays = [np.asarray(a, float) for a in (js.position, js.velocity, ref.position,
                                                  ref.velocity)]
@@ -202,13 +241,13 @@ class GaricNode(Node):
                 or any(a.shape != (len(JOINT_NAMES),) for a in arrays)
                 or not all(np.all(np.isfinite(a)) for a in arrays + [zmp, quat])
                 or not np.linalg.norm(quat) > 0.5 or not np.all(np.isfinite(list(fz.values())))):
-            self.counters['malformed'] += 1
             self.get_logger().error('malformed joint states, reference, P1, IMU, ZMP or sole '
                                     'force: no P2 for this state', throttle_duration_sec=1.0)
+            self._answer_none(js.header.stamp, 'malformed')
             return
         stance = comp.stance_from_normal_forces(fz, self.core.params.contact_threshold_n)
         if stance is None:
-            self.counters['no_stance'] += 1
+            self._answer_none(js.header.stamp, 'no_stance')
             return
         q, qd, q0, qd0 = arrays[:4]
         threshold = self.p['contact_threshold_n']
@@ -218,23 +257,24 @@ class GaricNode(Node):
                 t_s, q, qd, q0, qd0, quat, {s: f > threshold for s, f in fz.items()}, p1))
         except (np.linalg.LinAlgError, ValueError) as err:
             # The models cannot be evaluated for this state (e.g. a degenerate pose).
-            self.counters['model_error'] += 1
             self.get_logger().error(f'no P2 for this state: {err}', throttle_duration_sec=1.0)
+            self._answer_none(js.header.stamp, 'model_error')
             return
         outputs = [out.tau_nm.values(), [out.reinforcement, out.internal_reinforcement,
                                          out.value], out.moment_nm, out.delta_m_nm]
         if not all(np.all(np.isfinite(list(v))) for v in outputs):
-            self.counters['model_error'] += 1
             self.get_logger().error('the compensator gave a non-finite value: no P2 for this '
                                     'state', throttle_duration_sec=1.0)
+            self._answer_none(js.header.stamp, 'model_error')
             return
         self.counters['failures'] += int(out.failure)
         stamp = js.header.stamp
-        self.pub_torque.publish(rm.torque_msg(stamp, out.tau_nm))
-        self.pub_learning.publish(rm.vector_msg(
-            stamp, (out.reinforcement, out.internal_reinforcement, out.value)))
-        self.pub_moment.publish(rm.vector_msg(stamp, (*out.moment_nm, 0.0)))
-        self.pub_delta.publish(rm.vector_msg(stamp, (*out.delta_m_nm, 0.0)))
+        self._answer(stamp_ns, [
+            (self.pub_torque, rm.torque_msg(stamp, out.tau_nm)),
+            (self.pub_learning, rm.vector_msg(
+                stamp, (out.reinforcement, out.internal_reinforcement, out.value))),
+            (self.pub_moment, rm.vector_msg(stamp, (*out.moment_nm, 0.0))),
+            (self.pub_delta, rm.vector_msg(stamp, (*out.delta_m_nm, 0.0)))])
         self.counters['published'] += 1
 
     def _publish_diagnostics(self) -> None:

@@ -1,20 +1,19 @@
 """GARIC inside the in-process trial loop (`trials.run_trial`): the same core as the node.
 
-`CompensatorHook` is the `extra_torque` of a trial: per control period it does what the
+`CompensatorHook` is the `compensator` of a trial: per control period it does what the
 garic_compensator node does with its topics (stance from the loaded sole, ZMP error against the
 nominal, tracking errors of the compensation joints) and keeps every learning signal, so that a
 study can plot the internal reinforcement over the walk.
 """
 
 from dataclasses import dataclass, field
-from typing import List, Optional
+from typing import Dict, List, Optional
 
 from biped_control.compensator import (CompensatorOutput, stance_from_normal_forces,
                                        TrackingInputs, ZmpCompensator)
 from biped_control.gait import NominalGait
 from biped_control.tracking import TrackingController
-from biped_sim.description import JOINT_NAMES
-from biped_sim.sole_wrench import measured_zmp_world_m
+from biped_sim.sole_wrench import ZmpEstimate
 import numpy as np
 
 #: Columns of `CompensatorHook.log`, one row per control period with a P2.
@@ -43,29 +42,31 @@ class CompensatorHook:
         compensator.start_trial()
         return cls(compensator)
 
-    def __call__(self, t_s: float, state, out) -> np.ndarray:
-        """Return P2 (18,) [N m] for this state (zeros when no sole is loaded or no ZMP)."""
-        tau = np.zeros(len(JOINT_NAMES))
+    def __call__(self, t_s: float, state, out, zmp: ZmpEstimate) -> Dict[str, float]:
+        """Return P2 by joint name for this state (empty when no sole is loaded or no ZMP).
+
+        Args:
+            t_s: time on the nominal's clock [s].
+            state: the simulator's state (what /joint_states, /imu and the wrenches carry).
+            out: the tracking core's output for this state (P1 and the reference).
+            zmp: the ZMP estimator's step for this state (what /zmp carries).
+        """
         fz = {side: float(w.force_n[2]) for side, w in state.sole_wrenches.items()}
-        stance = stance_from_normal_forces(fz, self.compensator.params.contact_threshold_n)
-        zmp = measured_zmp_world_m(state)
-        if stance is None or not np.all(np.isfinite(zmp)):
-            self.skipped += 1
-            return tau
-        ref = out.reference
-        # The loaded soles as the tracking loop counts them (the shared contact threshold).
         threshold = self.compensator.params.contact_threshold_n
-        contact = {side: f > threshold for side, f in fz.items()}
-        res = self.compensator.step(zmp - ref.zmp_nominal_m, sum(fz.values()), stance,
+        stance = stance_from_normal_forces(fz, threshold)
+        if stance is None or zmp.zmp_m is None:
+            self.skipped += 1
+            return {}
+        ref = out.reference
+        res = self.compensator.step(zmp.zmp_m[:2] - ref.zmp_nominal_m, sum(fz.values()), stance,
                                     TrackingInputs(t_s, state.q_rad, state.qd_rad_s, ref.q,
                                                    ref.qd, state.trunk_quat_world_xyzw,
-                                                   contact, out.tau_nm))
+                                                   {side: f > threshold for side, f in fz.items()},
+                                                   out.tau_nm))
         self.last = res
-        for name, value in res.tau_nm.items():
-            tau[JOINT_NAMES.index(name)] = value
         self.rows.append((t_s, res.reinforcement, res.internal_reinforcement, res.value,
                           *res.moment_nm, *res.delta_m_nm, float(res.failure)))
-        return tau
+        return dict(res.tau_nm)
 
     @property
     def log(self) -> np.ndarray:

@@ -1,9 +1,13 @@
 """The torque mux node: /joint_torque_cmd = /tracking/torque (P1) + /garic/torque (P2).
 
 ``ros2 run biped_garic torque_mux``. P1 and P2 answering the same state are summed by joint name.
-While a GARIC node is alive (a P2 within `garic_stale_s` of sim time), P1 waits up to
-`garic_wait_s` of wall time for its P2; without one, P1 goes out alone (logged once), and after
-one wait in vain the mux waits again only once a P2 has arrived. A missing P1 sends nothing:
+In lockstep (the shared `stepping` key) every P1 waits for the P2 of its state while
+/garic/torque has a publisher, however long that takes (GARIC answers every state, with an
+empty P2 where it has none), so that the same seed gives the same commands run after run; when
+the last publisher goes, a waiting P1 goes out alone. In realtime, while a GARIC node is alive
+(a P2 within `garic_stale_s` of sim time), P1 waits up to `garic_wait_s` of wall time for its
+P2; without one, P1 goes out alone (logged once), and after one wait in vain the mux waits again
+only once a P2 has arrived. A missing P1 sends nothing:
 the simulator's safe fallback takes over. Malformed or non-finite inputs, a P2 beyond
 `p2_limit_fraction` of a joint's effort limit, and stamps more than `stamp_horizon_s` away from
 the newest /clock are refused with a logged error; /biped_sim/episode_start and a clock that
@@ -29,11 +33,16 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
+#: Lockstep: a P1 waiting longer than this for its P2 is reported (and goes on waiting) [s].
+LOCKSTEP_WAIT_REPORT_S = 2.0
+
 MUX_PARAMS = SHARED_PARAMS + (
     ParamSpec('garic_wait_s', 0.05, 'float',
-              'Wall time P1 waits for the P2 of its state while GARIC is alive [s].', 0.0, 5.0),
+              'realtime: wall time P1 waits for the P2 of its state while GARIC is alive [s].',
+              0.0, 5.0),
     ParamSpec('garic_stale_s', 0.1, 'float',
-              'GARIC counts as absent when its last P2 is older than this, in sim time [s].',
+              'realtime: GARIC counts as absent when its last P2 is older than this, in sim '
+              'time [s].',
               0.0, 60.0),
     ParamSpec('stamp_horizon_s', 1.0, 'float',
               'P1 and P2 are accepted only with stamps this close to the newest /clock [s].',
@@ -53,7 +62,8 @@ class TorqueMuxNode(Node):
         self.mux = TorqueMux()
         self.mux.p2_limits_nm = self.mux.limits_nm * self.p['p2_limit_fraction']
         self.policy = StampPolicy(rm.seconds_to_ns(self.p['stamp_horizon_s']),
-                                  rm.seconds_to_ns(self.p['garic_stale_s']))
+                                  rm.seconds_to_ns(self.p['garic_stale_s']),
+                                  lockstep=self.p['stepping'] == 'lockstep')
         self.pending = None          # (stamp, msg, wall time) of a P1 waiting for its P2
         self.said_p1_only = False
         self.pub = make_publisher(self, JointState, topics.JOINT_TORQUE_CMD, 10)
@@ -92,7 +102,8 @@ class TorqueMuxNode(Node):
         stamp = rm.stamp_ns(msg.header.stamp)
         if not self._believable('p1', stamp):
             return
-        if not self.policy.should_wait(stamp, self.mux):
+        if not self.policy.should_wait(stamp, self.mux,
+                                       self.count_publishers(topics.GARIC_TORQUE)):
             self._send(stamp, msg)
         else:
             if self.pending is not None:
@@ -113,8 +124,22 @@ class TorqueMuxNode(Node):
             self._send(*self.pending[:2])
 
     def _flush_late(self) -> None:
-        waited = time.monotonic() - self.pending[2] if self.pending is not None else 0.0
-        if self.pending is not None and waited > self.p['garic_wait_s']:
+        if self.pending is None:
+            return
+        waited = time.monotonic() - self.pending[2]
+        if self.policy.lockstep:
+            if self.count_publishers(topics.GARIC_TORQUE) == 0:
+                self.mux.counters['p2_absent'] += 1
+                self.get_logger().warning('/garic/torque has no publisher any more: sending P1 '
+                                          'alone')
+                self._send(*self.pending[:2])
+            elif waited > LOCKSTEP_WAIT_REPORT_S:
+                # Only said, never acted on: in lockstep the command must not depend on time.
+                self.get_logger().warning(
+                    f'lockstep: waiting {waited:.1f} s for the /garic/torque of the state '
+                    f'stamped {self.pending[0] * 1e-9:.3f} s', throttle_duration_sec=5.0)
+            return
+        if waited > self.p['garic_wait_s']:
             self.mux.counters['p2_late'] += 1
             self.policy.suspect = True
             self._send(*self.pending[:2])
@@ -136,7 +161,8 @@ class TorqueMuxNode(Node):
     def _publish_diagnostics(self) -> None:
         c = self.mux.counters
         warnings = [f'{k} {c[k]}' for k in ('rejected_p1', 'rejected_p2', 'p2_late', 'p1_future',
-                                            'p1_stale', 'p2_future', 'p2_stale', 'clock_back')
+                                            'p1_stale', 'p2_future', 'p2_stale', 'clock_back',
+                                            'p2_absent')
                     if c[k]]
         now_ns = self.get_clock().now().nanoseconds
         self.pub_diag.publish(rm.diagnostics_msg(now_ns, 'torque_mux', c, {}, warnings))

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 from typing import Optional
 
 from biped_control.gait import NominalGait
+from biped_control.measured_zmp import zmp_xy_or_nan, ZmpEstimator
 from biped_sim.physics import BipedPhysics, InitialState, SimConfig
-from biped_sim.sole_wrench import measured_zmp_world_m
 import numpy as np
 
 PLAYBACK_SERVO_GAIN = 0.05          # Bullet's positionGain, per physics step
@@ -72,12 +72,12 @@ def play_back(gait: NominalGait, position_gain: float = PLAYBACK_SERVO_GAIN,
     sim = BipedPhysics(config)
     try:
         sim.reset(InitialState(q_rad=gait.q[0], qd_rad_s=gait.qd[0], anchor='mid'), t_s=0.0)
-        zmp, fell = [], None
+        zmp, fell, estimator = [], None, ZmpEstimator()
         start = sim.state().base_position_world_m.copy()
         for k in range(t.size):
             sim.servo(q_ref[k], qd_ref[k], position_gain, velocity_gain)
             state = sim.state()
-            zmp.append(measured_zmp_world_m(state))
+            zmp.append(zmp_xy_or_nan(estimator.estimate_state(state)))
             if state.fallen:
                 fell = float(t[k])
                 break

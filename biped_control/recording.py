@@ -1,23 +1,24 @@
 """Record an in-process trial as the graph's topics: in memory, and optionally to a bag.
 
-`Recorder` is a trial's `extra_torque` hook (see `trials.run_trial`). Per control period it
-adds P2 from an optional `CompensatorHook`, keeps the series the study measures, and writes the
-messages the ROS graph would publish for that state, stamped with its time: /joint_states,
-/tracking/reference, /zmp (when a sole is loaded), /zmp/nominal, /ground_truth/odom (every
-`ODOM_EVERY` periods: its covariances make it the largest message) and, with a compensator,
-/garic/torque and /garic/reinforcement. Figures drawn from the bag and from the memory are the
+`Recorder` is a trial's `compensator` (see `trials.run_trial`). Per control period it passes
+the state on to an optional `CompensatorHook` (P2), keeps the series the study measures, and
+writes the messages the ROS graph would publish for that state, stamped with its time:
+/joint_states, /tracking/reference, /zmp (when a sole is loaded), /zmp/nominal,
+/ground_truth/odom (every `ODOM_EVERY` periods: its covariances make it the largest message)
+and, with a compensator, /garic/torque and /garic/reinforcement. Figures drawn from the bag and from the memory are the
 same series (`biped_control.report` reads both).
 """
 
 from typing import Dict, List, Optional
 
 from biped_control.garic_trials import CompensatorHook
+from biped_control.measured_zmp import zmp_xy_or_nan
 from biped_control.support_polygon import zmp_margin_m
 from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.bag import BagWriter
-from biped_sim.description import JOINT_NAMES, sole_size_m
-from biped_sim.sole_wrench import measured_zmp_world_m, ZMP_MIN_NORMAL_FORCE_N
+from biped_sim.description import sole_size_m
+from biped_sim.sole_wrench import ZmpEstimate
 from biped_sim.transforms import rotation_from_quat
 import numpy as np
 from rclpy.serialization import serialize_message
@@ -57,13 +58,13 @@ class Recorder:
         if self.bag is not None:
             self.bag.write(name, t_ns, serialize_message(msg))
 
-    def __call__(self, t_s: float, state, out) -> np.ndarray:
-        """Record this state and return P2 (zeros without a compensator)."""
+    def __call__(self, t_s: float, state, out, zmp_estimate: ZmpEstimate) -> Dict[str, float]:
+        """Record this state and return P2 by joint name (empty without a compensator)."""
         t_ns = rm.seconds_to_ns(t_s)
         ref = out.reference
         n_before = len(self.hook.rows) if self.hook else 0
-        tau = self.hook(t_s, state, out) if self.hook else np.zeros(len(JOINT_NAMES))
-        zmp = measured_zmp_world_m(state)
+        tau = self.hook(t_s, state, out, zmp_estimate) if self.hook else {}
+        zmp = zmp_xy_or_nan(zmp_estimate)
         self.t_s.append(t_s)
         self.zmp_m.append(zmp)
         self.zmp_nominal_m.append(np.asarray(ref.zmp_nominal_m, float))
@@ -71,7 +72,7 @@ class Recorder:
         self.base_m.append(np.asarray(state.base_position_world_m, float))
         self.margin_m.append(zmp_margin_m(zmp, [
             (w.sole_position_world_m, rotation_from_quat(w.sole_quat_world_xyzw))
-            for w in state.sole_wrenches.values() if w.force_n[2] > ZMP_MIN_NORMAL_FORCE_N],
+            for side, w in state.sole_wrenches.items() if zmp_estimate.in_contact[side]],
             sole_size_m()))
         if self.bag is None:
             return tau

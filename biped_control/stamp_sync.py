@@ -25,3 +25,11 @@ class StampSync:
         for old in sorted(self._pending)[:-self.keep]:
             del self._pending[old]
         return None
+
+    def partial(self, stamp_ns: int) -> Dict[str, Any]:
+        """Return what has arrived so far for an incomplete `stamp_ns` (empty if nothing)."""
+        return self._pending.get(stamp_ns, {})
+
+    def discard(self, stamp_ns: int) -> None:
+        """Forget an incomplete `stamp_ns` (its state was answered without the rest)."""
+        self._pending.pop(stamp_ns, None)

@@ -98,7 +98,7 @@ def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
     """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it."""
     hook = None if compensator is None else CompensatorHook.for_trial(compensator, sc.gait)
     rec = Recorder(hook, bag)
-    log = run_trial(sc, slope=tuple(slope), extra_torque=rec)
+    log = run_trial(sc, slope=tuple(slope), compensator=rec)
     return measure(case, seed, sc, rec, log.fell_at_s)
 
 

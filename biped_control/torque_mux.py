@@ -8,8 +8,12 @@ sum is clipped to the URDF effort limits; every decision is counted.
 `StampPolicy` decides, from the simulator's own stamps (/clock), which stamps are believable:
 P1 and P2 are accepted only within `horizon_ns` of the newest state (a P2 stamped in the future
 must not make GARIC look alive forever); a clock that goes back (a restarted simulator) or a new
-episode forgets the stored P2s; and after one P1 waited in vain for its P2, the mux does not
-wait again until a P2 arrives (a dead GARIC costs one wait, not one per period).
+episode forgets the stored P2s. When P1 waits for its P2 depends on the stepping: in lockstep
+every P1 waits for the P2 of its stamp for as long as a /garic/torque publisher exists (GARIC
+answers every state, with an empty P2 where it has none), so the command never depends on
+the wall clock; in realtime P1 waits only while GARIC is alive (a P2 within `stale_ns`), and after
+one P1 waited in vain the mux does not wait again until a P2 arrives (a dead GARIC costs one
+wait, not one per period).
 """
 
 from dataclasses import dataclass, field
@@ -19,7 +23,8 @@ from biped_sim.description import effort_limits_nm, JOINT_NAMES
 import numpy as np
 
 COUNTERS = ('sent', 'sent_p1_only', 'rejected_p1', 'rejected_p2', 'clipped', 'p2_late',
-            'p1_future', 'p1_stale', 'p2_future', 'p2_stale', 'clock_back', 'episodes')
+            'p1_future', 'p1_stale', 'p2_future', 'p2_stale', 'clock_back', 'episodes',
+            'p2_absent')
 
 
 class MuxInputError(ValueError):
@@ -123,8 +128,9 @@ class StampPolicy:
 
     horizon_ns: int                    # accept stamps within this of the newest state
     stale_ns: int                      # GARIC is absent when its last P2 is older than this
+    lockstep: bool = False             # wait for every P2 while GARIC publishes (no timeout)
     newest_state_ns: Optional[int] = None
-    suspect: bool = False              # a wait timed out: do not wait until a P2 arrives
+    suspect: bool = False              # realtime: a wait timed out; no wait until a P2 arrives
 
     def on_state(self, stamp_ns: int, mux: TorqueMux) -> bool:
         """Note a state the simulator published; return True if the clock went back (reset)."""
@@ -150,8 +156,18 @@ class StampPolicy:
             return 'stale'
         return None
 
-    def should_wait(self, p1_stamp_ns: int, mux: TorqueMux) -> bool:
-        """Return whether P1 of this stamp should wait for its P2 (GARIC alive, no P2 yet)."""
+    def should_wait(self, p1_stamp_ns: int, mux: TorqueMux, p2_publishers: int) -> bool:
+        """Return whether P1 of this stamp should wait for its P2 (none has arrived yet).
+
+        Args:
+            p1_stamp_ns: the stamp of P1 (its state's).
+            mux: the stored P2s.
+            p2_publishers: how many publishers /garic/torque has (the graph's count).
+        """
+        if mux.has_p2(p1_stamp_ns):
+            return False
+        if self.lockstep:
+            return p2_publishers > 0
         last = mux.latest_p2_stamp()
-        return (not self.suspect and last is not None and not mux.has_p2(p1_stamp_ns)
+        return (not self.suspect and last is not None
                 and 0 <= p1_stamp_ns - last <= self.stale_ns)

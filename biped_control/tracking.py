@@ -159,7 +159,10 @@ class TrackingController:
         q = dyn.configuration(np.zeros(3), [0.0, 0.0, 0.0, 1.0], q_joints)
         pin.framesForwardKinematics(model, data, q)
         rot_trunk_in_base = data.oMf[self.trunk_frame].rotation
-        rot_trunk = pin.Quaternion(np.asarray(trunk_quat_world_xyzw, float)).toRotationMatrix()
+        quat = np.asarray(trunk_quat_world_xyzw, float)
+        # Normalised here, once for every caller: PyBullet's are unit only to ~1e-8, and
+        # toRotationMatrix assumes a unit quaternion.
+        rot_trunk = pin.Quaternion(quat / np.linalg.norm(quat)).toRotationMatrix()
         # Not pin.Quaternion(matrix): that constructor leaks ~60 B per call in the Pinocchio
         # wheels here (bench/soak.py saw the tracking node grow 18 MiB in 10 min).
         q[3:7] = quat_from_rotation(rot_trunk @ rot_trunk_in_base.T)

@@ -47,6 +47,7 @@ class TrackingNode(Node):
         self.last_stamp_ns = None
         # Set when the node joins an episode already under way: it does not track until the next.
         self.idle_episode_ns = None
+        self.before_episode = None    # (stamp, messages) of a state older than any episode start
         self.pub_torque = make_publisher(self, JointState, topics.TRACKING_TORQUE, 10)
         self.pub_ref = make_publisher(self, JointState, topics.TRACKING_REFERENCE, 10)
         self.pub_zmp = make_publisher(self, PointStamped, topics.ZMP_NOMINAL, 10)
@@ -66,6 +67,11 @@ class TrackingNode(Node):
 
     def _on_episode(self, msg: Time) -> None:
         self.episode_start_ns = rm.stamp_ns(msg)
+        early, self.before_episode = self.before_episode, None
+        if early is not None and early[0] >= self.episode_start_ns:
+            # The episode's first state came before its start message (topics are not
+            # ordered across each other): answer it now.
+            self._track(*early)
 
     def _join_late(self, episode_ns: int, stamp_ns: int) -> None:
         self.idle_episode_ns = episode_ns
@@ -81,10 +87,14 @@ class TrackingNode(Node):
         if full is None:
             return
         if self.episode_start_ns is None:
-            # The nominal's time comes from the episode's start: without it, no torque.
-            self.get_logger().warning(f'no {topics.EPISODE_START} yet: no torque for this state',
+            # The nominal's time comes from the episode's start: the state waits for it.
+            self.before_episode = (stamp, full)
+            self.get_logger().warning(f'no {topics.EPISODE_START} yet: the state waits for it',
                                       throttle_duration_sec=1.0)
             return
+        self._track(stamp, full)
+
+    def _track(self, stamp: int, full: dict) -> None:
         if self.last_stamp_ns is None and stamp - self.episode_start_ns > JOIN_TOLERANCE_NS:
             self._join_late(self.episode_start_ns, stamp)
         self.last_stamp_ns = stamp
@@ -110,7 +120,7 @@ class TrackingNode(Node):
                    for s in ('left', 'right')}
         t_s = self.scenario.t_start_s + (stamp - self.episode_start_ns) * 1e-9
         try:
-            out = self.controller.torque(t_s, q, qd, quat / np.linalg.norm(quat), contact)
+            out = self.controller.torque(t_s, q, qd, quat, contact)
         except (np.linalg.LinAlgError, ValueError) as err:
             self.get_logger().error(f'no torque for this state: {err}', throttle_duration_sec=1.0)
             return

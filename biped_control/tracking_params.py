@@ -20,8 +20,6 @@ TRACKING_LAW_PARAMS = (
               'wn while both soles carry the body (0: natural_frequency_rad_s; with the '
               'projected feedback that tolerates commands a few periods late) [rad/s].',
               0.0, 60.0),
-    ParamSpec('contact_threshold_n', 30.0, 'float',
-              'A sole counts as loaded above this normal force [N].', 0.0, 500.0),
     ParamSpec('zmp_feasible_feedback', True, 'bool',
               'Limit the feedback so that the model ZMP stays in the sole.'),
     ParamSpec('zmp_margin_m', 0.01, 'float',

@@ -62,5 +62,5 @@ def render_walk(path: Path, slope_deg: Sequence[float] = (3.0, 2.0), steps: int 
     comp = study.make_compensator(case, study.load_rules(), 0, weights)
     grabber = FrameGrabber(every=every)
     run_trial(sc, slope=tuple(slope_deg), observer=grabber,
-              extra_torque=CompensatorHook.for_trial(comp, sc.gait) if comp else None)
+              compensator=CompensatorHook.for_trial(comp, sc.gait) if comp else None)
     return grabber.save_gif(Path(path), 1.0 / (every * SimConfig().control_period_s))

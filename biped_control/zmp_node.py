@@ -1,9 +1,11 @@
 """The ZMP estimator node: the ZMP from the sole force/torque sensors.
 
 ``ros2 run biped_garic zmp_estimator``. Publishes /zmp (PointStamped, world) and /zmp/stance
-(PointStamped in the frame of the more loaded sole, l_sole or r_sole). The sole poses come from the
-joint angles (Pinocchio kinematics) and, for the world frame only, the base pose of
-/ground_truth/odom (a real robot would use its kinematic odometry there). No loaded sole: nothing
+(PointStamped in the frame of the more loaded sole, l_sole or r_sole), by the step the study
+calls too (`measured_zmp.ZmpEstimator`). The sole poses come from the joint angles (Pinocchio
+kinematics) and, for the world frame only, the base pose of /ground_truth/odom (a real robot
+would use its kinematic odometry there). A sole counts above the shared `contact_threshold_n`.
+No loaded sole: nothing
 is published for that instant, and /diagnostics counts it. A non-finite joint angle, odometry
 pose or sole wrench publishes nothing either (counted as malformed): the node never publishes a
 non-finite ZMP. A negative normal force and a CoP outside its sole are counted (the ZMP is still
@@ -12,16 +14,16 @@ published: a CoP just past the edge happens while a foot tips).
 
 import sys
 
-from biped_control import dynamics as dyn
+from biped_control.measured_zmp import ZmpEstimator
 from biped_control.stamp_sync import StampSync
 from biped_sim import ros_messages as rm
 from biped_sim import topics
 from biped_sim.description import JOINT_NAMES, SOLE_FRAMES, sole_size_m
-from biped_sim.params import ParamSpec, SHARED_PARAMS
+from biped_sim.params import SHARED_PARAMS
 from biped_sim.ros_io import make_publisher, make_subscription, make_timer
 from biped_sim.ros_main import run_node
 from biped_sim.ros_params import declare_validated
-from biped_sim.sole_wrench import estimate_zmp, foot_cop_m, ZMP_MIN_NORMAL_FORCE_N
+from biped_sim.sole_wrench import foot_cop_m
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
@@ -29,10 +31,7 @@ import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
-ZMP_PARAMS = SHARED_PARAMS + (
-    ParamSpec('min_normal_force_n', ZMP_MIN_NORMAL_FORCE_N, 'float',
-              'A sole counts for the ZMP above this normal force [N].', 0.0, 500.0),
-)
+ZMP_PARAMS = SHARED_PARAMS
 
 
 class ZmpEstimatorNode(Node):
@@ -42,8 +41,7 @@ class ZmpEstimatorNode(Node):
         """Declare parameters and wire the topics."""
         super().__init__('zmp_estimator', **kwargs)
         self.p = declare_validated(self, ZMP_PARAMS)
-        self.rm = dyn.RobotModel()
-        self.data = self.rm.new_data()
+        self.core = ZmpEstimator(self.p['contact_threshold_n'])
         self.sync = StampSync(('joints', 'odom', 'left', 'right'))
         self.counters = {'published': 0, 'no_contact': 0, 'malformed': 0,
                          'negative_normal_force': 0, 'cop_outside_sole': 0}
@@ -81,15 +79,12 @@ class ZmpEstimatorNode(Node):
                                     'wrench (a name, a non-finite value or a zero '
                                     'quaternion): no ZMP', throttle_duration_sec=1.0)
             return
-        q = dyn.configuration(position, quat / np.linalg.norm(quat), js.position)
-        poses = {side: (sole.translation, sole.rotation)
-                 for side, sole in dyn.sole_placements(self.rm, self.data, q).items()}
         wrenches = {s: (np.array([full[s].wrench.force.x, full[s].wrench.force.y,
                                   full[s].wrench.force.z]),
                         np.array([full[s].wrench.torque.x, full[s].wrench.torque.y,
                                   full[s].wrench.torque.z])) for s in ('left', 'right')}
         self._flag(wrenches)
-        est = estimate_zmp(wrenches, poses, self.p['min_normal_force_n'])
+        est = self.core.estimate(position, quat, js.position, wrenches)
         if est.zmp_m is None:
             self.counters['no_contact'] += 1
             self.get_logger().warning('no sole loaded: no ZMP', throttle_duration_sec=1.0)
@@ -104,7 +99,7 @@ class ZmpEstimatorNode(Node):
         for force, torque in wrenches.values():
             if force[2] < 0.0:
                 self.counters['negative_normal_force'] += 1
-            cop = foot_cop_m(force, torque, self.p['min_normal_force_n'])
+            cop = foot_cop_m(force, torque, self.p['contact_threshold_n'])
             if cop is not None and np.any(np.abs(cop) > self._sole_half_m + 1e-3):
                 self.counters['cop_outside_sole'] += 1
 

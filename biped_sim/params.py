@@ -8,6 +8,8 @@ from dataclasses import dataclass
 import math
 from typing import Any, Dict, Iterable, Optional, Tuple
 
+from biped_sim.sole_wrench import CONTACT_THRESHOLD_N
+
 
 class ParameterError(ValueError):
     """A parameter has a value outside its allowed set; the message names it and the range."""
@@ -86,6 +88,9 @@ def validate_all(specs: Iterable[ParamSpec], values: Dict[str, Any]) -> Dict[str
     return {s.name: s.validate(values.get(s.name, s.default)) for s in specs}
 
 
+#: How the simulator advances (the `stepping` key).
+STEPPINGS = ('lockstep', 'realtime')
+
 #: The scenarios every node can run (`biped_control.scenarios` builds them).
 SCENARIOS = ('walk', 'paper_half_step')
 
@@ -102,6 +107,14 @@ SHARED_PARAMS: Tuple[ParamSpec, ...] = (
               -10.0, 10.0),
     ParamSpec('slope_frontal_deg', 0.0, 'float', 'Ground slope, rising along +y [deg].',
               -10.0, 10.0),
+    ParamSpec('stepping', 'lockstep', 'str',
+              'lockstep: the simulator waits for the command answering each state, and the '
+              'mux for the P2 of each P1 while a /garic/torque publisher exists; realtime: '
+              'wall-clock pacing, zero-order hold of the latest command, bounded waits.',
+              choices=STEPPINGS),
+    ParamSpec('contact_threshold_n', CONTACT_THRESHOLD_N, 'float',
+              'A sole counts as loaded above this normal force: for the ZMP, the stance and '
+              'the tracking law alike [N].', 0.0, 500.0),
     ParamSpec('executor', 'single_threaded', 'str',
               "The executor `ros2 run` spins the node with: rclpy's SingleThreadedExecutor, or "
               "rclpy's experimental C++ EventsExecutor (less overhead per message).",

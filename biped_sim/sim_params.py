@@ -15,9 +15,6 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
     ParamSpec('physics_dt_s', 0.001, 'float', 'Physics time step [s].', 1e-4, 0.01),
     ParamSpec('control_period_s', 0.002, 'float',
               'Sim time between published states; a multiple of physics_dt_s [s].', 1e-4, 0.1),
-    ParamSpec('stepping', 'lockstep', 'str',
-              'lockstep: wait for the command answering each state; realtime: wall-clock pacing '
-              'with zero-order hold of the latest command.', choices=('lockstep', 'realtime')),
     ParamSpec('command_timeout_s', 0.5, 'float',
               'lockstep: wall time after which an overdue command is reported and the state '
               'sent again; sim time waits for the command however long it takes [s].',

@@ -8,7 +8,8 @@ The CoP of a sole and the ZMP of both (Kajita et al., Introduction to Humanoid R
 ch. 3) are computed here once, for the `zmp_estimator` node (sole poses from the joint states)
 and the in-process study (sole poses from the simulator) alike: in double support the ZMP is
 the normal-force weighted mean of both CoPs, and a sole counts only above one threshold,
-`ZMP_MIN_NORMAL_FORCE_N` (the node's `min_normal_force_n`).
+`CONTACT_THRESHOLD_N` (the shared parameter `contact_threshold_n`: the stance and the tracking
+law's contacts use the same one, so a state has a ZMP exactly when it has a stance).
 """
 
 from dataclasses import dataclass
@@ -48,13 +49,13 @@ def contact_wrench_in_sole(points_world_m: np.ndarray, forces_world_n: np.ndarra
     return rot_t @ force_w, rot_t @ torque_w
 
 
-#: A sole counts for the CoP and the ZMP above this normal force [N] (the default everywhere).
-ZMP_MIN_NORMAL_FORCE_N = 20.0
+#: A sole counts as loaded above this normal force [N] (the default of `contact_threshold_n`).
+CONTACT_THRESHOLD_N = 30.0
 Pose = Tuple[np.ndarray, np.ndarray]     # (origin (3,), rotation (3, 3)) of a sole in a frame
 
 
 def foot_cop_m(force_sole_n: np.ndarray, torque_sole_nm: np.ndarray,
-               min_normal_force_n: float = ZMP_MIN_NORMAL_FORCE_N) -> Optional[np.ndarray]:
+               min_normal_force_n: float = CONTACT_THRESHOLD_N) -> Optional[np.ndarray]:
     """Return the CoP (x, y) [m] in the sole frame, or None at or below `min_normal_force_n`.
 
     The sensor origin lies on the sole (d = 0): p_x = -tau_y / f_z, p_y = tau_x / f_z.
@@ -78,7 +79,7 @@ class ZmpEstimate:
 
 def estimate_zmp(wrenches: Dict[str, Tuple[np.ndarray, np.ndarray]],
                  sole_poses: Dict[str, Pose],
-                 min_normal_force_n: float = ZMP_MIN_NORMAL_FORCE_N) -> ZmpEstimate:
+                 min_normal_force_n: float = CONTACT_THRESHOLD_N) -> ZmpEstimate:
     """Combine the feet's CoPs into the ZMP, in the frame the sole poses are given in."""
     points, weights = {}, {}
     fz = {s: float(w[0][2]) for s, w in wrenches.items()}
@@ -99,7 +100,7 @@ def estimate_zmp(wrenches: Dict[str, Tuple[np.ndarray, np.ndarray]],
 
 
 def measured_zmp_world_m(state: RobotState,
-                         min_normal_force_n: float = ZMP_MIN_NORMAL_FORCE_N) -> np.ndarray:
+                         min_normal_force_n: float = CONTACT_THRESHOLD_N) -> np.ndarray:
     """Return the ZMP (x, y) in world of a simulator state, NaN when no sole is loaded."""
     wrenches = {s: (w.force_n, w.torque_nm) for s, w in state.sole_wrenches.items()}
     poses = {s: (np.asarray(w.sole_position_world_m, float),

@@ -15,6 +15,9 @@
     slope_sagittal_deg: 0.0     # ground rising along +x [deg]
     slope_frontal_deg: 0.0      # ground rising along +y [deg]
     executor: single_threaded   # single_threaded | events (rclpy's experimental EventsExecutor)
+    stepping: lockstep          # lockstep | realtime (the simulator's; the mux waits by it)
+    contact_threshold_n: 30.0   # a sole counts as loaded above this normal force: the ZMP,
+                                # the stance and the tracking law's contacts [N]
     # The nominal gait (cached under ~/.cache/biped_garic, keyed by these values)
     step_length_m: 0.40         # the paper's half-step
     step_time_s: 0.75
@@ -27,7 +30,6 @@
     damping_ratio: 1.0
     double_support_natural_frequency_rad_s: 0.0    # both soles loaded (0: the same wn; with
                                                    # the projection it tolerates late commands)
-    contact_threshold_n: 30.0      # a sole counts as loaded above this normal force
     zmp_feasible_feedback: true    # limit the feedback to keep the model ZMP in the sole
     zmp_margin_m: 0.01             # ... this far inside the sole edges [m]
     zmp_feasible_method: project   # project: nearest feasible feedback; scale: all of it scaled
@@ -38,7 +40,6 @@
     # --- biped_sim ---
     physics_dt_s: 0.001
     control_period_s: 0.002
-    stepping: lockstep          # lockstep | realtime
     command_timeout_s: 0.5      # lockstep: wall time to wait for a command [s]
     realtime_hold_s: 0.05       # realtime: the latest command is applied this long [s]
     hold_until_first_command: true
@@ -59,10 +60,8 @@
     initial_anchor_xy_m: [0.0, 0.0]
     diagnostics_period_s: 1.0
     gui: false
-    # --- zmp_estimator ---
-    min_normal_force_n: 20.0     # a sole counts for the ZMP above this normal force [N]
     # --- torque_mux ---
-    garic_wait_s: 0.05           # wall time P1 waits for its P2 while GARIC is alive
+    garic_wait_s: 0.05           # realtime: wall time P1 waits for its P2 while GARIC is alive
     garic_stale_s: 0.1           # sim time after which GARIC counts as absent
     stamp_horizon_s: 1.0         # P1/P2 stamps further than this from the newest /clock: refused
     p2_limit_fraction: 1.0       # a P2 beyond this fraction of a joint's effort limit: refused

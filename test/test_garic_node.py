@@ -70,7 +70,9 @@ def test_a_missing_weights_file_stops_the_node_with_its_name(tmp_path):
 
 
 @pytest.mark.parametrize('compensation', ['posture', 'additive'])
-def test_no_loaded_sole_gives_no_p2_and_is_counted(compensation):
+def test_every_state_gets_an_answer_an_empty_p2_where_garic_has_none(compensation):
+    # A lockstep mux waits for the P2 of every state: GARIC answers each, with no joints where
+    # it has nothing to add, and counts why.
     with GraphHarness() as h:
         garic = h.add(GaricNode, {'compensation': compensation})
         helper = h.helper()
@@ -83,10 +85,10 @@ def test_no_loaded_sole_gives_no_p2_and_is_counted(compensation):
             kinds.update({topics.IMU: Imu, topics.TRACKING_TORQUE: JointState})
         pubs = {name: helper.create_publisher(kind, name, 10) for name, kind in kinds.items()}
         h.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 5)
-        # A state before the episode's start is known: no P2, counted.
+        # A state before its episode's start is known waits for it (counted), then is answered.
         publish_state(kinds, pubs, 0, 400.0, 0.0)
         h.spin_for(0.2)
-        assert garic.counters['no_episode'] == 1
+        assert garic.counters['no_episode'] == 1 and not log.messages[topics.GARIC_TORQUE]
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
                              reliability=ReliabilityPolicy.RELIABLE)
         episode = helper.create_publisher(Time, topics.EPISODE_START, latched)
@@ -95,8 +97,16 @@ def test_no_loaded_sole_gives_no_p2_and_is_counted(compensation):
         for stamp, fz, position in ((1, 0.0, 0.0), (2, 400.0, float('nan')), (3, 400.0, 0.0)):
             publish_state(kinds, pubs, stamp, fz, position)
             h.spin_for(0.2)
+        # State 3 sent again (a lockstep simulator does when its command is overdue): the same
+        # answer, and no second learning step.
+        steps = garic.counters['published']
+        publish_state(kinds, pubs, 3, 400.0, 0.0)
+        h.spin_for(0.2)
         assert garic.counters['no_stance'] == 1 and garic.counters['malformed'] == 1
-        assert [m.header.stamp.sec for m in log.messages[topics.GARIC_TORQUE]] == [3]
+        assert garic.counters['published'] == steps == 2
+        answers = [(m.header.stamp.sec, len(m.name)) for m in log.messages[topics.GARIC_TORQUE]]
+        n = 18 if compensation == 'posture' else 6
+        assert answers == [(0, n), (1, 0), (2, 0), (3, n), (3, n)]
 
 
 def publish_state(kinds, pubs, stamp, fz, position):

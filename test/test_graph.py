@@ -60,8 +60,8 @@ def test_the_graph_walks_ten_steps_on_p1_alone(harness):
     assert sim.gate.counters['missed_deadlines'] == 0
 
 
-def test_the_mux_adds_p2_by_name_and_falls_back_when_it_stops(harness):
-    mux = harness.add(TorqueMuxNode, {'garic_stale_s': 0.004})
+def test_in_realtime_the_mux_adds_p2_by_name_and_falls_back_when_it_stops(harness):
+    mux = harness.add(TorqueMuxNode, {'garic_stale_s': 0.004, 'stepping': 'realtime'})
     helper = harness.helper()
     log = TopicLog(helper, {topics.JOINT_TORQUE_CMD: JointState})
     p1_pub = helper.create_publisher(JointState, topics.TRACKING_TORQUE, 10)
@@ -92,6 +92,40 @@ def test_the_mux_adds_p2_by_name_and_falls_back_when_it_stops(harness):
     assert mux.mux.counters['rejected_p1'] == 1
 
 
+def test_in_lockstep_p1_waits_for_its_p2_until_the_last_p2_publisher_goes(harness):
+    mux = harness.add(TorqueMuxNode)
+    helper = harness.helper()
+    log = TopicLog(helper, {topics.JOINT_TORQUE_CMD: JointState})
+    p1_pub = helper.create_publisher(JointState, topics.TRACKING_TORQUE, 10)
+    p2_pub = helper.create_publisher(JointState, topics.GARIC_TORQUE, 10)
+    assert harness.spin_until(lambda: p1_pub.get_subscription_count()
+                              and p2_pub.get_subscription_count()
+                              and mux.count_publishers(topics.GARIC_TORQUE), 5)
+
+    def msg(stamp, names, efforts):
+        m = JointState(name=names, effort=efforts)
+        m.header.stamp.nanosec = stamp
+        return m
+    p1 = [1.0] * 18
+    # The first state of the run waits too, and longer than any realtime wait.
+    p1_pub.publish(msg(0, list(JOINT_NAMES), p1))
+    harness.spin_for(0.5)
+    assert not log.messages[topics.JOINT_TORQUE_CMD]
+    p2_pub.publish(msg(0, ['waist_roll'], [0.5]))
+    assert harness.spin_until(lambda: log.messages[topics.JOINT_TORQUE_CMD], 5)
+    out = dict(zip(JOINT_NAMES, log.messages[topics.JOINT_TORQUE_CMD][-1].effort))
+    assert out['waist_roll'] == 1.5 and out['r_knee'] == 1.0
+    # GARIC's process goes: the waiting P1 goes out alone, and later ones do not wait.
+    p1_pub.publish(msg(2_000_000, list(JOINT_NAMES), p1))
+    harness.spin_for(0.3)
+    assert len(log.messages[topics.JOINT_TORQUE_CMD]) == 1
+    helper.destroy_publisher(p2_pub)
+    assert harness.spin_until(lambda: len(log.messages[topics.JOINT_TORQUE_CMD]) == 2, 5)
+    p1_pub.publish(msg(4_000_000, list(JOINT_NAMES), p1))
+    assert harness.spin_until(lambda: len(log.messages[topics.JOINT_TORQUE_CMD]) == 3, 5)
+    assert mux.mux.counters['p2_absent'] == 1 and mux.mux.counters['sent_p1_only'] == 2
+
+
 def test_a_p2_from_the_future_or_beyond_its_bound_is_refused_and_the_walk_goes_on(harness):
     sim = harness.add(SimNode)
     harness.add(ZmpEstimatorNode)
@@ -106,11 +140,15 @@ def test_a_p2_from_the_future_or_beyond_its_bound_is_refused_and_the_walk_goes_o
     huge.header.stamp.sec, huge.header.stamp.nanosec = divmod(sim.t_ns + 4_000_000, 10**9)
     p2_pub.publish(future)
     p2_pub.publish(huge)
+    # As `ros2 topic pub --once` does: the publisher goes after its message (while it is there,
+    # a lockstep mux waits for a P2 of every state).
+    harness.spin_for(0.2)
+    helper.destroy_publisher(p2_pub)
     assert harness.spin_until(lambda: sim.t_ns >= 1.2e9 or sim.physics.fallen, 120)
     assert not sim.physics.fallen
     c = mux.mux.counters
     assert c['p2_future'] == 1 and c['rejected_p2'] == 1
-    # Nothing made P1 wait for a P2 that never comes.
+    # Nothing stored made P1 wait for a P2 that never comes.
     assert c['p2_late'] == 0 and c['sent_p1_only'] == c['sent'] > 400
 
 

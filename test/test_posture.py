@@ -150,7 +150,7 @@ def closed_loop(compensation, slope, steps=4, share='feasible'):
         hook = CompensatorHook.for_trial(c, sc.gait)
         if c.controller is not None:         # the holding torque's copy of the law
             c.controller.double_support_share = share
-    return run_trial(sc, slope=slope, extra_torque=hook, double_support_share=share)
+    return run_trial(sc, slope=slope, compensator=hook, double_support_share=share)
 
 
 def closed_loop_rms(compensation, slope=(4.0, 3.0), steps=4):

@@ -175,22 +175,39 @@ def test_stamps_far_from_the_newest_state_are_not_believed():
     assert policy.judge(0) == 'stale'
 
 
-def test_a_future_p2_does_not_keep_garic_alive_and_a_dead_garic_costs_one_wait():
+def test_realtime_a_future_p2_does_not_keep_garic_alive_and_a_dead_garic_costs_one_wait():
     mux = TorqueMux()
     policy = StampPolicy(horizon_ns=10**9, stale_ns=10**8)
     policy.on_state(10**9, mux)
     mux.add_p2(10**9, ['waist_roll'], [1.0])
-    assert policy.should_wait(10**9 + 2_000_000, mux)    # GARIC alive, P2 not yet there
-    assert not policy.should_wait(10**9, mux)            # its P2 is there: send
+    assert policy.should_wait(10**9 + 2_000_000, mux, 1)    # GARIC alive, P2 not yet there
+    assert not policy.should_wait(10**9, mux, 1)            # its P2 is there: send
     # A wait timed out: no more waiting until a P2 arrives.
     policy.suspect = True
-    assert not policy.should_wait(10**9 + 4_000_000, mux)
+    assert not policy.should_wait(10**9 + 4_000_000, mux, 1)
     policy.suspect = False
     # Older than garic_stale_s: absent. A P2 'from the future' (stored before the policy
     # could judge it) never makes a P1 wait.
-    assert not policy.should_wait(10**9 + 2 * 10**8, mux)
+    assert not policy.should_wait(10**9 + 2 * 10**8, mux, 1)
     mux.add_p2(10**15, ['waist_roll'], [1.0])
-    assert not policy.should_wait(10**9 + 6_000_000, mux)
+    assert not policy.should_wait(10**9 + 6_000_000, mux, 1)
+
+
+def test_in_lockstep_every_p1_waits_for_its_p2_while_garic_publishes():
+    mux = TorqueMux()
+    policy = StampPolicy(horizon_ns=10**9, stale_ns=10**8, lockstep=True)
+    policy.on_state(0, mux)
+    # The first state of an episode too: no P2 seen before is needed, only a publisher.
+    assert policy.should_wait(0, mux, 1)
+    assert not policy.should_wait(0, mux, 0)             # no GARIC in the graph: P1 alone
+    mux.add_p2(0, [], [])                                # GARIC's "nothing for this state"
+    assert not policy.should_wait(0, mux, 1)
+    assert np.array_equal(mux.combine(0, JOINT_NAMES, np.ones(len(JOINT_NAMES))),
+                          np.ones(len(JOINT_NAMES)))
+    assert mux.counters['sent_p1_only'] == 0
+    # However old GARIC's last P2 is, and after a wait that a realtime mux gave up on.
+    policy.suspect = True
+    assert policy.should_wait(10**12, mux, 1)
 
 
 def test_a_clock_that_goes_back_forgets_the_old_runs_p2():
