@@ -1,0 +1,132 @@
+"""The study's numbers come from the graph's code: the same trial three ways, bit for bit.
+
+The slope half-step with a seeded deviation, GARIC learning online, run (a) by the in-process
+study (`trials.run_trial`), (b) by the five nodes in one executor in lockstep and (c) by the
+five executables as separate processes in lockstep: the torques the simulator applies and the
+measured ZMP are the same floats, period by period.
+"""
+
+import os
+import subprocess
+import sys
+import time
+
+from biped_control import scenarios, study
+from biped_control.garic_node import GaricNode
+from biped_control.garic_trials import CompensatorHook
+from biped_control.mux_node import TorqueMuxNode
+from biped_control.recording import Recorder
+from biped_control.tracking_node import TrackingNode
+from biped_control.trials import run_trial
+from biped_control.zmp_node import ZmpEstimatorNode
+from biped_sim import topics
+from biped_sim.harness import GraphHarness, TopicLog
+from biped_sim.ros_messages import stamp_ns
+from biped_sim.sim_node import SimNode
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PointStamped
+import numpy as np
+import pytest
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+
+# Seed 4 loses its stance soles for a few periods at the end (no /zmp then) and falls just
+# after the window: the paths must agree on that too.
+SEED, DEVIATION_DEG, SLOPE_DEG = 4, 5.0, (3.0, 2.0)
+PARAMS = {'scenario': 'paper_half_step', 'seed': SEED, 'deviation_max_deg': DEVIATION_DEG,
+          'slope_sagittal_deg': SLOPE_DEG[0], 'slope_frontal_deg': SLOPE_DEG[1]}
+PERIOD_NS = 2_000_000
+GRAPH_INPUTS = {topics.JOINT_TORQUE_CMD: JointState, topics.ZMP: PointStamped}
+
+
+def study_trace():
+    """Return (applied torques (K, 18), ZMP (K, 2)) of the in-process trial, GARIC learning."""
+    sc = scenarios.build('paper_half_step', seed=SEED, deviation_max_deg=DEVIATION_DEG)
+    compensator = study.make_compensator('fuzzy', study.load_rules(), SEED, learning=True)
+    rec = Recorder(CompensatorHook.for_trial(compensator, sc.gait))
+    applied = []
+    run_trial(sc, slope=SLOPE_DEG, compensator=rec,
+              observer=lambda sim: applied.append(sim.state().tau_applied_nm.copy()))
+    assert len(applied) == len(rec.t_s) > 1000
+    return np.array(applied), np.array(rec.zmp_m)
+
+
+def graph_trace(log, episode_start_ns, periods):
+    """Return the graph's (commands (K, 18), ZMP (K, 2)) for the episode's first periods."""
+    cmd = {stamp_ns(m.header.stamp): m.effort for m in log.messages[topics.JOINT_TORQUE_CMD]}
+    zmp = {stamp_ns(m.header.stamp): (m.point.x, m.point.y) for m in log.messages[topics.ZMP]}
+    stamps = [episode_start_ns + k * PERIOD_NS for k in range(periods)]
+    assert all(s in cmd for s in stamps), 'a period has no command'
+    # No /zmp for a state without a loaded sole: NaN, as the study records it.
+    return (np.array([cmd[s] for s in stamps]),
+            np.array([zmp.get(s, (np.nan, np.nan)) for s in stamps]))
+
+
+def assert_identical(graph, reference):
+    """Assert that the graph's torques and ZMP equal the study's, bit for bit."""
+    for what, a, b in zip(('torque', 'ZMP'), graph, reference):
+        same = (a == b) | (np.isnan(a) & np.isnan(b))
+        first = int(np.argmin(same.all(axis=1)))
+        assert same.all(), f'{what} differs first at period {first}: {a[first]} vs {b[first]}'
+
+
+@pytest.fixture(scope='module')
+def reference():
+    return study_trace()
+
+
+@pytest.mark.slow
+def test_the_nodes_in_one_executor_give_the_studys_torques_and_zmp(reference):
+    periods = len(reference[0])
+    with GraphHarness() as h:
+        log = TopicLog(h.helper(), GRAPH_INPUTS, depth=100_000)
+        for node in (ZmpEstimatorNode, TrackingNode, GaricNode, TorqueMuxNode):
+            h.add(node, PARAMS)
+        sim = h.add(SimNode, PARAMS)
+        assert h.spin_until(lambda: sim.t_ns >= sim.episode_start_ns + periods * PERIOD_NS,
+                            600)
+        h.spin_for(0.2)
+        assert_identical(graph_trace(log, sim.episode_start_ns, periods), reference)
+
+
+@pytest.mark.integration
+def test_the_executables_as_separate_processes_give_the_studys_torques_and_zmp(reference):
+    periods = len(reference[0])
+    exe = os.path.dirname(sys.executable)
+    args = ['--ros-args'] + [a for k, v in PARAMS.items() for a in ('-p', f'{k}:={v}')]
+
+    def start(name):
+        return subprocess.Popen([os.path.join(exe, name)] + args, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+    # The controllers first, the simulator once they are in the graph: its first state must
+    # find GARIC known to the mux, or the first command goes out without P2.
+    procs = [start(n) for n in ('zmp_estimator', 'tracking_controller', 'garic_compensator',
+                                'torque_mux')]
+    try:
+        with GraphHarness() as h:
+            node = h.helper('observer')
+            log = TopicLog(node, GRAPH_INPUTS, depth=100_000)
+            episode = []
+            latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                                 reliability=ReliabilityPolicy.RELIABLE)
+            node.create_subscription(Time, topics.EPISODE_START,
+                                     lambda m: episode.append(stamp_ns(m)), latched)
+            assert h.spin_until(lambda: all(node.count_publishers(t) for t in (
+                topics.TRACKING_TORQUE, topics.GARIC_TORQUE, topics.JOINT_TORQUE_CMD,
+                topics.ZMP)), 60), 'the controllers did not come up'
+            h.spin_for(1.0)
+            procs.append(start('biped_sim'))
+            done = h.spin_until(lambda: episode and len(
+                log.messages[topics.JOINT_TORQUE_CMD]) >= periods, 900)
+            assert done, 'the separate processes did not run the trial in time'
+            h.spin_for(0.5)
+            assert_identical(graph_trace(log, episode[0], periods), reference)
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+        time.sleep(0.1)
