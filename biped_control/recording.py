@@ -5,8 +5,8 @@ the state on to an optional `CompensatorHook` (P2), keeps the series the study m
 writes the messages the ROS graph would publish for that state, stamped with its time:
 /joint_states, /tracking/reference, /zmp (when a sole is loaded), /zmp/nominal,
 /ground_truth/odom (every `ODOM_EVERY` periods: its covariances make it the largest message)
-and, with a compensator, /garic/torque and /garic/reinforcement. Figures drawn from the bag and from the memory are the
-same series (`biped_control.report` reads both).
+and, with a compensator, /garic/torque and /garic/reinforcement. Figures drawn from the bag
+and from the memory are the same series (`biped_control.report` reads both).
 """
 
 from typing import Dict, List, Optional
