@@ -24,16 +24,16 @@ $(VENV)/.installed: requirements.txt setup.py
 	touch $@
 
 experiment: venv
-	$(PY) -m biped_control.experiment_cli --report report --video
+	$(PY) -m biped_control.cli.experiment --report report --video
 
 quick: venv
-	$(PY) -m biped_control.experiment_cli --quick --report report_quick
+	$(PY) -m biped_control.cli.experiment --quick --report report_quick
 
 demo: venv
-	$(PY) -m biped_control.walk_demo
+	$(PY) -m biped_control.cli.walk_demo
 
 stand: venv
-	$(PY) -m biped_sim.demo
+	$(PY) -m biped_sim.nodes.demo
 
 test: venv
 	$(PY) -m pytest -q test

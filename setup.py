@@ -8,17 +8,17 @@ PACKAGE = 'biped_garic'
 
 # One executable per node or tool; later issues add to this table.
 EXECUTABLES = {
-    'biped_sim': 'biped_sim.sim_node:main',
-    'zmp_estimator': 'biped_control.zmp_node:main',
-    'tracking_controller': 'biped_control.tracking_node:main',
-    'torque_mux': 'biped_control.mux_node:main',
-    'garic_compensator': 'biped_control.garic_node:main',
-    'bag_recorder': 'biped_sim.bag_recorder_node:main',
-    'biped_gait': 'biped_control.gait_cli:main',
-    'biped_cartpole': 'biped_control.cartpole_cli:main',
-    'biped_train': 'biped_control.train_cli:main',
-    'biped_experiment': 'biped_control.experiment_cli:main',
-    'biped_report': 'biped_control.report_cli:main',
+    'biped_sim': 'biped_control.nodes.scenario_sim_node:main',
+    'zmp_estimator': 'biped_control.nodes.zmp_node:main',
+    'tracking_controller': 'biped_control.nodes.tracking_node:main',
+    'torque_mux': 'biped_control.nodes.mux_node:main',
+    'garic_compensator': 'biped_control.nodes.garic_node:main',
+    'bag_recorder': 'biped_sim.nodes.bag_recorder_node:main',
+    'biped_gait': 'biped_control.cli.gait:main',
+    'biped_cartpole': 'biped_control.cli.cartpole:main',
+    'biped_train': 'biped_control.cli.train:main',
+    'biped_experiment': 'biped_control.cli.experiment:main',
+    'biped_report': 'biped_control.cli.report:main',
 }
 
 setup(
@@ -26,7 +26,7 @@ setup(
     version='0.1.0',
     packages=find_packages(include=['biped_sim', 'biped_sim.*', 'biped_control',
                                     'biped_control.*']),
-    package_data={'biped_sim': ['model/*.urdf', 'model/*.yaml']},
+    package_data={'biped_sim.model': ['*.urdf', '*.yaml']},
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),

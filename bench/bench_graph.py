@@ -16,13 +16,14 @@ import sys
 import time
 from typing import Dict, Tuple
 
-from biped_control.mux_node import TorqueMuxNode
-from biped_control.tracking_node import TrackingNode
-from biped_control.zmp_node import ZmpEstimatorNode
-from biped_sim import topics
-from biped_sim.harness import GraphHarness, keep_dds_local
-from biped_sim.physics import SimConfig
-from biped_sim.sim_node import DIAGNOSTIC_NAME, SimNode
+from biped_control.nodes.mux_node import TorqueMuxNode
+from biped_control.nodes.scenario_sim_node import ScenarioSimNode
+from biped_control.nodes.tracking_node import TrackingNode
+from biped_control.nodes.zmp_node import ZmpEstimatorNode
+from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
+from biped_sim.physics.plant import SimConfig
+from biped_sim.ros import topics
+from biped_sim.ros.harness import GraphHarness, keep_dds_local
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 
@@ -36,7 +37,7 @@ AGES = ('0', '1', '2+')
 def in_process(seconds: float) -> float:
     """Return the real-time factor of the graph spun in one executor."""
     with GraphHarness() as h:
-        sim = h.add(SimNode)
+        sim = h.add(ScenarioSimNode)
         for cls in (ZmpEstimatorNode, TrackingNode, TorqueMuxNode):
             h.add(cls)
         h.spin_until(lambda: sim.t_ns > 0, 60)

@@ -8,10 +8,10 @@ Prints one line per figure; copy them into bench/RESULTS.md with the machine and
 import argparse
 import time
 
-from biped_sim.harness import GraphHarness, PDHoldNode
-from biped_sim.pd_hold import pd_hold_torque
-from biped_sim.physics import BipedPhysics, SimConfig, standing_initial_state
-from biped_sim.sim_node import SimNode
+from biped_control.nodes.scenario_sim_node import ScenarioSimNode
+from biped_sim.physics.pd_hold import pd_hold_torque
+from biped_sim.physics.plant import BipedPhysics, SimConfig, standing_initial_state
+from biped_sim.ros.harness import GraphHarness, PDHoldNode
 
 
 def bench_core(sim_seconds: float) -> None:
@@ -36,7 +36,7 @@ def bench_core(sim_seconds: float) -> None:
 def bench_lockstep(sim_seconds: float) -> None:
     """Wall time of one lockstep cycle: state out, PD command back, physics step."""
     with GraphHarness() as h:
-        sim = h.add(SimNode)
+        sim = h.add(ScenarioSimNode)
         h.add(PDHoldNode)
         h.spin_until(lambda: sim.t_ns > 0, 10)          # first command received
         t_start, n_start = time.perf_counter(), sim.t_ns

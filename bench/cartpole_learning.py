@@ -16,8 +16,8 @@ from multiprocessing import Pool
 from pathlib import Path
 from typing import List, Tuple
 
-from biped_control import cartpole
-from biped_sim.description import config_path
+from biped_control.garic import cartpole
+from biped_sim.model.description import config_path
 import yaml
 
 MODES = ('learning', 'frozen')

@@ -12,9 +12,9 @@ they are and with a lower natural frequency in double support.
 import collections
 from typing import Optional, Sequence
 
-from biped_control import scenarios
-from biped_control.tracking import TrackingGains
-from biped_control.trials import run_trial
+from biped_control.gait import scenarios
+from biped_control.study.trials import run_trial
+from biped_control.tracking.computed_torque import TrackingGains
 import numpy as np
 
 # Shares of commands applied 0, 1 and 2 periods old, bench_graph.py realtime/events (session 4).

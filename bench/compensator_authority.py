@@ -17,11 +17,12 @@ offset (the CoM height times sin(slope), 3 deg sagittal / 2 deg frontal).
 
 import argparse
 
-from biped_control import compensator, dynamics as dyn
-from biped_control.experiment import Settings
-from biped_control.tracking import TrackingGains
-from biped_sim.description import JOINT_NAMES, standing_pose
-from biped_sim.sole_wrench import foot_cop_m
+from biped_control.dynamics import robot_model as dyn
+from biped_control.garic import compensator
+from biped_control.study.experiment import Settings
+from biped_control.tracking.computed_torque import TrackingGains
+from biped_sim.model.description import JOINT_NAMES, standing_pose
+from biped_sim.physics.sole_wrench import foot_cop_m
 import numpy as np
 import pinocchio as pin
 

@@ -11,8 +11,9 @@ alone is the first row.
 
 import argparse
 
-from biped_control import compensator as comp
-from biped_control import scenarios, study
+from biped_control.gait import scenarios
+from biped_control.garic import compensator as comp
+from biped_control.study import cases as study
 import numpy as np
 
 SLOPE = (3.0, 2.0)

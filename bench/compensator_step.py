@@ -9,9 +9,10 @@ after a warm-up, and prints milliseconds per step for each compensation mode.
 import argparse
 import time
 
-from biped_control import compensator as comp
-from biped_control import scenarios, study
-from biped_control.tracking import TrackingController
+from biped_control.gait import scenarios
+from biped_control.garic import compensator as comp
+from biped_control.study import cases as study
+from biped_control.tracking.computed_torque import TrackingController
 import numpy as np
 
 

@@ -13,11 +13,11 @@ import argparse
 import dataclasses
 from typing import Optional
 
-from biped_control.scenarios import build
-from biped_control.tracking import TrackingController, TrackingGains
-from biped_control.trials import run_trial
-from biped_sim.description import JOINT_NAMES
-from biped_sim.physics import BipedPhysics, InitialState, SimConfig
+from biped_control.gait.scenarios import build
+from biped_control.study.trials import run_trial
+from biped_control.tracking.computed_torque import TrackingController, TrackingGains
+from biped_sim.model.description import JOINT_NAMES
+from biped_sim.physics.plant import BipedPhysics, InitialState, SimConfig
 import numpy as np
 
 

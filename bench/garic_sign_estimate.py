@@ -11,9 +11,9 @@ estimate agrees with sign(r_hat s), and the mean of r_hat s with and without it.
 
 import argparse
 
-from biped_control import cartpole as cp
-from biped_control.garic import Garic, Rates
-from biped_sim.description import config_path
+from biped_control.garic import cartpole as cp
+from biped_control.garic.learner import Garic, Rates
+from biped_sim.model.description import config_path
 import numpy as np
 import yaml
 

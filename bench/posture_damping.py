@@ -13,11 +13,13 @@ error into frequency bands for tracking alone and for each law: the stride's fun
 import argparse
 import math
 
-from biped_control import compensator as comp
-from biped_control import scenarios, study, trials
-from biped_control.garic_trials import CompensatorHook
-from biped_control.posture import PostureParams
-from biped_control.study import Recorder
+from biped_control.gait import scenarios
+from biped_control.garic import compensator as comp
+from biped_control.garic.posture import PostureParams
+from biped_control.study import cases as study
+from biped_control.study import trials
+from biped_control.study.cases import Recorder
+from biped_control.study.garic_trials import CompensatorHook
 import numpy as np
 
 WALKS = (('flat', 0.0, 0.0), ('3/2 deg', 3.0, 2.0), ('5 deg frontal', 0.0, 5.0),

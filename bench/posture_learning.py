@@ -13,8 +13,10 @@ import argparse
 from pathlib import Path
 import tempfile
 
-from biped_control import compensator as comp
-from biped_control import scenarios, study, train_cli
+from biped_control.gait import scenarios
+from biped_control.garic import compensator as comp
+from biped_control.study import cases as study
+from biped_control.study import training
 import numpy as np
 
 SLOPE = (3.0, 2.0)
@@ -48,8 +50,8 @@ def main() -> None:
     out = args.out or Path(tempfile.mkdtemp(prefix='posture_learning_'))
     params = comp.CompensatorParams(reinforcement=args.reinforcement)
     weights = out / 'garic_weights.npz'
-    rows = train_cli.train(args.trials, weights, out, fresh=True, rules=args.rules,
-                           params=params, progress=lambda _m: None)
+    rows = training.train(args.trials, weights, out, fresh=True, rules=args.rules,
+                          params=params, progress=lambda _m: None)
     rules = study.load_rules(args.rules)
     fuzzy = study.make_compensator('fuzzy', rules, 0)
     trained = study.make_compensator('garic', rules, 0, weights)

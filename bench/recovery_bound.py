@@ -18,10 +18,10 @@ short time, so the bound is indicative, not a proof.
 
 import argparse
 
-from biped_control import dynamics as dyn
-from biped_control import scenarios
-from biped_control.tracking import reference_at
-from biped_sim.description import sole_size_m
+from biped_control.dynamics import robot_model as dyn
+from biped_control.gait import scenarios
+from biped_control.tracking.computed_torque import reference_at
+from biped_sim.model.description import sole_size_m
 import numpy as np
 from scipy.optimize import linprog
 

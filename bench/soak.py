@@ -19,9 +19,9 @@ import sys
 import time
 from typing import Dict, List
 
-from biped_sim import topics
-from biped_sim.harness import GraphHarness, keep_dds_local
-from biped_sim.sim_node import DIAGNOSTIC_NAME
+from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
+from biped_sim.ros import topics
+from biped_sim.ros.harness import GraphHarness, keep_dds_local
 from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 

@@ -3,16 +3,16 @@
     .venv/bin/python bench/tracking_baseline.py [--seeds 10] [--zmp-feasible-method scale]
         [--landing-clearance-m 0]
 
-Runs the in-process trial loop (biped_control.trials, no ROS) and prints a Markdown table.
+Runs the in-process trial loop (biped_control.study.trials, no ROS) and prints a Markdown table.
 """
 
 import argparse
 
-from biped_control.scenarios import build
-from biped_control.study import ASTRAY_DEG, ended_astray
-from biped_control.tracking import ZMP_FEASIBLE_METHODS
-from biped_control.trials import run_trial
-from biped_sim.description import JOINT_NAMES
+from biped_control.gait.scenarios import build
+from biped_control.study.cases import ASTRAY_DEG, ended_astray
+from biped_control.study.trials import run_trial
+from biped_control.tracking.computed_torque import ZMP_FEASIBLE_METHODS
+from biped_sim.model.description import JOINT_NAMES
 import numpy as np
 
 SLOPE = (3.0, 2.0)

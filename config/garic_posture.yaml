@@ -3,7 +3,7 @@
 # learns its own copy.
 # Inputs: dM, the deviation of the ground moment about the nominal ZMP [N m], and its rate
 # [N m/s]. Output: the ground-moment change the posture should make [N m], opposing dM; the
-# damping law (biped_control/posture.py) turns it into a pelvis shift.
+# damping law (biped_control/garic/posture.py) turns it into a pelvis shift.
 # Labels are [centre, left spread, right spread]; a null spread is an open side (a shoulder).
 # A plain 3 x 3 table over one universe per variable, the outputs evenly spaced over the
 # input's universe (a 5 cm ZMP error under the robot's weight is about 35 N m): nothing here

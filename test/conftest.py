@@ -3,7 +3,7 @@
 import os
 import tempfile
 
-from biped_sim.harness import GraphHarness, private_domain_id
+from biped_sim.ros.harness import GraphHarness, private_domain_id
 import pytest
 
 # Set at collection, before any test or fixture can start rclpy (importing it starts nothing).

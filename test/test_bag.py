@@ -7,11 +7,13 @@ import subprocess
 import sys
 import time
 
-from biped_control import report, scenarios, study
-from biped_sim import topics
-from biped_sim.bag import BagWriter, read_bag, TopicQos
-from biped_sim.bag_recorder_node import BagRecorderNode
-from biped_sim.harness import GraphHarness
+from biped_control.gait import scenarios
+from biped_control.study import cases as study
+from biped_control.study import report
+from biped_sim.nodes.bag_recorder_node import BagRecorderNode
+from biped_sim.ros import topics
+from biped_sim.ros.bag import BagWriter, read_bag, TopicQos
+from biped_sim.ros.harness import GraphHarness
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped
 from mcap.reader import make_reader
@@ -145,8 +147,8 @@ def test_sigterm_leaves_a_complete_bag(tmp_path):
 def test_what_the_recorder_flushed_survives_sigkill_and_the_bag_is_repaired(tmp_path):
     # SIGKILL runs nothing: no metadata.yaml, no MCAP summary. What the recorder flushed is
     # on disk, and biped_report --repair turns it into a closed bag.
-    from biped_control import report_cli
-    from biped_sim import bag_repair
+    from biped_control.cli import report as report_cli
+    from biped_sim.ros import bag_repair
     bag = tmp_path / 'killed'
     proc = record_points_in_a_process(bag, 40, 'flush_period_s:=0.05')
     try:
@@ -175,7 +177,7 @@ def test_what_the_recorder_flushed_survives_sigkill_and_the_bag_is_repaired(tmp_
 
 
 def test_repair_keeps_what_a_killed_writer_flushed_and_refuses_a_non_mcap(tmp_path):
-    from biped_sim import bag_repair
+    from biped_sim.ros import bag_repair
     bag = tmp_path / 'b'
     writer = BagWriter(bag)
     writer.add_topic(topics.ZMP, 'geometry_msgs/msg/PointStamped',

@@ -2,8 +2,8 @@
 
 import math
 
-from biped_sim.command import CommandGate, CommandRejected, order_efforts
-from biped_sim.description import JOINT_NAMES
+from biped_sim.model.description import JOINT_NAMES
+from biped_sim.stepping.command import CommandGate, CommandRejected, order_efforts
 import numpy as np
 import pytest
 

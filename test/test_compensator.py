@@ -3,10 +3,10 @@
 from dataclasses import replace
 from pathlib import Path
 
-from biped_control import compensator as comp
-from biped_control import dynamics as dyn
-from biped_control import garic_weights
-from biped_sim.description import COMPENSATION_JOINTS, JOINT_NAMES, standing_pose
+from biped_control.dynamics import robot_model as dyn
+from biped_control.garic import compensator as comp
+from biped_control.garic import weights as garic_weights
+from biped_sim.model.description import COMPENSATION_JOINTS, JOINT_NAMES, standing_pose
 import numpy as np
 import pytest
 import yaml

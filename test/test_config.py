@@ -3,13 +3,13 @@
 import math
 from pathlib import Path
 
-from biped_control.garic_node import GARIC_PARAMS
-from biped_control.mux_node import MUX_PARAMS
-from biped_control.tracking_node import TRACKING_PARAMS
-from biped_control.tracking_params import TRACKING_LAW_PARAMS
-from biped_control.zmp_node import ZMP_PARAMS
-from biped_sim.params import ParameterError, ParamSpec, SHARED_PARAMS, validate_all
-from biped_sim.sim_params import SIM_PARAMS
+from biped_control.nodes.garic_node import GARIC_PARAMS
+from biped_control.nodes.mux_node import MUX_PARAMS
+from biped_control.nodes.tracking_node import TRACKING_PARAMS
+from biped_control.nodes.zmp_node import ZMP_PARAMS
+from biped_control.tracking.law_params import TRACKING_LAW_PARAMS
+from biped_sim.ros.param_specs import ParameterError, ParamSpec, SHARED_PARAMS, validate_all
+from biped_sim.ros.sim_params import SIM_PARAMS
 import pytest
 import yaml
 
@@ -74,7 +74,7 @@ def test_the_tracking_law_is_read_by_both_nodes_that_run_it():
 
 
 def test_an_unknown_override_is_reported_with_the_nearest_name():
-    from biped_sim.ros_params import unknown_override_warnings
+    from biped_sim.ros.declare import unknown_override_warnings
     declared = {s.name for s in SIM_PARAMS} | {'use_sim_time'}
     # 'garic_wait_s' is the mux's: silent, the same file feeds every node.
     warnings = unknown_override_warnings(declared, {'steping', 'garic_wait_s', 'stepping',
@@ -111,7 +111,7 @@ def test_integer_given_for_a_float_becomes_a_float():
 
 
 def test_shared_gait_defaults_are_the_gait_generator_defaults():
-    from biped_control.footsteps import GaitParams
+    from biped_control.gait.footsteps import GaitParams
     defaults = GaitParams()
     shared = {s.name: s.default for s in SHARED_PARAMS}
     for name in ('steps', 'step_length_m', 'step_time_s', 'double_support_fraction',
@@ -121,8 +121,8 @@ def test_shared_gait_defaults_are_the_gait_generator_defaults():
 
 def test_ranges_are_in_the_descriptors(harness):
     # `ros2 param describe` shows them as ranges, not only as text.
-    from biped_sim.sim_node import SimNode
-    sim = harness.add(SimNode)
+    from biped_control.nodes.scenario_sim_node import ScenarioSimNode
+    sim = harness.add(ScenarioSimNode)
     tilt = sim.describe_parameter('fall_tilt_deg')
     assert (tilt.floating_point_range[0].from_value, tilt.floating_point_range[0].to_value) == \
         (0.0, 180.0)
@@ -133,7 +133,7 @@ def test_ranges_are_in_the_descriptors(harness):
 
 def test_a_runtime_parameter_set_is_refused_with_a_reason(harness):
     # The nodes read their parameters once: a runtime set must not be answered successful.
-    from biped_control.mux_node import TorqueMuxNode
+    from biped_control.nodes.mux_node import TorqueMuxNode
     from rclpy.parameter import Parameter
     mux = harness.add(TorqueMuxNode)
     result = mux.set_parameters([Parameter('garic_wait_s', Parameter.Type.DOUBLE, -1.0)])[0]

@@ -1,8 +1,8 @@
 """Dynamics core against independent references: symmetry, RNEA, statics, finite differences."""
 
-from biped_control import double_support as ds
-from biped_control import dynamics as dyn
-from biped_sim import description as desc
+from biped_control.dynamics import double_support as ds
+from biped_control.dynamics import robot_model as dyn
+from biped_sim.model import description as desc
 import numpy as np
 import pinocchio as pin
 import pytest

@@ -11,18 +11,19 @@ import subprocess
 import sys
 import time
 
-from biped_control import scenarios, study
-from biped_control.garic_node import GaricNode
-from biped_control.garic_trials import CompensatorHook
-from biped_control.mux_node import TorqueMuxNode
-from biped_control.recording import Recorder
-from biped_control.tracking_node import TrackingNode
-from biped_control.trials import run_trial
-from biped_control.zmp_node import ZmpEstimatorNode
-from biped_sim import topics
-from biped_sim.harness import GraphHarness, TopicLog
-from biped_sim.ros_messages import stamp_ns
-from biped_sim.sim_node import SimNode
+from biped_control.gait import scenarios
+from biped_control.nodes.garic_node import GaricNode
+from biped_control.nodes.mux_node import TorqueMuxNode
+from biped_control.nodes.scenario_sim_node import ScenarioSimNode
+from biped_control.nodes.tracking_node import TrackingNode
+from biped_control.nodes.zmp_node import ZmpEstimatorNode
+from biped_control.study import cases as study
+from biped_control.study.garic_trials import CompensatorHook
+from biped_control.study.recording import Recorder
+from biped_control.study.trials import run_trial
+from biped_sim.ros import topics
+from biped_sim.ros.harness import GraphHarness, TopicLog
+from biped_sim.ros.messages import stamp_ns
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped
 import numpy as np
@@ -82,7 +83,7 @@ def test_the_nodes_in_one_executor_give_the_studys_torques_and_zmp(reference):
         log = TopicLog(h.helper(), GRAPH_INPUTS, depth=100_000)
         for node in (ZmpEstimatorNode, TrackingNode, GaricNode, TorqueMuxNode):
             h.add(node, PARAMS)
-        sim = h.add(SimNode, PARAMS)
+        sim = h.add(ScenarioSimNode, PARAMS)
         assert h.spin_until(lambda: sim.t_ns >= sim.episode_start_ns + periods * PERIOD_NS,
                             600)
         h.spin_for(0.2)

@@ -2,10 +2,11 @@
 
 import json
 
-from biped_control import report, study
-from biped_control.experiment import Experiment, labels, MODES, Settings, WALKS
-from biped_control.experiment_cli import main as experiment_main
-from biped_control.report_cli import main as report_main
+from biped_control.cli.experiment import main as experiment_main
+from biped_control.cli.report import main as report_main
+from biped_control.study import cases as study
+from biped_control.study import report
+from biped_control.study.experiment import Experiment, labels, MODES, Settings, WALKS
 import numpy as np
 import pytest
 

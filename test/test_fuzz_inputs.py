@@ -8,13 +8,13 @@ message the node publishes meanwhile is checked for a non-finite float anywhere 
 
 import math
 
-from biped_control.garic_node import GaricNode
-from biped_control.mux_node import TorqueMuxNode
-from biped_control.tracking_node import TrackingNode
-from biped_control.zmp_node import ZmpEstimatorNode
-from biped_sim.description import JOINT_NAMES
-from biped_sim.harness import GraphHarness
-from biped_sim.sim_node import SimNode
+from biped_control.nodes.garic_node import GaricNode
+from biped_control.nodes.mux_node import TorqueMuxNode
+from biped_control.nodes.scenario_sim_node import ScenarioSimNode
+from biped_control.nodes.tracking_node import TrackingNode
+from biped_control.nodes.zmp_node import ZmpEstimatorNode
+from biped_sim.model.description import JOINT_NAMES
+from biped_sim.ros.harness import GraphHarness
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from hypothesis import given, HealthCheck, settings
@@ -225,7 +225,7 @@ def test_the_simulator_takes_any_command():
     def feed(sim, data):
         offset = data.draw(st.sampled_from([0, 0, 0, PERIOD_NS, -PERIOD_NS, 10**12]))
         sim._on_command(data.draw(joint_states(sim.t_ns + offset)))
-    sim = fuzz_node(SimNode, feed, '/joint_states')
+    sim = fuzz_node(ScenarioSimNode, feed, '/joint_states')
     assert sim.t_ns > 0                    # some commands were valid and stepped it
 
 

@@ -1,11 +1,11 @@
 """The nominal gait: balanced with margin, consistent derivatives, exact IK, cached, stored."""
 
-from biped_control import dynamics as dyn
-from biped_control import footsteps as fs
-from biped_control import gait as gait_mod
-from biped_control.gait_cli import zmp_margins_m
-from biped_control.playback import play_back
-from biped_control.preview_control import preview_gains, track_zmp
+from biped_control.cli.gait import zmp_margins_m
+from biped_control.dynamics import robot_model as dyn
+from biped_control.gait import footsteps as fs
+from biped_control.gait import nominal as gait_mod
+from biped_control.gait.preview_control import preview_gains, track_zmp
+from biped_control.study.playback import play_back
 import numpy as np
 import pytest
 
@@ -148,7 +148,7 @@ def test_position_servo_playback_walks_all_ten_steps(walk):
 
 
 def test_playback_reference_is_the_nominal_at_every_physics_step():
-    from biped_control.playback import _sample
+    from biped_control.study.playback import _sample
     t = np.array([0.0, 0.002, 0.004])
     values = np.array([[0.0, 1.0], [2.0, 3.0], [4.0, 7.0]])
     out = _sample(t, values, np.array([0.001, 0.002, 0.003]))
@@ -159,7 +159,7 @@ def test_playback_reference_is_the_nominal_at_every_physics_step():
                                   ['--solver-iterations', '0'], ['--steps', '0'],
                                   ['--sole-stiffness', '-1'], ['--sole-damping', '-1']])
 def test_gait_command_refuses_bad_arguments(args, capsys):
-    from biped_control.gait_cli import main
+    from biped_control.cli.gait import main
     with pytest.raises(SystemExit) as exc:
         main(args)
     assert exc.value.code == 2 and 'must be' in capsys.readouterr().err

@@ -2,8 +2,8 @@
 
 from pathlib import Path
 
-from biped_control import cartpole
-from biped_control.garic import AEN, ASN, Garic, Rates, RuleBase, softmin, triangular
+from biped_control.garic import cartpole
+from biped_control.garic.learner import AEN, ASN, Garic, Rates, RuleBase, softmin, triangular
 import numpy as np
 import pytest
 import yaml
@@ -116,7 +116,7 @@ def test_the_scaled_rule_base_cannot_balance_without_learning():
 def test_the_cartpole_command_reports_per_seed_counts(capsys):
     import json
 
-    from biped_control.cartpole_cli import main
+    from biped_control.cli.cartpole import main
     assert main(['--seeds', '2', '--max-trials', '0', '--success-steps', '2000',
                  '--no-learning']) == 0
     out = capsys.readouterr().out.strip().splitlines()
@@ -178,7 +178,7 @@ def test_learning_rescues_the_weak_rule_base_for_100000_steps():
 
 
 def test_rate_overrides_reach_the_learner_and_bad_ones_are_refused(capsys):
-    from biped_control.cartpole_cli import main
+    from biped_control.cli.cartpole import main
     paper = cartpole.run_seed(CONFIG, 'paper', 0, 0, True, 3000)
     # A huge exploration makes the paper rule base fail: the override is applied.
     loud = cartpole.run_seed(CONFIG, 'paper', 0, 0, True, 3000, {'sigma_scale': 30.0})

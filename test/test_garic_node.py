@@ -1,15 +1,15 @@
 """The GARIC compensator node in the graph: P2 for every state, learning signals, weights."""
 
-from biped_control.garic_node import GaricNode
-from biped_control.mux_node import TorqueMuxNode
-from biped_control.tracking_node import TrackingNode
-from biped_control.zmp_node import ZmpEstimatorNode
-from biped_sim import topics
-from biped_sim.description import COMPENSATION_JOINTS, JOINT_NAMES
-from biped_sim.harness import GraphHarness, TopicLog
-from biped_sim.params import ParameterError
-from biped_sim.ros_messages import stamp_ns
-from biped_sim.sim_node import SimNode
+from biped_control.nodes.garic_node import GaricNode
+from biped_control.nodes.mux_node import TorqueMuxNode
+from biped_control.nodes.scenario_sim_node import ScenarioSimNode
+from biped_control.nodes.tracking_node import TrackingNode
+from biped_control.nodes.zmp_node import ZmpEstimatorNode
+from biped_sim.model.description import COMPENSATION_JOINTS, JOINT_NAMES
+from biped_sim.ros import topics
+from biped_sim.ros.harness import GraphHarness, TopicLog
+from biped_sim.ros.messages import stamp_ns
+from biped_sim.ros.param_specs import ParameterError
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
 import numpy as np
@@ -25,7 +25,7 @@ SLOPE = {'slope_sagittal_deg': 3.0, 'slope_frontal_deg': 2.0}
 def test_five_node_graph_sums_p2_and_saves_the_learned_weights(tmp_path, compensation):
     weights = tmp_path / 'garic.npz'
     with GraphHarness() as h:
-        sim = h.add(SimNode, SLOPE)
+        sim = h.add(ScenarioSimNode, SLOPE)
         log = TopicLog(h.helper(), {topics.GARIC_TORQUE: JointState,
                                     topics.GARIC_REINFORCEMENT: Vector3Stamped,
                                     topics.JOINT_TORQUE_CMD: JointState,
@@ -134,10 +134,10 @@ def test_a_killed_node_leaves_the_learning_of_its_last_save_period(tmp_path):
     import sys
     import time
 
-    from biped_control import garic_weights
+    from biped_control.garic import weights as garic_weights
     weights = tmp_path / 'w.npz'
     proc = subprocess.Popen(
-        [sys.executable, '-m', 'biped_control.garic_node', '--ros-args', '-p',
+        [sys.executable, '-m', 'biped_control.nodes.garic_node', '--ros-args', '-p',
          f'weights_out:={weights}', '-p', 'save_period_s:=0.5'],
         env=dict(os.environ), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:

@@ -5,14 +5,15 @@ import subprocess
 import sys
 import time
 
-from biped_control.mux_node import TorqueMuxNode
-from biped_control.tracking_node import TrackingNode
-from biped_control.zmp_node import ZmpEstimatorNode
-from biped_sim import topics
-from biped_sim.description import JOINT_NAMES
-from biped_sim.harness import GraphHarness, TopicLog
-from biped_sim.ros_messages import diagnostic_values, stamp_ns
-from biped_sim.sim_node import DIAGNOSTIC_NAME, SimNode
+from biped_control.nodes.mux_node import TorqueMuxNode
+from biped_control.nodes.scenario_sim_node import ScenarioSimNode
+from biped_control.nodes.tracking_node import TrackingNode
+from biped_control.nodes.zmp_node import ZmpEstimatorNode
+from biped_sim.model.description import JOINT_NAMES
+from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
+from biped_sim.ros import topics
+from biped_sim.ros.harness import GraphHarness, TopicLog
+from biped_sim.ros.messages import diagnostic_values, stamp_ns
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
@@ -35,7 +36,7 @@ def zmp_rms_m(log):
 
 @pytest.mark.slow
 def test_the_graph_walks_ten_steps_on_p1_alone(harness):
-    sim = harness.add(SimNode)
+    sim = harness.add(ScenarioSimNode)
     log = TopicLog(harness.helper(), {topics.ZMP: PointStamped,
                                       topics.ZMP_NOMINAL: PointStamped,
                                       topics.GROUND_TRUTH_ODOM: Odometry}, depth=10000)
@@ -127,7 +128,7 @@ def test_in_lockstep_p1_waits_for_its_p2_until_the_last_p2_publisher_goes(harnes
 
 
 def test_a_p2_from_the_future_or_beyond_its_bound_is_refused_and_the_walk_goes_on(harness):
-    sim = harness.add(SimNode)
+    sim = harness.add(ScenarioSimNode)
     harness.add(ZmpEstimatorNode)
     harness.add(TrackingNode)
     mux = harness.add(TorqueMuxNode)
@@ -240,7 +241,7 @@ def test_the_graph_walks_as_separate_processes(executor):
 
 
 def test_after_a_reset_the_tracking_restarts_the_nominal(harness):
-    sim = harness.add(SimNode)
+    sim = harness.add(ScenarioSimNode)
     tracking = harness.add(TrackingNode)
     harness.add(TorqueMuxNode)
     helper = harness.helper('reset_client')
@@ -268,7 +269,7 @@ def test_a_restarted_tracking_controller_waits_for_the_next_episode(harness):
     # Restarted mid-walk, the nominal has moved on without the robot: the new controller
     # sends nothing, the lockstep simulator waits (sim time stands still, the state goes out
     # again), and the next episode is tracked from its start.
-    sim = harness.add(SimNode, {'command_timeout_s': 0.02})
+    sim = harness.add(ScenarioSimNode, {'command_timeout_s': 0.02})
     tracking = harness.add(TrackingNode)
     harness.add(TorqueMuxNode)
     assert harness.spin_until(lambda: sim.t_ns >= 1.5e9, 120)

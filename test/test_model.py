@@ -2,9 +2,9 @@
 
 import xml.etree.ElementTree as ET
 
-from biped_sim import description as desc
-from biped_sim.physics import BipedPhysics, SimConfig
-from biped_sim.urdf_generator import generate
+from biped_sim.model import description as desc
+from biped_sim.model.urdf_generator import generate
+from biped_sim.physics.plant import BipedPhysics, SimConfig
 import numpy as np
 import pinocchio as pin
 import pybullet

@@ -1,11 +1,11 @@
 """The simulation core without ROS: standing, collapse, slope placement, determinism, fallbacks."""
 
-from biped_sim import description as desc
-from biped_sim.pd_hold import pd_hold_torque
-from biped_sim.physics import (BipedPhysics, GRAVITY_M_S2, InitialState, SimConfig,
-                               standing_initial_state)
-from biped_sim.sole_wrench import measured_zmp_world_m
-from biped_sim.transforms import rotation_from_quat
+from biped_sim.model import description as desc
+from biped_sim.model.transforms import rotation_from_quat
+from biped_sim.physics.pd_hold import pd_hold_torque
+from biped_sim.physics.plant import (BipedPhysics, GRAVITY_M_S2, InitialState, SimConfig,
+                                     standing_initial_state)
+from biped_sim.physics.sole_wrench import measured_zmp_world_m
 import numpy as np
 import pytest
 
@@ -164,7 +164,7 @@ def test_imu_reads_gravity_when_standing_still():
 
 
 def test_a_deviation_never_starts_the_other_leg_inside_the_ground():
-    from biped_sim.ground_clearance import penetration_m
+    from biped_sim.physics.ground_clearance import penetration_m
     sim = BipedPhysics(SimConfig())
     try:
         start = standing_initial_state(0.0)
@@ -194,7 +194,7 @@ def test_a_compliant_sole_sinks_by_its_load_over_its_stiffness():
     # Four contact points per sole, each a spring of k [N/m]: standing on both soles, each point
     # carries about m g / 8 and sinks by that over k (rigid contact: a few micrometres). The
     # deepest point is measured, and the corners do not share the load exactly: 30 %.
-    from biped_sim.ground_clearance import penetration_m
+    from biped_sim.physics.ground_clearance import penetration_m
     depth = {}
     for k in (0.0, 1e5):
         sim = BipedPhysics(SimConfig(sole_stiffness_n_m=k, sole_damping_n_s_m=1e4))

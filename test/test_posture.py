@@ -1,12 +1,13 @@
 """The posture compensation: the damping law, its limits, the offsets' kinematics, the hold."""
 
-from biped_control import compensator as comp
-from biped_control import dynamics as dyn
-from biped_control import posture, scenarios
-from biped_control.garic_trials import CompensatorHook
-from biped_control.tracking import TrackingController
-from biped_control.trials import run_trial
-from biped_sim import description as desc
+from biped_control.dynamics import robot_model as dyn
+from biped_control.gait import scenarios
+from biped_control.garic import compensator as comp
+from biped_control.garic import posture
+from biped_control.study.garic_trials import CompensatorHook
+from biped_control.study.trials import run_trial
+from biped_control.tracking.computed_torque import TrackingController
+from biped_sim.model import description as desc
 import numpy as np
 import pinocchio as pin
 import pytest

@@ -1,6 +1,6 @@
 """Realtime pacing: late ticks catch up, early ones wait, a long stall is dropped and counted."""
 
-from biped_sim.realtime_pacing import RealtimePacer
+from biped_sim.stepping.realtime_pacing import RealtimePacer
 
 
 def test_on_time_ticks_step_one_period_each():

@@ -1,8 +1,8 @@
 """Scenarios give every node the same nominal and the simulator a consistent start."""
 
-from biped_control import footsteps as fs
-from biped_control import scenarios
-from biped_sim.physics import BipedPhysics, InitialState, SimConfig
+from biped_control.gait import footsteps as fs
+from biped_control.gait import scenarios
+from biped_sim.physics.plant import BipedPhysics, InitialState, SimConfig
 import numpy as np
 import pytest
 

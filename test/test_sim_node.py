@@ -7,13 +7,14 @@ import subprocess
 import sys
 import time
 
-from biped_sim import topics
-from biped_sim.description import effort_limits_nm, JOINT_NAMES, NUM_JOINTS
-from biped_sim.harness import PDHoldNode, TopicLog
-from biped_sim.params import ParameterError
-from biped_sim.physics import GRAVITY_M_S2
-from biped_sim.ros_messages import diagnostic_values, stamp_ns
-from biped_sim.sim_node import DIAGNOSTIC_NAME, SimNode
+from biped_control.nodes.scenario_sim_node import ScenarioSimNode
+from biped_sim.model.description import effort_limits_nm, JOINT_NAMES, NUM_JOINTS
+from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
+from biped_sim.physics.plant import GRAVITY_M_S2
+from biped_sim.ros import topics
+from biped_sim.ros.harness import PDHoldNode, TopicLog
+from biped_sim.ros.messages import diagnostic_values, stamp_ns
+from biped_sim.ros.param_specs import ParameterError
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
@@ -60,7 +61,8 @@ ALL_TOPICS = {
 
 @pytest.mark.parametrize('period_s', [0.002, 0.005])
 def test_topics_types_frames_and_sim_time_stamps(harness, period_s):
-    sim = harness.add(SimNode, {'diagnostics_period_s': 0.1, 'control_period_s': period_s})
+    sim = harness.add(ScenarioSimNode, {'diagnostics_period_s': 0.1,
+                                        'control_period_s': period_s})
     log = TopicLog(harness.helper(), ALL_TOPICS)
     harness.add(PDHoldNode)
     assert harness.spin_until(lambda: sim.t_ns >= 0.2 * SECOND_NS, 30)
@@ -90,7 +92,7 @@ def test_topics_types_frames_and_sim_time_stamps(harness, period_s):
 
 @pytest.mark.slow
 def test_quiet_standing_through_the_node(harness):
-    sim = harness.add(SimNode, {'initial_state': 'standing'})
+    sim = harness.add(ScenarioSimNode, {'initial_state': 'standing'})
     log = TopicLog(harness.helper(), {topics.FOOT_WRENCH['left']: WrenchStamped,
                                       topics.FOOT_WRENCH['right']: WrenchStamped}, depth=3000)
     harness.add(PDHoldNode)
@@ -115,7 +117,7 @@ def test_quiet_standing_through_the_node(harness):
 
 
 def test_zero_torque_falls_and_diagnostics_say_so(harness):
-    sim = harness.add(SimNode, {'diagnostics_period_s': 0.1})
+    sim = harness.add(ScenarioSimNode, {'diagnostics_period_s': 0.1})
     log = TopicLog(harness.helper(), {topics.DIAGNOSTICS: DiagnosticArray})
     harness.add(ScriptedCommander, efforts=np.zeros((1500, NUM_JOINTS)))
     assert harness.spin_until(lambda: latest_diagnostics(log).get('fallen') == 'true', 60)
@@ -124,7 +126,7 @@ def test_zero_torque_falls_and_diagnostics_say_so(harness):
 
 def _joint_trajectory(harness_cls, efforts):
     with harness_cls() as h:
-        sim = h.add(SimNode, {'slope_sagittal_deg': 3.0, 'slope_frontal_deg': 2.0})
+        sim = h.add(ScenarioSimNode, {'slope_sagittal_deg': 3.0, 'slope_frontal_deg': 2.0})
         log = TopicLog(h.helper(), {topics.JOINT_STATES: JointState}, depth=1000)
         h.add(ScriptedCommander, efforts=efforts)
         h.spin_until(lambda: sim.t_ns >= len(efforts) * 2_000_000, 60)
@@ -136,7 +138,7 @@ def _joint_trajectory(harness_cls, efforts):
 
 
 def test_lockstep_is_deterministic():
-    from biped_sim.harness import GraphHarness
+    from biped_sim.ros.harness import GraphHarness
     efforts = np.random.default_rng(1).uniform(-30, 30, size=(150, NUM_JOINTS))
     a = _joint_trajectory(GraphHarness, efforts)
     b = _joint_trajectory(GraphHarness, efforts)
@@ -155,7 +157,7 @@ BAD_COMMANDS = {
 
 
 def test_each_bad_command_is_rejected_counted_and_never_applied(harness):
-    sim = harness.add(SimNode)
+    sim = harness.add(ScenarioSimNode)
     log = TopicLog(harness.helper(), {topics.JOINT_STATES: JointState,
                                       topics.DIAGNOSTICS: DiagnosticArray})
     pub = harness.nodes[-1].create_publisher(JointState, topics.JOINT_TORQUE_CMD, 10)
@@ -177,7 +179,7 @@ def test_each_bad_command_is_rejected_counted_and_never_applied(harness):
 
 def test_efforts_are_clipped_to_the_urdf_limits(harness):
     # Up to 10 x the limits a command is clipped and counted; beyond, it is rejected.
-    sim = harness.add(SimNode)
+    sim = harness.add(ScenarioSimNode)
     limits = np.array(effort_limits_nm())
     harness.add(ScriptedCommander, efforts=np.tile(5.0 * limits, (3, 1)))
     assert harness.spin_until(lambda: sim.t_ns >= 3 * 2_000_000, 10)
@@ -187,7 +189,7 @@ def test_efforts_are_clipped_to_the_urdf_limits(harness):
 
 def test_in_lockstep_a_missing_command_stops_sim_time_and_the_state_goes_out_again(harness):
     # Lockstep never depends on the wall clock: a stalled or dead controller freezes the world.
-    sim = harness.add(SimNode, {'command_timeout_s': 0.1})
+    sim = harness.add(ScenarioSimNode, {'command_timeout_s': 0.1})
     pd = harness.add(PDHoldNode)
     log = TopicLog(harness.helper(), {topics.JOINT_STATES: JointState}, depth=1000)
     assert harness.spin_until(lambda: sim.t_ns >= 0.1 * SECOND_NS, 30)
@@ -208,7 +210,7 @@ def test_in_lockstep_a_missing_command_stops_sim_time_and_the_state_goes_out_aga
 
 @pytest.mark.parametrize('stepping', ['lockstep', 'realtime'])
 def test_held_initial_state_waits_for_the_first_command(harness, stepping):
-    sim = harness.add(SimNode, {'command_timeout_s': 0.05, 'stepping': stepping})
+    sim = harness.add(ScenarioSimNode, {'command_timeout_s': 0.05, 'stepping': stepping})
     log = TopicLog(harness.helper(), {topics.JOINT_STATES: JointState}, depth=1000)
     harness.spin_for(0.3)
     assert sim.t_ns == 0 and sim.gate.counters['fallback_steps'] == 0
@@ -217,7 +219,7 @@ def test_held_initial_state_waits_for_the_first_command(harness, stepping):
 
 
 def test_reset_service_restores_the_initial_state_and_time_moves_on(harness):
-    sim = harness.add(SimNode)
+    sim = harness.add(ScenarioSimNode)
     harness.add(ScriptedCommander, efforts=np.zeros((100, NUM_JOINTS)))
     assert harness.spin_until(lambda: sim.t_ns >= 100 * 2_000_000, 20)
     q_before = sim.physics.state().q_rad
@@ -233,7 +235,7 @@ def test_reset_service_restores_the_initial_state_and_time_moves_on(harness):
 
 
 def test_realtime_mode_holds_the_command_and_falls_back_when_it_goes_stale(harness):
-    sim = harness.add(SimNode, {'stepping': 'realtime', 'realtime_hold_s': 0.05})
+    sim = harness.add(ScenarioSimNode, {'stepping': 'realtime', 'realtime_hold_s': 0.05})
     pd = harness.add(PDHoldNode)
     assert harness.spin_until(lambda: sim.t_ns >= 0.2 * SECOND_NS, 30)
     assert pd.answered > 0 and sim.gate.counters['accepted'] > 0
@@ -256,8 +258,8 @@ def test_a_standing_robot_whose_controller_dies_still_stands_after_5_s(harness):
     # Realtime, no controller from the start (hold_until_first_command off): every period is
     # the hold fallback from the standing pose, whatever the machine's load (a controller's
     # late commands would mix in otherwise: under load that made this test flaky).
-    sim = harness.add(SimNode, {'stepping': 'realtime', 'initial_state': 'standing',
-                                'hold_until_first_command': False})
+    sim = harness.add(ScenarioSimNode, {'stepping': 'realtime', 'initial_state': 'standing',
+                                        'hold_until_first_command': False})
     q_start = sim.physics.state().q_rad
     assert harness.spin_until(lambda: sim.t_ns >= 5.0 * SECOND_NS, 120)
     assert sim.gate.counters['fallback_steps'] * sim.period_ns == sim.t_ns
@@ -270,7 +272,7 @@ def test_a_standing_robot_whose_controller_dies_still_stands_after_5_s(harness):
 def test_realtime_without_holding_starts_its_clock_at_start_up(harness):
     # No controller and no hold: the joints are braked from the first tick, at the wall
     # clock's pace from the node's start (not from the machine's boot).
-    sim = harness.add(SimNode, {'stepping': 'realtime', 'hold_until_first_command': False})
+    sim = harness.add(ScenarioSimNode, {'stepping': 'realtime', 'hold_until_first_command': False})
     started = time.monotonic()
     harness.spin_for(0.3)
     elapsed_periods = (time.monotonic() - started) * SECOND_NS / sim.period_ns
@@ -285,16 +287,16 @@ def test_realtime_without_holding_starts_its_clock_at_start_up(harness):
                                          ('initial_anchor_xy_m', [1.0])])
 def test_a_bad_parameter_stops_the_node_naming_it(harness, name, value):
     with pytest.raises(ParameterError, match=name):
-        harness.add(SimNode, {name: value})
+        harness.add(ScenarioSimNode, {name: value})
 
 
 def test_the_params_file_and_command_line_overrides_reach_the_node():
-    from biped_sim.harness import GraphHarness
+    from biped_sim.ros.harness import GraphHarness
     config = Path(__file__).resolve().parents[1] / 'config' / 'biped.yaml'
     args = ['--ros-args', '--params-file', str(config), '-p', 'slope_sagittal_deg:=3',
             '-p', 'biped_sim:command_timeout_s:=0.25']
     with GraphHarness(args=args) as h:
-        sim = h.add(SimNode)
+        sim = h.add(ScenarioSimNode)
         assert sim.p['slope_sagittal_deg'] == 3.0       # an integer on the command line
         assert sim.p['command_timeout_s'] == 0.25
         assert sim.physics.config.slope_sagittal_deg == 3.0
@@ -308,10 +310,10 @@ def test_the_params_file_and_command_line_overrides_reach_the_node():
     (['-p', 'friction:=2'], {'friction': 2.0, 'stepping': 'lockstep'}),
 ])
 def test_a_command_line_override_wins_over_the_params_file(extra, expected):
-    from biped_sim.harness import GraphHarness
+    from biped_sim.ros.harness import GraphHarness
     config = Path(__file__).resolve().parents[1] / 'config' / 'biped.yaml'
     with GraphHarness(args=['--ros-args', '--params-file', str(config)] + extra) as h:
-        sim = h.add(SimNode)
+        sim = h.add(ScenarioSimNode)
         for name, value in expected.items():
             assert sim.p[name] == value, name
 
@@ -321,22 +323,22 @@ def test_a_command_line_override_wins_over_the_params_file(extra, expected):
                                              'command_timeout_s'),
     (['-p', 'natural_frequency_rad_s:=-5.0'], 'natural_frequency_rad_s')])
 def test_a_bad_command_line_override_of_the_file_stops_the_node(extra, name):
-    from biped_control.tracking_node import TrackingNode
-    from biped_sim.harness import GraphHarness
+    from biped_control.nodes.tracking_node import TrackingNode
+    from biped_sim.ros.harness import GraphHarness
     config = Path(__file__).resolve().parents[1] / 'config' / 'biped.yaml'
-    node = TrackingNode if name == 'natural_frequency_rad_s' else SimNode
+    node = TrackingNode if name == 'natural_frequency_rad_s' else ScenarioSimNode
     with GraphHarness(args=['--ros-args', '--params-file', str(config)] + extra) as h:
         with pytest.raises(ParameterError, match=name):
             h.add(node)
 
 
 def test_list_parameters_take_integers_and_refuse_a_bare_string(tmp_path):
-    from biped_sim.bag_recorder_node import BagRecorderNode
-    from biped_sim.harness import GraphHarness
+    from biped_sim.nodes.bag_recorder_node import BagRecorderNode
+    from biped_sim.ros.harness import GraphHarness
     args = ['--ros-args', '-p', 'initial_base_twist:=[0,0,0,0,0,1]', '-p', 'topics:=/zmp',
             '-p', f'output:={tmp_path / "bag"}']
     with GraphHarness(args=args) as h:
-        sim = h.add(SimNode, {'initial_state': 'custom'})
+        sim = h.add(ScenarioSimNode, {'initial_state': 'custom'})
         assert sim.p['initial_base_twist'] == [0.0, 0.0, 0.0, 0.0, 0.0, 1.0]
         assert list(sim.get_parameter('initial_base_twist').value) == sim.p['initial_base_twist']
         with pytest.raises(ParameterError, match="'topics' = '/zmp'.*a list of strings"):
@@ -344,12 +346,12 @@ def test_list_parameters_take_integers_and_refuse_a_bare_string(tmp_path):
 
 
 def test_a_misspelled_override_is_reported():
-    from biped_sim.harness import GraphHarness
-    from biped_sim.ros_params import unknown_override_warnings
+    from biped_sim.ros.harness import GraphHarness
+    from biped_sim.ros.declare import unknown_override_warnings
     config = Path(__file__).resolve().parents[1] / 'config' / 'biped.yaml'
     args = ['--ros-args', '--params-file', str(config), '-p', 'steping:=realtime']
     with GraphHarness(args=args) as h:
-        sim = h.add(SimNode)
+        sim = h.add(ScenarioSimNode)
         assert sim.p['stepping'] == 'lockstep'
         warnings = unknown_override_warnings(set(sim._parameters),
                                              set(sim._parameter_overrides))
@@ -360,15 +362,16 @@ def test_a_misspelled_override_is_reported():
 def test_the_executable_exits_with_a_message_on_a_bad_parameter():
     env = dict(os.environ)
     proc = subprocess.run(
-        [sys.executable, '-m', 'biped_sim.sim_node', '--ros-args', '-p', 'fall_tilt_deg:=400.0'],
+        [sys.executable, '-m', 'biped_control.nodes.scenario_sim_node', '--ros-args', '-p',
+         'fall_tilt_deg:=400.0'],
         env=env, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2
     assert "parameter 'fall_tilt_deg'" in proc.stderr and '[0, 180]' in proc.stderr
 
 
 def test_paper_half_step_deviation_is_applied_once_at_its_time_and_rearmed_by_reset(harness):
-    sim = harness.add(SimNode, {'scenario': 'paper_half_step', 'deviation_max_deg': 10.0,
-                                'seed': 3})
+    sim = harness.add(ScenarioSimNode, {'scenario': 'paper_half_step', 'deviation_max_deg': 10.0,
+                                        'seed': 3})
     calls = []
     original = sim.physics.perturb_joints
 
@@ -398,14 +401,14 @@ def test_paper_half_step_deviation_is_applied_once_at_its_time_and_rearmed_by_re
 
 
 def test_walk_has_no_scheduled_deviation(harness):
-    sim = harness.add(SimNode, {'scenario': 'walk'})
+    sim = harness.add(ScenarioSimNode, {'scenario': 'walk'})
     assert sim.scenario.perturb_at_s is None and not sim.deviation_pending
 
 
 def test_callbacks_end_quietly_only_once_the_context_has_shut_down():
     from types import SimpleNamespace
 
-    from biped_sim.ros_io import quiet_at_shutdown
+    from biped_sim.ros.pubsub import quiet_at_shutdown
 
     def publish_fails(*_):
         raise RuntimeError("Failed to publish: publisher's context is invalid")

@@ -1,7 +1,7 @@
 """Sole wrench aggregation and CoP: known contact forces give the analytic wrench."""
 
-from biped_sim.sole_wrench import contact_wrench_in_sole, foot_cop_m
-from biped_sim.transforms import quat_from_rotation, rotation_from_quat, slope_rotation
+from biped_sim.model.transforms import quat_from_rotation, rotation_from_quat, slope_rotation
+from biped_sim.physics.sole_wrench import contact_wrench_in_sole, foot_cop_m
 import numpy as np
 import pytest
 

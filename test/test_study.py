@@ -2,9 +2,11 @@
 
 import csv
 
-from biped_control import garic_weights, scenarios, study
-from biped_control.garic_trials import LOG_COLUMNS
-from biped_control.train_cli import main as train_main
+from biped_control.cli.train import main as train_main
+from biped_control.gait import scenarios
+from biped_control.garic import weights as garic_weights
+from biped_control.study import cases as study
+from biped_control.study.garic_trials import LOG_COLUMNS
 import numpy as np
 import pytest
 

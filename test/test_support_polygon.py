@@ -1,6 +1,6 @@
 """The support polygon and the ZMP stability margin."""
 
-from biped_control import support_polygon as sp
+from biped_control.dynamics import support_polygon as sp
 import numpy as np
 import pytest
 

@@ -1,8 +1,8 @@
 """Computed-torque tracking (P1 alone) against the PyBullet simulation, without ROS."""
 
-from biped_control.scenarios import build
-from biped_control.tracking import reference_at, TrackingController, TrackingGains
-from biped_control.trials import run_trial
+from biped_control.gait.scenarios import build
+from biped_control.study.trials import run_trial
+from biped_control.tracking.computed_torque import reference_at, TrackingController, TrackingGains
 import numpy as np
 import pytest
 
@@ -67,7 +67,7 @@ def test_projected_feedback_corrects_the_swing_knee_that_scaling_holds():
     # projected one only gives up what the ZMP cannot take.
     sc = build('paper_half_step', seed=0, deviation_max_deg=2.0, slope_sagittal_deg=3.0,
                slope_frontal_deg=2.0)
-    from biped_sim.description import JOINT_NAMES
+    from biped_sim.model.description import JOINT_NAMES
     knee = JOINT_NAMES.index('l_knee')
     error_deg = {}
     for method in ('project', 'scale'):
@@ -102,7 +102,7 @@ def test_double_support_keeps_the_torques_the_soles_can_carry():
 def _stance_knee_deviation(deg):
     sc = build('paper_half_step', slope_sagittal_deg=3.0, slope_frontal_deg=2.0)
     knee = f'{sc.stance_at_perturbation()[0]}_knee'
-    from biped_sim.description import JOINT_NAMES
+    from biped_sim.model.description import JOINT_NAMES
     sc.deviation_rad = np.zeros(len(JOINT_NAMES))
     sc.deviation_rad[JOINT_NAMES.index(knee)] = np.radians(deg)
     return sc

@@ -1,8 +1,8 @@
 """ZMP from sole wrenches (property-based) and the torque sum."""
 
-from biped_control.torque_mux import MuxInputError, StampPolicy, TorqueMux
-from biped_sim.description import effort_limits_nm, JOINT_NAMES
-from biped_sim.sole_wrench import estimate_zmp, foot_cop_m
+from biped_control.tracking.torque_mux import MuxInputError, StampPolicy, TorqueMux
+from biped_sim.model.description import effort_limits_nm, JOINT_NAMES
+from biped_sim.physics.sole_wrench import estimate_zmp, foot_cop_m
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
@@ -87,7 +87,7 @@ def test_mux_refuses_bad_p2():
 
 
 def test_feasible_fraction_keeps_the_cop_in_the_sole():
-    from biped_control.zmp import feasible_fraction
+    from biped_control.dynamics.zmp_feasible import feasible_fraction
     hl, hw = 0.1, 0.05
     inside = np.array([0, 0, 700.0, 0, 0, 0])                 # CoP at the centre
     beyond = np.array([0, 0, 700.0, 0, -0.2 * 700.0, 0])     # CoP x = +0.2 m
@@ -96,7 +96,7 @@ def test_feasible_fraction_keeps_the_cop_in_the_sole():
     assert feasible_fraction(inside, inside, hl, hw) == 1.0
     assert feasible_fraction(beyond, inside, hl, hw) == 0.0   # starts outside
     assert feasible_fraction(np.zeros(6), inside, hl, hw) == 0.0
-    from biped_control.zmp import cop_inside
+    from biped_control.dynamics.zmp_feasible import cop_inside
     assert cop_inside(inside, hl, hw) and not cop_inside(beyond, hl, hw)
     assert not cop_inside(np.zeros(6), hl, hw)                 # unloaded: no CoP
 
@@ -105,7 +105,7 @@ def test_feasible_fraction_keeps_the_cop_in_the_sole():
 @given(st.lists(st.floats(-300, 300), min_size=6, max_size=6),
        st.floats(50, 1500))
 def test_feasible_fraction_is_the_largest_inside(torques, fz):
-    from biped_control.zmp import feasible_fraction
+    from biped_control.dynamics.zmp_feasible import feasible_fraction
     hl, hw = 0.1, 0.05
     w0 = np.array([0, 0, 700.0, 0, 0, 0])
     w1 = np.array([0, 0, fz, torques[0], torques[1], 0])
@@ -126,7 +126,7 @@ def _cop(w):
 @settings(max_examples=100, deadline=None)
 @given(st.integers(0, 2**32 - 1), st.floats(0.0, 0.09), st.floats(-0.04, 0.04))
 def test_feasible_correction_is_the_nearest_inside(seed, cop_x, cop_y):
-    from biped_control.zmp import feasible_correction
+    from biped_control.dynamics.zmp_feasible import feasible_correction
     from scipy.optimize import minimize
     hl, hw = 0.1, 0.05
     rng = np.random.default_rng(seed)
@@ -147,7 +147,7 @@ def test_feasible_correction_is_the_nearest_inside(seed, cop_x, cop_y):
 
 
 def test_feasible_correction_without_a_feasible_wrench_is_none():
-    from biped_control.zmp import feasible_correction
+    from biped_control.dynamics.zmp_feasible import feasible_correction
     unloaded = np.zeros(6)
     no_effect = np.zeros((6, 18))
     assert feasible_correction(unloaded, no_effect, np.ones(18), 0.1, 0.05) is None

@@ -1,4 +1,4 @@
-# Parameter table of the 70 kg humanoid; `python -m biped_sim.urdf_generator` turns it into biped.urdf.
+# Parameter table of the 70 kg humanoid; `python -m biped_sim.model.urdf_generator` turns it into biped.urdf.
 #
 # Sources (facts only, values rounded):
 #   mass fractions   D. A. Winter, Biomechanics and Motor Control of Human Movement, 4th ed. (2009),

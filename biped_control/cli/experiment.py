@@ -1,0 +1,56 @@
+"""``biped_experiment``: the paper's study end to end, headless (the main job).
+
+Usage: ``biped_experiment [--quick] [--report DIR] [--video] [--retrain] [--seeds N]
+[--train-trials N] [--deviation-max-deg D]``. Prints progress and where the report is.
+"""
+
+import argparse
+from pathlib import Path
+import sys
+import time
+from typing import List, Optional
+
+from biped_control.garic.weights import WeightsError
+from biped_control.study.experiment import Experiment, Settings
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Entry point of ``biped_experiment``."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--quick', action='store_true', help='a smoke run of about two minutes')
+    ap.add_argument('--report', type=Path, default=Path('report'))
+    ap.add_argument('--video', action='store_true', help='also render the slope walk as GIF')
+    ap.add_argument('--retrain', action='store_true',
+                    help='train even if REPORT/garic_weights.npz exists')
+    ap.add_argument('--seeds', type=int, help='held-out seeds per case')
+    ap.add_argument('--train-trials', type=int)
+    ap.add_argument('--deviation-max-deg', type=float)
+    args = ap.parse_args(argv)
+    s = Settings.quick() if args.quick else Settings()
+    s.retrain = args.retrain
+    if args.seeds is not None:
+        s.eval_seeds = args.seeds
+    if args.train_trials is not None:
+        s.train_trials = args.train_trials
+    if args.deviation_max_deg is not None:
+        s.deviation_max_deg = args.deviation_max_deg
+    if s.eval_seeds < 1 or s.train_trials < 1 or not 0.0 <= s.deviation_max_deg <= 10.0:
+        ap.error('--seeds and --train-trials must be >= 1, --deviation-max-deg in [0, 10]')
+    t0 = time.monotonic()
+    try:
+        outcome = Experiment(args.report, s).execute()
+    except WeightsError as err:
+        print(f'biped_experiment: {err}', file=sys.stderr)
+        return 2
+    if args.video:
+        from biped_control.study.video import render_walk
+        gif = render_walk(args.report / 'walk_slope.gif', s.slope_deg, s.walk_steps)
+        print(f'video: {gif}')
+    print((args.report / 'summary.md').read_text(encoding='utf-8'))
+    print(f'report: {args.report.resolve()} ({len(outcome.figures)} figures, '
+          f'{len(outcome.bags)} bags, {time.monotonic() - t0:.0f} s)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

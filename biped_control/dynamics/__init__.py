@@ -1,0 +1,1 @@
+"""Rigid-body dynamics, ZMP geometry and the measured ZMP (Pinocchio, numpy)."""

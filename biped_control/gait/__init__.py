@@ -1,0 +1,1 @@
+"""The nominal gait: footsteps, preview control, whole-body IK, scenarios."""

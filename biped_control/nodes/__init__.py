@@ -1,0 +1,1 @@
+"""The controller nodes: thin ROS wrappers around the cores (nothing imports them)."""

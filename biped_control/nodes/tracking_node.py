@@ -1,0 +1,146 @@
+"""The trajectory-tracking node: publishes P1 for every state of the simulator.
+
+``ros2 run biped_garic tracking_controller`` (parameters: config/biped.yaml, the shared keys;
+the tracking law's keys are shared with garic_compensator, `tracking_params.py`). Started (or
+restarted) while an episode is under way, it publishes nothing until the next episode starts:
+the nominal has moved on without the robot; the simulator waits (lockstep) or holds it.
+"""
+
+import sys
+
+from biped_control.gait.scenarios import from_params
+from biped_control.nodes.stamp_sync import StampSync
+from biped_control.tracking.law_params import controller_from_params, TRACKING_LAW_PARAMS
+from biped_sim.model.description import JOINT_NAMES
+from biped_sim.ros import messages as rm
+from biped_sim.ros import topics
+from biped_sim.ros.declare import declare_validated
+from biped_sim.ros.node_main import run_node
+from biped_sim.ros.param_specs import SHARED_PARAMS
+from biped_sim.ros.pubsub import make_publisher, make_subscription
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PointStamped, WrenchStamped
+import numpy as np
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import String
+
+TRACKING_PARAMS = SHARED_PARAMS + TRACKING_LAW_PARAMS
+
+
+#: A first state later than this after its episode's start means the node joined mid-episode.
+JOIN_TOLERANCE_NS = 10_000_000
+
+
+class TrackingNode(Node):
+    """Thin ROS wrapper around `TrackingController`."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters, build the scenario's nominal and wire the topics."""
+        super().__init__('tracking_controller', **kwargs)
+        self.p = declare_validated(self, TRACKING_PARAMS)
+        self.scenario = from_params(self.p)
+        self.controller = controller_from_params(self.scenario.gait, self.p)
+        self.sync = StampSync(('joints', 'imu', 'left', 'right'))
+        self.episode_start_ns = None
+        self.last_stamp_ns = None
+        # Set when the node joins an episode already under way: it does not track until the next.
+        self.idle_episode_ns = None
+        self.before_episode = None    # (stamp, messages) of a state older than any episode start
+        self.pub_torque = make_publisher(self, JointState, topics.TRACKING_TORQUE, 10)
+        self.pub_ref = make_publisher(self, JointState, topics.TRACKING_REFERENCE, 10)
+        self.pub_zmp = make_publisher(self, PointStamped, topics.ZMP_NOMINAL, 10)
+        self.pub_support = make_publisher(self, String, topics.TRACKING_SUPPORT, 10)
+        make_subscription(self, JointState, topics.JOINT_STATES,
+                          lambda m: self._on('joints', m), 10)
+        make_subscription(self, Imu, topics.IMU, lambda m: self._on('imu', m), 10)
+        for side, name in topics.FOOT_WRENCH.items():
+            make_subscription(self, WrenchStamped, name,
+                              lambda m, s=side: self._on(s, m), 10)
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                             reliability=ReliabilityPolicy.RELIABLE)
+        make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
+        self.get_logger().info(f"tracking the {self.p['scenario']} nominal "
+                               f'({self.scenario.gait.t.size} samples) from '
+                               f't = {self.scenario.t_start_s:.3f} s')
+
+    def _on_episode(self, msg: Time) -> None:
+        self.episode_start_ns = rm.stamp_ns(msg)
+        early, self.before_episode = self.before_episode, None
+        if early is not None and early[0] >= self.episode_start_ns:
+            # The episode's first state came before its start message (topics are not
+            # ordered across each other): answer it now.
+            self._track(*early)
+
+    def _join_late(self, episode_ns: int, stamp_ns: int) -> None:
+        self.idle_episode_ns = episode_ns
+        self.get_logger().warning(
+            f'joined the episode started at {episode_ns * 1e-9:.3f} s at t = '
+            f'{stamp_ns * 1e-9:.3f} s: the nominal is {(stamp_ns - episode_ns) * 1e-9:.3f} s '
+            'along and the robot is not on it, so no torque until the next episode '
+            '(/biped_sim/reset); the simulator waits (lockstep) or holds the robot meanwhile')
+
+    def _on(self, key: str, msg) -> None:
+        stamp = rm.stamp_ns(msg.header.stamp)
+        full = self.sync.add(stamp, key, msg)
+        if full is None:
+            return
+        if self.episode_start_ns is None:
+            # The nominal's time comes from the episode's start: the state waits for it.
+            self.before_episode = (stamp, full)
+            self.get_logger().warning(f'no {topics.EPISODE_START} yet: the state waits for it',
+                                      throttle_duration_sec=1.0)
+            return
+        self._track(stamp, full)
+
+    def _track(self, stamp: int, full: dict) -> None:
+        if self.last_stamp_ns is None and stamp - self.episode_start_ns > JOIN_TOLERANCE_NS:
+            self._join_late(self.episode_start_ns, stamp)
+        self.last_stamp_ns = stamp
+        if self.idle_episode_ns is not None:
+            if self.episode_start_ns == self.idle_episode_ns:
+                return
+            self.idle_episode_ns = None
+            self.get_logger().info('a new episode: tracking the nominal')
+        js, imu = full['joints'], full['imu']
+        q, qd = np.asarray(js.position, float), np.asarray(js.velocity, float)
+        o = imu.orientation
+        quat = np.array([o.x, o.y, o.z, o.w])
+        n = len(JOINT_NAMES)
+        if (list(js.name) != list(JOINT_NAMES) or q.shape != (n,) or qd.shape != (n,)
+                or not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)))
+                or not (np.all(np.isfinite(quat)) and np.linalg.norm(quat) > 0.5)):
+            self.get_logger().error('malformed /joint_states or /imu (names, lengths, a '
+                                    'non-finite value or a zero quaternion): no torque for '
+                                    'this state', throttle_duration_sec=1.0)
+            return
+        # A NaN force compares False: that sole counts as unloaded.
+        contact = {s: bool(full[s].wrench.force.z > self.p['contact_threshold_n'])
+                   for s in ('left', 'right')}
+        t_s = self.scenario.t_start_s + (stamp - self.episode_start_ns) * 1e-9
+        try:
+            out = self.controller.torque(t_s, q, qd, quat, contact)
+        except (np.linalg.LinAlgError, ValueError) as err:
+            self.get_logger().error(f'no torque for this state: {err}', throttle_duration_sec=1.0)
+            return
+        if not np.all(np.isfinite(out.tau_nm)):
+            self.get_logger().error('the tracking law gave a non-finite torque: none sent',
+                                    throttle_duration_sec=1.0)
+            return
+        header = js.header
+        self.pub_torque.publish(JointState(header=header, name=list(JOINT_NAMES),
+                                           effort=out.tau_nm.tolist()))
+        ref = out.reference
+        self.pub_ref.publish(rm.reference_msg(header.stamp, ref.q, ref.qd))
+        self.pub_zmp.publish(rm.point_msg(header.stamp, ref.zmp_nominal_m))
+        self.pub_support.publish(String(data=out.support))
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run biped_garic tracking_controller``."""
+    return run_node(TrackingNode, 'tracking_controller', args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

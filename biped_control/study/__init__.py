@@ -1,0 +1,1 @@
+"""The in-process study: trials, cases, training, the experiment and its report."""

@@ -1,0 +1,79 @@
+"""GARIC inside the in-process trial loop (`trials.run_trial`): the same core as the node.
+
+`CompensatorHook` is the `compensator` of a trial: per control period it does what the
+garic_compensator node does with its topics (stance from the loaded sole, ZMP error against the
+nominal, tracking errors of the compensation joints) and keeps every learning signal, so that a
+study can plot the internal reinforcement over the walk.
+"""
+
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional
+
+from biped_control.gait.nominal import NominalGait
+from biped_control.garic.compensator import (CompensatorOutput, stance_from_normal_forces,
+                                             TrackingInputs, ZmpCompensator)
+from biped_control.tracking.computed_torque import TrackingController
+from biped_sim.physics.sole_wrench import ZmpEstimate
+import numpy as np
+
+#: Columns of `CompensatorHook.log`, one row per control period with a P2.
+LOG_COLUMNS = ('t_s', 'reinforcement', 'internal_reinforcement', 'value', 'moment_x_nm',
+               'moment_y_nm', 'delta_m_x_nm', 'delta_m_y_nm', 'failure')
+
+
+@dataclass
+class CompensatorHook:
+    """Adds P2 to a trial's torques; `log` rows follow `LOG_COLUMNS`."""
+
+    compensator: ZmpCompensator
+    rows: List[tuple] = field(default_factory=list)
+    skipped: int = 0
+    last: Optional[CompensatorOutput] = None        # the latest step's result
+
+    @classmethod
+    def for_trial(cls, compensator: ZmpCompensator, gait: NominalGait) -> 'CompensatorHook':
+        """Return a hook for a new trial of `gait` (the compensator starts a trial).
+
+        In posture mode the compensator gets its copy of the tracking core: `run_trial`'s law
+        with the default gains and limits, for the same nominal.
+        """
+        if compensator.posture is not None:
+            compensator.controller = TrackingController(gait)
+        compensator.start_trial()
+        return cls(compensator)
+
+    def __call__(self, t_s: float, state, out, zmp: ZmpEstimate) -> Dict[str, float]:
+        """Return P2 by joint name for this state (empty when no sole is loaded or no ZMP).
+
+        Args:
+            t_s: time on the nominal's clock [s].
+            state: the simulator's state (what /joint_states, /imu and the wrenches carry).
+            out: the tracking core's output for this state (P1 and the reference).
+            zmp: the ZMP estimator's step for this state (what /zmp carries).
+        """
+        fz = {side: float(w.force_n[2]) for side, w in state.sole_wrenches.items()}
+        threshold = self.compensator.params.contact_threshold_n
+        stance = stance_from_normal_forces(fz, threshold)
+        if stance is None or zmp.zmp_m is None:
+            self.skipped += 1
+            return {}
+        ref = out.reference
+        res = self.compensator.step(zmp.zmp_m[:2] - ref.zmp_nominal_m, sum(fz.values()), stance,
+                                    TrackingInputs(t_s, state.q_rad, state.qd_rad_s, ref.q,
+                                                   ref.qd, state.trunk_quat_world_xyzw,
+                                                   {side: f > threshold for side, f in fz.items()},
+                                                   out.tau_nm))
+        self.last = res
+        self.rows.append((t_s, res.reinforcement, res.internal_reinforcement, res.value,
+                          *res.moment_nm, *res.delta_m_nm, float(res.failure)))
+        return dict(res.tau_nm)
+
+    @property
+    def log(self) -> np.ndarray:
+        """Return the learning signals as a (K, len(LOG_COLUMNS)) array."""
+        return np.array(self.rows, dtype=float).reshape(-1, len(LOG_COLUMNS))
+
+
+def column(log: np.ndarray, name: str) -> np.ndarray:
+    """Return one column of a learning log (rows as `LOG_COLUMNS`) by its name."""
+    return np.asarray(log)[:, LOG_COLUMNS.index(name)]

@@ -1,0 +1,108 @@
+"""GARIC training on repeated in-process trials: the learning curve, resumable (`biped_train`).
+
+Each trial is a scenario (default `paper_half_step`) on the slope, with initial deviations of
+seed B + k, run by `trials.run_trial`; the simulator is rebuilt between trials, the learner
+keeps its weights. After every trial the weights are saved (atomically) and a row is appended to
+DIR/learning_curve.csv; a rerun continues from both unless `fresh`. DIR/learning_curve.png plots
+the curve.
+"""
+
+import csv
+from pathlib import Path
+import time
+from typing import List, Optional
+
+from biped_control.gait import scenarios
+from biped_control.garic import compensator as comp
+from biped_control.garic import weights as garic_weights
+from biped_control.study import cases as study
+from biped_control.study.garic_trials import column
+import numpy as np
+
+CURVE_COLUMNS = ('trial', 'seed', 'rms_zmp_x_m', 'rms_zmp_y_m', 'max_zmp_m', 'fell_at_s',
+                 'mean_internal_reinforcement', 'failures')
+
+
+def read_curve(path: Path) -> List[dict]:
+    """Return the rows of a learning-curve CSV (empty if there is none)."""
+    if not path.is_file():
+        return []
+    with open(path, newline='', encoding='utf-8') as f:
+        return list(csv.DictReader(f))
+
+
+def plot_curve(rows: List[dict], path: Path) -> None:
+    """Write the learning curve (RMS ZMP error per trial, mean r_hat) as a PNG."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    k = [int(r['trial']) for r in rows]
+    fig, (a, b) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    for col, label in (('rms_zmp_x_m', 'x'), ('rms_zmp_y_m', 'y')):
+        a.plot(k, [100 * float(r[col]) for r in rows], '.-', label=label)
+    a.set_ylabel('RMS ZMP error [cm]')
+    a.legend()
+    b.plot(k, [float(r['mean_internal_reinforcement']) for r in rows], '.-')
+    b.set_ylabel('mean internal reinforcement')
+    b.set_xlabel('training trial')
+    fig.suptitle('GARIC training')
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def train(trials: int, weights: Path, out: Path, fresh: bool = False,
+          scenario: str = 'paper_half_step', deviation_max_deg: float = 10.0,
+          slope=(3.0, 2.0), seed_base: int = 1000, rules: Optional[Path] = None,
+          progress=print, compensation: str = 'posture',
+          params: Optional[comp.CompensatorParams] = None) -> List[dict]:
+    """Train for `trials` more trials; return every row of the learning curve.
+
+    `params` (default: the node's defaults in the `compensation` mode) sets the learner's
+    limits and reinforcement.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    curve = out / 'learning_curve.csv'
+    params = params or comp.CompensatorParams(compensation=compensation)
+    config = study.load_rules(rules, params.compensation)
+    learner = comp.from_config(config, params, seed=seed_base, learning=True)
+    rows = [] if fresh else read_curve(curve)
+    if rows and not weights.is_file():
+        raise garic_weights.WeightsError(
+            f'{curve} has {len(rows)} trials but there is no weights file {weights}; '
+            'pass --fresh to start over')
+    if not fresh and weights.is_file():
+        garic_weights.load(learner.garic, weights)
+        progress(f'resuming from {weights} after {len(rows)} trials')
+    if fresh and curve.exists():
+        curve.unlink()
+    start = len(rows)
+    for k in range(start, start + trials):
+        t0 = time.monotonic()
+        seed = seed_base + k
+        sc = scenarios.build(scenario, seed=seed, deviation_max_deg=deviation_max_deg,
+                             slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
+        res = study.train_trial(learner, sc, slope, seed)
+        r_hat = (column(res.learning, 'internal_reinforcement') if len(res.learning)
+                 else np.zeros(1))
+        row = {'trial': k, 'seed': seed, 'rms_zmp_x_m': res.rms_zmp_m[0],
+               'rms_zmp_y_m': res.rms_zmp_m[1], 'max_zmp_m': res.max_zmp_m,
+               'fell_at_s': '' if res.fell_at_s is None else res.fell_at_s,
+               'mean_internal_reinforcement': float(np.mean(r_hat)),
+               'failures': int(column(res.learning, 'failure').sum())}
+        garic_weights.save(learner.garic, weights)
+        new_file = not curve.is_file()
+        with open(curve, 'a', newline='', encoding='utf-8') as f:
+            w = csv.DictWriter(f, CURVE_COLUMNS)
+            if new_file:
+                w.writeheader()
+            w.writerow(row)
+        rows.append({c: str(row[c]) for c in CURVE_COLUMNS})
+        progress(f'trial {k + 1}/{start + trials}: RMS ZMP error x '
+                 f'{100 * res.rms_zmp_m[0]:.2f} cm, y {100 * res.rms_zmp_m[1]:.2f} cm, '
+                 f"{'fell at %.2f s' % res.fell_at_s if res.fell else 'no fall'}, "
+                 f'mean r_hat {row["mean_internal_reinforcement"]:+.4f} '
+                 f'({time.monotonic() - t0:.1f} s)')
+    if rows:
+        plot_curve(rows, out / 'learning_curve.png')
+    return rows

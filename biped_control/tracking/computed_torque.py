@@ -1,0 +1,314 @@
+"""Trajectory tracking by computed torque in joint space (the paper's P1, its eq. 2).
+
+    P1 = H(q) [q0_ddot + Kp (q0 - q) + Kv (q0_dot - q_dot)] + h(q, q_dot)
+
+with H and h those of the stance-foot model (`dynamics.stance_inverse_dynamics`): the stance sole
+is the base link. The error sign is the one that makes each decoupled joint
+e_ddot + Kv e_dot + Kp e = 0 stable (the paper writes it with q - q0 inside negative gains).
+
+State as on a real robot: joint angles and rates from the encoders, the base orientation from the
+trunk IMU through the waist joints, the base twist from the stance-sole constraint (the stance foot
+does not move). The base position does not enter the dynamics.
+
+ZMP-feasible feedback (our addition, `zmp_margin_m`): the stance-foot model assumes the sole
+stays flat, but its ground reaction can only act inside the sole. In single support, when the
+model ZMP of the full law leaves the sole shrunk by the margin, the feedback acceleration
+Kp (q0 - q) + Kv (q0_dot - q_dot) is replaced by the nearest one (least squares over the 18
+joints) whose model ZMP is inside (`zmp.feasible_correction`; torques and sole wrench are affine
+in the accelerations, `dynamics.stance_affine_dynamics`): it gives up only the directions the
+sole cannot take, so a bent swing knee is still corrected. `zmp_feasible_method='scale'` (the
+first version) scales the whole feedback by the largest factor in [0, 1] instead
+(`zmp.feasible_fraction`), also the fallback if no feasible correction exists. When feasible,
+this is eq. 2 unchanged; without it a 0.25 deg error at the stance knee demands an ankle torque
+that tips the foot (README).
+
+Support: the nominal schedule says which foot stands. A stance foot that is not loaded (a late
+touchdown, or a foot lifted early) hands over to the loaded one. A planned double support whose
+landing sole is unloaded and still more than `landing_clearance_m` above the other sole's plane
+(kinematics) stays single support on the loaded foot: sharing the reaction with a foot in the
+air would push it down and lift the loaded one (both left the ground after deviations). In
+double support the ground reaction is shared between the feet by the nominal ZMP's place
+between them (`double_support.inverse_dynamics`), the feedback projected as in single support,
+with its own gains if configured (with the scaled feedback a command two control periods late
+made the closed chain oscillate after the model's base foot switched, bench/RESULTS.md).
+"""
+
+from dataclasses import dataclass
+from typing import Dict, Optional, Tuple
+
+from biped_control.dynamics import double_support as ds
+from biped_control.dynamics import robot_model as dyn
+from biped_control.dynamics.zmp_feasible import cop_inside, feasible_correction, feasible_fraction
+from biped_control.gait import footsteps as fs
+from biped_control.gait.nominal import NominalGait
+from biped_sim.model import description as desc
+from biped_sim.model.transforms import quat_from_rotation
+import numpy as np
+import pinocchio as pin
+
+
+ZMP_FEASIBLE_METHODS = ('project', 'scale')
+#: How double support shares the ground reaction: by the nominal ZMP's place between the feet,
+#: moved only as far as both feet's CoPs need to stay on their soles ('feasible'), or always by
+#: the nominal's place ('nominal').
+DOUBLE_SUPPORT_SHARES = ('feasible', 'nominal')
+
+
+@dataclass(frozen=True)
+class TrackingGains:
+    """Diagonal Kp = wn^2, Kv = 2 zeta wn, the same for every joint (decoupled second order).
+
+    `double_support_natural_frequency_rad_s` (None: the same wn) applies while both soles carry
+    the body (with the scaled feedback the closed chain tolerated less loop delay).
+    """
+
+    natural_frequency_rad_s: float = 20.0
+    damping_ratio: float = 1.0
+    double_support_natural_frequency_rad_s: Optional[float] = None
+
+    @property
+    def kp(self) -> float:
+        """Position gain [1/s^2] (single support)."""
+        return self.natural_frequency_rad_s ** 2
+
+    @property
+    def kv(self) -> float:
+        """Velocity gain [1/s] (single support)."""
+        return 2.0 * self.damping_ratio * self.natural_frequency_rad_s
+
+    def for_support(self, support: str) -> Tuple[float, float]:
+        """Return (Kp [1/s^2], Kv [1/s]) for `support` ('left', 'right', 'double', 'none')."""
+        wn = self.double_support_natural_frequency_rad_s
+        if support != 'double' or wn is None:
+            return self.kp, self.kv
+        return wn ** 2, 2.0 * self.damping_ratio * wn
+
+
+@dataclass
+class Reference:
+    """The nominal at one instant."""
+
+    index: int
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    stance_code: int
+    left_share: float
+    zmp_nominal_m: np.ndarray
+
+
+@dataclass
+class TrackingOutput:
+    """Torques and what they were computed with."""
+
+    tau_nm: np.ndarray
+    support: str                 # 'left', 'right', 'double' or 'none'
+    reference: Reference
+
+
+def reference_at(gait: NominalGait, t_s: float) -> Reference:
+    """Return the nominal sample at time `t_s` (held at rest after the gait's end)."""
+    dt = gait.t[1] - gait.t[0]
+    k = int(np.clip(round((t_s - gait.t[0]) / dt), 0, gait.t.size - 1))
+    after_end = t_s > gait.t[-1] + 1e-9
+    zero = np.zeros(desc.NUM_JOINTS)
+    return Reference(k, gait.q[k], zero if after_end else gait.qd[k],
+                     zero if after_end else gait.qdd[k], int(gait.stance[k]),
+                     float(gait.left_load_fraction[k]), gait.zmp_nominal[k])
+
+
+class TrackingController:
+    """Computed-torque tracking of a nominal gait; pure math on arrays (no ROS)."""
+
+    def __init__(self, gait: NominalGait, gains: TrackingGains = TrackingGains(),
+                 zmp_margin_m: Optional[float] = 0.01,
+                 landing_clearance_m: Optional[float] = 0.01,
+                 zmp_feasible_method: str = 'project',
+                 double_support_share: str = 'feasible'):
+        """Keep the nominal and build the Pinocchio model.
+
+        `zmp_margin_m`: the ZMP-feasible feedback keeps the model ZMP this far inside the sole
+        edges; None applies eq. 2 as it is. `landing_clearance_m`: an unloaded landing sole
+        higher than this above the loaded sole's plane keeps single support (None: a planned
+        double support is always shared).
+        """
+        self.gait = gait
+        self.gains = gains
+        self.zmp_margin_m = zmp_margin_m
+        length, width = desc.sole_size_m()
+        margin = zmp_margin_m or 0.0
+        self._sole_half_m = (length / 2 - margin, width / 2 - margin)   # where the ZMP may go
+        self.landing_clearance_m = landing_clearance_m
+        if zmp_feasible_method not in ZMP_FEASIBLE_METHODS:
+            raise ValueError(f'zmp_feasible_method must be one of {ZMP_FEASIBLE_METHODS}, '
+                             f'not {zmp_feasible_method!r}')
+        self.zmp_feasible_method = zmp_feasible_method
+        if double_support_share not in DOUBLE_SUPPORT_SHARES:
+            raise ValueError(f'double_support_share must be one of {DOUBLE_SUPPORT_SHARES}, '
+                             f'not {double_support_share!r}')
+        self.double_support_share = double_support_share
+        self.feedback_scaled = 0             # control periods with a limited (projected/scaled) PD
+        self.rm = dyn.RobotModel()
+        self.data = self.rm.new_data()
+        self.trunk_frame = self.rm.model.getFrameId(desc.TRUNK_LINK)
+
+    def base_state(self, q_joints: np.ndarray, qd_joints: np.ndarray,
+                   trunk_quat_world_xyzw: np.ndarray, stance: str):
+        """Return Pinocchio (q, v): base orientation from the trunk IMU, twist from the stance."""
+        model, data = self.rm.model, self.data
+        q = dyn.configuration(np.zeros(3), [0.0, 0.0, 0.0, 1.0], q_joints)
+        pin.framesForwardKinematics(model, data, q)
+        rot_trunk_in_base = data.oMf[self.trunk_frame].rotation
+        quat = np.asarray(trunk_quat_world_xyzw, float)
+        # Normalised here, once for every caller: PyBullet's are unit only to ~1e-8, and
+        # toRotationMatrix assumes a unit quaternion.
+        rot_trunk = pin.Quaternion(quat / np.linalg.norm(quat)).toRotationMatrix()
+        # Not pin.Quaternion(matrix): that constructor leaks ~60 B per call in the Pinocchio
+        # wheels here (bench/soak.py saw the tracking node grow 18 MiB in 10 min).
+        q[3:7] = quat_from_rotation(rot_trunk @ rot_trunk_in_base.T)
+        jac = pin.computeFrameJacobian(model, data, q, self.rm.sole_frame[stance], dyn.LOCAL)
+        v = np.concatenate([-np.linalg.solve(jac[:, :6], jac[:, 6:] @ qd_joints), qd_joints])
+        return q, v
+
+    def torque(self, t_s: float, q_joints: np.ndarray, qd_joints: np.ndarray,
+               trunk_quat_world_xyzw: np.ndarray,
+               in_contact: Optional[Dict[str, bool]] = None,
+               offset: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None
+               ) -> TrackingOutput:
+        """Return P1 at trial time `t_s` for the measured state.
+
+        Args:
+            t_s: time on the nominal's clock [s].
+            q_joints: measured joint angles [rad] (18).
+            qd_joints: measured joint rates [rad/s] (18).
+            trunk_quat_world_xyzw: trunk orientation from the IMU.
+            in_contact: per side, whether the sole is loaded (None: trust the schedule).
+            offset: (dq0, dq0_dot, dq0_ddot), added to the nominal's q, qd and qdd (the
+                posture compensation's reference; the returned reference includes it).
+        """
+        ref = reference_at(self.gait, t_s)
+        if offset is not None:
+            ref = Reference(ref.index, ref.q + offset[0], ref.qd + offset[1],
+                            ref.qdd + offset[2], ref.stance_code, ref.left_share,
+                            ref.zmp_nominal_m)
+        support, stance = self._support(ref, in_contact)
+        q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance)
+        if (support == 'double' and self.landing_clearance_m is not None
+                and in_contact is not None and sum(map(bool, in_contact.values())) == 1
+                and self.sole_height_m(q, stance) > self.landing_clearance_m):
+            support = stance
+        kp, kv = self.gains.for_support(support)
+        qdd = ref.qdd + kp * (ref.q - q_joints) + kv * (ref.qd - qd_joints)
+        if support == 'none':
+            tau = dyn.floating_inverse_dynamics(self.rm, self.data, q, v, qdd)
+        elif support == 'double':
+            soles = dyn.sole_placements(self.rm, self.data, q)
+            share = (ref.left_share * soles['left'].translation
+                     + (1.0 - ref.left_share) * soles['right'].translation)
+            tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
+                                                base_from=stance)
+            if (self.double_support_share == 'feasible'
+                    and (in_contact is None or all(in_contact.values()))):
+                # Only with both soles loaded: a share moved onto a landing foot that is not
+                # yet loaded asked for 1e5 N m (seed 13 at 2 deg).
+                alpha = self._feasible_share(wrenches, soles, stance, ref.left_share)
+                if alpha != ref.left_share:
+                    share = (alpha * soles['left'].translation
+                             + (1.0 - alpha) * soles['right'].translation)
+                    tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
+                                                        base_from=stance)
+            if (self.zmp_margin_m is not None and self.zmp_feasible_method == 'project'
+                    and not cop_inside(ds.total_wrench(wrenches, soles, stance, share),
+                                       *self._sole_half_m)):
+                tau = self._zmp_feasible_double(q, v, ref.qdd, qdd - ref.qdd, share, stance, tau)
+        else:
+            full = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd, support)
+            tau = full.tau_nm
+            if self.zmp_margin_m is not None:
+                tau = self._zmp_feasible(q, v, ref.qdd, qdd - ref.qdd, full, support)
+        return TrackingOutput(tau, support, ref)
+
+    def _feasible_share(self, wrenches: dict, soles: dict, stance: str,
+                        alpha_nominal: float) -> float:
+        """Return the nominal left share, moved only as far as both CoPs need to stay on.
+
+        `wrenches` are the feet's shares of the full law's ground reaction in the measured
+        state; their total (whatever the share) gives the ZMP: where the body stands off the
+        nominal (a frontal slope) the share follows it. (From the nominal accelerations alone
+        the posture mode fell on 5 deg frontal ground at 2.0 s.)
+        """
+        sole = soles[stance]
+        w = ds.total_wrench(wrenches, soles, stance, sole.translation)   # stance sole axes
+        if not w[2] > 1e-6:
+            return alpha_nominal
+        zmp = sole.translation + sole.rotation @ np.array([-w[4] / w[2], w[3] / w[2], 0.0])
+        return ds.feasible_share(zmp, soles['left'].translation, soles['right'].translation,
+                                 sole.rotation, alpha_nominal, *self._sole_half_m)
+
+    def sole_height_m(self, q: np.ndarray, stance: str) -> float:
+        """Return how far the other sole is above the `stance` sole's plane [m] (Pinocchio q)."""
+        pin.framesForwardKinematics(self.rm.model, self.data, q)
+        other = 'right' if stance == 'left' else 'left'
+        base = self.data.oMf[self.rm.sole_frame[stance]]
+        return float(base.actInv(self.data.oMf[self.rm.sole_frame[other]].translation)[2])
+
+    def _zmp_feasible(self, q, v, qdd_nominal, feedback, full: dyn.StanceDynamics,
+                      stance: str):
+        """Return the torques with the feedback limited so that the model ZMP stays in the sole.
+
+        'project': the feedback acceleration nearest (least squares over the joints) to eq. 2's
+        whose model ZMP is inside; 'scale' (or no such correction): eq. 2's scaled as a whole.
+        """
+        w_full = np.concatenate([full.force_sole_n, full.torque_sole_nm])
+        half = self._sole_half_m
+        if cop_inside(w_full, *half):
+            return full.tau_nm
+        self.feedback_scaled += 1
+        if self.zmp_feasible_method == 'project':
+            h_s, nle_s, w_jac, w0 = dyn.stance_affine_dynamics(self.rm, self.data, q, v, stance)
+            a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *half)
+            if a is not None:
+                return h_s @ (qdd_nominal + a) + nle_s
+        ff = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd_nominal, stance)
+        a = feasible_fraction(np.concatenate([ff.force_sole_n, ff.torque_sole_nm]), w_full,
+                              *half)
+        return ff.tau_nm + a * (full.tau_nm - ff.tau_nm)
+
+    def _zmp_feasible_double(self, q, v, qdd_nominal, feedback, share_point, base_from: str,
+                             tau_full: np.ndarray) -> np.ndarray:
+        """Return double-support torques with the feedback projected so both CoPs stay on.
+
+        Called when the full law's total wrench has its CoP about the share point outside the
+        sole. The shares' CoPs are the sole centres plus that common offset (`double_support`):
+        keeping it inside one sole (less the margin) keeps both. Without a feasible correction
+        the full law stays.
+        """
+        w_jac, w0 = ds.wrench_map(self.rm, self.data, q, v, base_from, share_point)
+        a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *self._sole_half_m)
+        if a is None:
+            return tau_full
+        self.feedback_scaled += 1
+        return ds.inverse_dynamics(self.rm, self.data, q, v, qdd_nominal + a, share_point,
+                                   base_from=base_from)[0]
+
+    @staticmethod
+    def _support(ref: Reference, in_contact: Optional[Dict[str, bool]]):
+        """Return (support, model stance foot): support is 'left', 'right' or 'double'.
+
+        In planned double support the reaction stays shared even if a foot has not touched down
+        yet (its share presses it onto the ground); the model's base foot is then the loaded one.
+        (`torque` then keeps single support while that foot is more than `landing_clearance_m`
+        up, which needs the kinematics.)
+        A planned stance foot that carries nothing while the other does hands over to it. No
+        loaded foot at all (a bounce, a fall): 'none', the floating-base dynamics.
+        """
+        planned = {fs.LEFT: 'left', fs.RIGHT: 'right'}.get(ref.stance_code, 'double')
+        by_share = 'left' if ref.left_share >= 0.5 else 'right'
+        loaded = [s for s in ('left', 'right') if in_contact is None or in_contact.get(s)]
+        if not loaded:
+            return 'none', by_share if planned == 'double' else planned
+        if planned == 'double':
+            return 'double', (loaded[0] if len(loaded) == 1 else by_share)
+        if in_contact is not None and planned not in loaded and loaded:
+            return loaded[0], loaded[0]
+        return planned, planned

@@ -1,0 +1,1 @@
+"""The robot description: joint table, frames, URDF and its generator, transforms."""

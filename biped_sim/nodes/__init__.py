@@ -1,0 +1,1 @@
+"""The simulator-side nodes: the simulator and the bag recorder (thin wrappers)."""

@@ -1,0 +1,273 @@
+"""The simulator node: publishes the sensors each control period and applies torque commands.
+
+``ros2 run biped_garic biped_sim`` runs it with the controllers' scenarios
+(`biped_control.nodes.scenario_sim_node`; parameters: config/biped.yaml, its biped_sim keys).
+This class knows a scenario only as a `SimScenario` handed to it by `scenario_source`, so that
+the simulator never imports the controllers.
+"""
+
+import time
+from typing import Callable, Optional
+
+from biped_sim.physics.initial_state import SimScenario
+from biped_sim.physics.plant import BipedPhysics, quiet_client
+from biped_sim.ros import messages as rm
+from biped_sim.ros import topics
+from biped_sim.ros.declare import declare_validated
+from biped_sim.ros.pubsub import make_publisher, make_subscription, make_timer
+from biped_sim.ros.sim_params import config_from_params, initial_state_from_params, SIM_PARAMS
+from biped_sim.stepping.command import CommandGate, CommandRejected, REJECT_REASONS
+from biped_sim.stepping.realtime_pacing import RealtimePacer
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+import pybullet
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
+
+DIAGNOSTIC_NAME = 'biped_sim: safety'
+HOLD_REPUBLISH_S = 0.05     # how often a held state is republished while waiting [s, wall]
+
+
+class SimNode(Node):
+    """Thin ROS wrapper around `BipedPhysics` and `CommandGate`."""
+
+    def __init__(self, scenario_source: Optional[Callable[[dict], SimScenario]] = None,
+                 **kwargs):
+        """Declare and validate parameters, build the world, publish the initial state.
+
+        Args:
+            scenario_source: validated parameters -> the `SimScenario` they name; needed for
+                `initial_state` 'scenario' (None: only 'standing' and 'custom' are possible).
+            kwargs: passed to rclpy's Node.
+        """
+        super().__init__('biped_sim', **kwargs)
+        self.p = declare_validated(self, SIM_PARAMS)
+        config = config_from_params(self.p)
+        # paper_half_step: the scenario's deviation is applied mid-walk, as in the trial loop.
+        self.scenario = (scenario_source(self.p) if scenario_source is not None
+                         and self.p['initial_state'] == 'scenario' else None)
+        self.initial = initial_state_from_params(self.p, config, self.scenario)
+        mode = pybullet.GUI if self.p['gui'] else pybullet.DIRECT
+        self.physics = BipedPhysics(config, quiet_client(mode))
+        self.gate = CommandGate(self.physics.effort_limit_nm)
+        self.fallback_effort_nm = self.p['fallback_effort_fraction'] * self.physics.effort_limit_nm
+        self.lockstep = self.p['stepping'] == 'lockstep'
+        self.timeout_s = self.p['command_timeout_s']
+        self.hold_ns = rm.seconds_to_ns(self.p['realtime_hold_s'])
+        self.fallback_pose: Optional[np.ndarray] = None   # hold: the pose when it began
+        self.period_ns = rm.seconds_to_ns(config.substeps * config.physics_dt_s)
+
+        self.pub_clock = make_publisher(self, ClockMsg, topics.CLOCK, 10)
+        self.pub_joints = make_publisher(self, JointState, topics.JOINT_STATES, 10)
+        self.pub_wrench = {s: make_publisher(self, WrenchStamped, t, 10)
+                           for s, t in topics.FOOT_WRENCH.items()}
+        self.pub_imu = make_publisher(self, Imu, topics.IMU, 10)
+        self.pub_odom = make_publisher(self, Odometry, topics.GROUND_TRUTH_ODOM, 10)
+        self.pub_diag = make_publisher(self, DiagnosticArray, topics.DIAGNOSTICS, 10)
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                             reliability=ReliabilityPolicy.RELIABLE)
+        self.pub_episode = make_publisher(self, Time, topics.EPISODE_START, latched)
+        make_subscription(self, JointState, topics.JOINT_TORQUE_CMD, self._on_command, 10)
+        self.create_service(Trigger, '~/reset', self._on_reset)
+
+        # Timers run on the steady clock: the sim is the time source and must not wait on itself.
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        if self.lockstep:
+            make_timer(self, min(self.timeout_s / 5.0, 0.05), self._watchdog, steady)
+        else:
+            make_timer(self, config.control_period_s, self._realtime_tick, steady)
+        make_timer(self, self.p['diagnostics_period_s'], self.publish_diagnostics, steady)
+
+        self.t_ns = 0
+        self.state_deferred = False
+        self.waiting = False           # lockstep: the command is overdue
+        self.any_command = False
+        self.reported_fall = False
+        self.held_tau: Optional[np.ndarray] = None
+        self.held_stamp_ns = -1
+        # Realtime: the age of each applied command in control periods (0: it answers the state
+        # being stepped, 1: the one before, as when the controllers need more than a period).
+        self.command_age_counts = {'0': 0, '1': 0, '2+': 0}
+        self.pacer = RealtimePacer(config.control_period_s)
+        self.episode_start_ns = 0
+        self.deviation_pending = self._has_scheduled_deviation()
+        self.physics.reset(self.initial, t_s=0.0)
+        self.pub_episode.publish(rm.time_msg(self.t_ns))
+        self._publish_state()
+        self.pacer.restart(time.monotonic())
+        self.get_logger().info(
+            f"{self.p['stepping']} stepping, control period {config.control_period_s * 1e3:g} ms, "
+            f'physics {config.physics_dt_s * 1e3:g} ms, slope {config.slope_sagittal_deg:g} deg '
+            f'sagittal / {config.slope_frontal_deg:g} deg frontal')
+
+    def _publish_state(self) -> None:
+        state = self.physics.state()
+        t = self.t_ns
+        for side, msg in rm.wrench_msgs(state, t).items():
+            self.pub_wrench[side].publish(msg)
+        self.pub_imu.publish(rm.imu_msg(state, t))
+        self.pub_joints.publish(rm.joint_state_msg(state, t))
+        # After what the tracking controller waits for (it closes the loop): the rest.
+        self.pub_odom.publish(rm.odom_msg(state, t))
+        self.pub_clock.publish(rm.clock_msg(t))
+        self.published_wall_s = time.monotonic()
+        if state.fallen and not self.reported_fall:
+            self.reported_fall = True
+            self.get_logger().warning(f'the robot has fallen at t = {t * 1e-9:.3f} s')
+            self.publish_diagnostics()
+
+    def _advance(self, tau: Optional[np.ndarray], publish: bool = True) -> None:
+        """Step one control period with `tau`, or the safe fallback when None; publish."""
+        if tau is None:
+            self.gate.counters['fallback_steps'] += 1
+            if self.p['fallback'] == 'damp':
+                self.physics.brake(self.fallback_effort_nm)
+            else:
+                if self.fallback_pose is None:
+                    self.fallback_pose = self.physics.state().q_rad.copy()
+                self.physics.hold(self.fallback_pose, self.fallback_effort_nm)
+        else:
+            self.fallback_pose = None
+            self.physics.step(tau)
+        self.t_ns += self.period_ns
+        self._apply_deviation_if_due()
+        if publish:
+            self._publish_state()
+
+    def _has_scheduled_deviation(self) -> bool:
+        return self.scenario is not None and self.scenario.perturb_at_s is not None
+
+    def _apply_deviation_if_due(self) -> None:
+        if not self.deviation_pending:
+            return
+        sc = self.scenario
+        t_scenario_s = sc.t_start_s + (self.t_ns - self.episode_start_ns) * 1e-9
+        if t_scenario_s < sc.perturb_at_s - 1e-9:
+            return
+        self.deviation_pending = False
+        applied = self.physics.perturb_joints(sc.deviation_rad, sc.perturb_stance)
+        self.get_logger().info(
+            f'scenario deviation applied at t = {self.t_ns * 1e-9:.3f} s: max |dq| '
+            f'{np.degrees(np.max(np.abs(applied))):.2f} deg over {applied.size} joints')
+
+    def _on_command(self, msg: JointState) -> None:
+        stamp = rm.stamp_ns(msg.header.stamp)
+        oldest = self.t_ns if self.lockstep else self.t_ns - self.hold_ns
+        try:
+            tau = self.gate.accept(list(msg.name), list(msg.effort), stamp, oldest, self.t_ns)
+        except CommandRejected as err:
+            self.get_logger().error(f'rejected torque command: {err}',
+                                    throttle_duration_sec=1.0)
+            self.publish_diagnostics()
+            return
+        self.any_command = True
+        self.waiting = False
+        if self.lockstep:
+            self._advance(tau)
+        else:
+            self.held_tau, self.held_stamp_ns = tau, stamp
+
+    def _watchdog(self) -> None:
+        if self.state_deferred:
+            self.state_deferred = False
+            self._publish_state()
+            return
+        if time.monotonic() - self.published_wall_s < self.timeout_s:
+            return
+        if not self.any_command and self.p['hold_until_first_command']:
+            self._publish_state()
+            return
+        # Lockstep never steps without the command: sim time waits (a stalled or dead
+        # controller freezes the world rather than changing its trajectory), and the state
+        # goes out again for a controller that missed it or (re)started meanwhile.
+        self.gate.counters['missed_deadlines'] += 1
+        self.waiting = True
+        self.get_logger().warning(
+            f'no valid command for t = {self.t_ns * 1e-9:.3f} s within {self.timeout_s:g} s of '
+            'wall time: waiting (sim time stands still), state sent again',
+            throttle_duration_sec=5.0)
+        self._publish_state()
+
+    def _realtime_tick(self) -> None:
+        if not self.any_command and self.p['hold_until_first_command']:
+            # As in lockstep: wait, unstepped, for the controllers to start answering.
+            self.pacer.restart(time.monotonic())
+            if (self.state_deferred
+                    or time.monotonic() - self.published_wall_s >= HOLD_REPUBLISH_S):
+                self.state_deferred = False
+                self._publish_state()
+            return
+        self.state_deferred = False
+        # A late tick catches up the periods it missed; only the last state is published.
+        dropped = self.pacer.dropped
+        due = self.pacer.due(time.monotonic())
+        if self.pacer.dropped > dropped:
+            self.get_logger().warning(
+                f'realtime stepping fell more than {self.pacer.max_catch_up} periods behind the '
+                'wall clock: that sim time is dropped', throttle_duration_sec=1.0)
+        for k in range(due):
+            fresh = (self.held_tau is not None
+                     and self.t_ns - self.held_stamp_ns <= self.hold_ns)
+            if fresh:
+                age = (self.t_ns - self.held_stamp_ns) // self.period_ns
+                self.command_age_counts['2+' if age >= 2 else str(age)] += 1
+            elif self.any_command:
+                self.get_logger().warning(
+                    f'torque command older than {self.p["realtime_hold_s"]:g} s: '
+                    f'{self._fallback_words()}', throttle_duration_sec=1.0)
+            self._advance(self.held_tau if fresh else None, publish=k == due - 1)
+
+    def _fallback_words(self) -> str:
+        return ('braking the joints' if self.p['fallback'] == 'damp'
+                else 'holding the posture')
+
+    def _on_reset(self, request: Trigger.Request, response: Trigger.Response):
+        # Sim time keeps increasing across resets so /clock never jumps backwards.
+        self.t_ns += self.period_ns
+        self.physics.reset(self.initial, t_s=self.t_ns * 1e-9)
+        self.reported_fall = False
+        self.held_tau, self.any_command = None, False
+        self.fallback_pose = None
+        self.pacer.restart(time.monotonic())
+        self.episode_start_ns = self.t_ns
+        self.deviation_pending = self._has_scheduled_deviation()
+        self.pub_episode.publish(rm.time_msg(self.t_ns))
+        # The reset state goes out on the next watchdog tick, so that controllers have seen the
+        # new episode start before they answer it (topics are not ordered across each other).
+        self.state_deferred = True
+        response.success = True
+        response.message = f'reset to the initial state at t = {self.t_ns * 1e-9:.3f} s'
+        self.get_logger().info(response.message)
+        return response
+
+    def publish_diagnostics(self) -> None:
+        """Publish the safety counters and the fall flag on /diagnostics."""
+        c = self.gate.counters
+        warnings = []
+        if self.physics.fallen:
+            warnings.append('fallen')
+        if c['fallback_steps']:
+            warnings.append(f"{c['fallback_steps']} fallback steps")
+        if self.waiting:
+            warnings.append('waiting for a command (lockstep)')
+        warnings += [f'{c[k]} commands rejected: {k}' for k in REJECT_REASONS if c[k]]
+        extra = {'fallen': str(self.physics.fallen).lower(),
+                 'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'stepping': self.p['stepping']}
+        if not self.lockstep:
+            extra.update({f'applied_command_age_{k}_periods': str(n)
+                          for k, n in self.command_age_counts.items()})
+            extra['realtime_periods_dropped'] = str(self.pacer.dropped)
+        self.pub_diag.publish(rm.diagnostics_msg(self.t_ns, DIAGNOSTIC_NAME, c, extra, warnings,
+                                                 hardware_id='biped_sim'))
+
+    def destroy_node(self) -> None:
+        """Close the physics client with the node."""
+        self.physics.close()
+        super().destroy_node()

@@ -1,0 +1,1 @@
+"""The PyBullet plant and its pure parts: contacts, sole wrenches, initial state."""

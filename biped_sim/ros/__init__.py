@@ -1,0 +1,1 @@
+"""ROS plumbing shared by every node: parameters, topics, messages, bags, harness."""

@@ -1,0 +1,153 @@
+"""Conversions between the simulator core's records and ROS messages."""
+
+from typing import Dict, List, Sequence
+
+from biped_sim.model.description import BASE_LINK, JOINT_NAMES, SOLE_FRAMES
+from biped_sim.model.transforms import rotation_from_quat
+from biped_sim.physics.robot_state import RobotState
+from biped_sim.ros import topics
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+
+
+def time_msg(t_ns: int) -> Time:
+    """Return a builtin_interfaces/Time for `t_ns` nanoseconds."""
+    return Time(sec=int(t_ns // 1_000_000_000), nanosec=int(t_ns % 1_000_000_000))
+
+
+def stamp_ns(stamp: Time) -> int:
+    """Return the nanoseconds of a builtin_interfaces/Time."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def seconds_to_ns(t_s: float) -> int:
+    """Round sim seconds to integer nanoseconds (stamps compare exactly in lockstep)."""
+    return int(round(t_s * 1e9))
+
+
+def clock_msg(t_ns: int) -> Clock:
+    """/clock message for sim time `t_ns`."""
+    return Clock(clock=time_msg(t_ns))
+
+
+def joint_state_msg(state: RobotState, t_ns: int) -> JointState:
+    """/joint_states: the 18 joints' position [rad], velocity [rad/s] and applied effort [N m]."""
+    msg = JointState()
+    msg.header.stamp = time_msg(t_ns)
+    msg.name = list(JOINT_NAMES)
+    msg.position = state.q_rad.tolist()
+    msg.velocity = state.qd_rad_s.tolist()
+    msg.effort = state.tau_applied_nm.tolist()
+    return msg
+
+
+def wrench_msgs(state: RobotState, t_ns: int) -> Dict[str, WrenchStamped]:
+    """Sole wrenches, ground on foot, at the sole centre in the sole frame."""
+    out = {}
+    for side, w in state.sole_wrenches.items():
+        msg = WrenchStamped()
+        msg.header.stamp = time_msg(t_ns)
+        msg.header.frame_id = SOLE_FRAMES[side]
+        f, tq = w.force_n, w.torque_nm
+        msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = (float(v) for v in f)
+        msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = (float(v) for v in tq)
+        out[side] = msg
+    return out
+
+
+def imu_msg(state: RobotState, t_ns: int) -> Imu:
+    """/imu on the trunk: world orientation; angular velocity and specific force in trunk axes."""
+    msg = Imu()
+    msg.header.stamp = time_msg(t_ns)
+    msg.header.frame_id = topics.IMU_FRAME
+    q = state.trunk_quat_world_xyzw
+    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = (
+        float(v) for v in q)
+    w = state.trunk_angular_velocity_trunk_rad_s
+    a = state.trunk_specific_force_trunk_m_s2
+    msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = (float(v) for v in w)
+    msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = (
+        float(v) for v in a)
+    return msg
+
+
+def odom_msg(state: RobotState, t_ns: int) -> Odometry:
+    """/ground_truth/odom: pelvis pose in world; twist in the pelvis frame (REP 105 convention)."""
+    msg = Odometry()
+    msg.header.stamp = time_msg(t_ns)
+    msg.header.frame_id = topics.WORLD_FRAME
+    msg.child_frame_id = BASE_LINK
+    p, q = state.base_position_world_m, state.base_quat_world_xyzw
+    pose = msg.pose.pose
+    pose.position.x, pose.position.y, pose.position.z = (float(v) for v in p)
+    pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = (
+        float(v) for v in q)
+    rot_t = rotation_from_quat(q).T
+    v = rot_t @ state.base_linear_velocity_world_m_s
+    w = rot_t @ state.base_angular_velocity_world_rad_s
+    tw = msg.twist.twist
+    tw.linear.x, tw.linear.y, tw.linear.z = (float(x) for x in v)
+    tw.angular.x, tw.angular.y, tw.angular.z = (float(x) for x in w)
+    return msg
+
+
+def diagnostics_msg(t_ns: int, name: str, counters: Dict[str, int], extra: Dict[str, str],
+                    warnings: List[str], hardware_id: str = '') -> DiagnosticArray:
+    """Build a DiagnosticArray with one status holding `counters` and `extra` as key/values.
+
+    `hardware_id` names what is diagnosed (default: `name`); stamp it with the publishing
+    node's clock (`t_ns`).
+    """
+    status = DiagnosticStatus(name=name, hardware_id=hardware_id or name)
+    status.level = DiagnosticStatus.WARN if warnings else DiagnosticStatus.OK
+    status.message = '; '.join(warnings) if warnings else 'ok'
+    status.values = ([KeyValue(key=k, value=str(v)) for k, v in sorted(counters.items())]
+                     + [KeyValue(key=k, value=str(v)) for k, v in extra.items()])
+    msg = DiagnosticArray(status=[status])
+    msg.header.stamp = time_msg(t_ns)
+    return msg
+
+
+def diagnostic_values(msg: DiagnosticArray, name: str) -> Dict[str, str]:
+    """Return the key/values of the status called `name` in a DiagnosticArray ({} if absent)."""
+    for status in msg.status:
+        if status.name == name:
+            return {kv.key: kv.value for kv in status.values}
+    return {}
+
+
+def point_msg(stamp: Time, xyz: Sequence[float], frame_id: str = topics.WORLD_FRAME
+              ) -> PointStamped:
+    """Return a PointStamped of (x, y) or (x, y, z) [m] (/zmp, /zmp/nominal, /zmp/stance)."""
+    msg = PointStamped()
+    msg.header.stamp, msg.header.frame_id = stamp, frame_id
+    msg.point.x, msg.point.y = float(xyz[0]), float(xyz[1])
+    msg.point.z = float(xyz[2]) if len(xyz) > 2 else 0.0
+    return msg
+
+
+def vector_msg(stamp: Time, xyz: Sequence[float]) -> Vector3Stamped:
+    """Return a Vector3Stamped (the /garic/* signals; see `topics`)."""
+    msg = Vector3Stamped()
+    msg.header.stamp = stamp
+    msg.vector.x, msg.vector.y, msg.vector.z = (float(v) for v in xyz)
+    return msg
+
+
+def reference_msg(stamp: Time, q_rad: Sequence[float], qd_rad_s: Sequence[float]) -> JointState:
+    """Return /tracking/reference: q0 in `position`, q0_dot in `velocity`, all 18 joints."""
+    msg = JointState(name=list(JOINT_NAMES), position=[float(v) for v in q_rad],
+                     velocity=[float(v) for v in qd_rad_s])
+    msg.header.stamp = stamp
+    return msg
+
+
+def torque_msg(stamp: Time, tau_by_name: Dict[str, float]) -> JointState:
+    """Return a torque command or contribution (JointState names + effort [N m])."""
+    msg = JointState(name=list(tau_by_name), effort=[float(v) for v in tau_by_name.values()])
+    msg.header.stamp = stamp
+    return msg

@@ -1,0 +1,46 @@
+"""The one `main()` every node of the package shares: init, spin, shut down."""
+
+import sys
+from typing import Callable
+
+from biped_sim.ros.param_specs import ParameterError
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+
+def run_node(make_node: Callable[[], Node], name: str, args=None) -> int:
+    """Spin the node `make_node()` until shutdown; a bad parameter exits with code 2.
+
+    The node's `executor` parameter (shared, config/biped.yaml) picks the executor.
+    """
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = make_node()
+        if node.has_parameter('executor') and node.get_parameter('executor').value == 'events':
+            spin_with_events_executor(node)
+        else:
+            rclpy.spin(node)
+    except ParameterError as err:
+        print(f'{name}: {err}', file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+def spin_with_events_executor(node: Node) -> None:
+    """Spin `node` with rclpy's experimental EventsExecutor until the context shuts down."""
+    from rclpy.experimental import EventsExecutor
+    executor = EventsExecutor()
+    executor.add_node(node)
+    node.get_logger().info("spinning with rclpy's experimental EventsExecutor")
+    # Not `executor.spin()`: with rclpy 7.1.6 it starved the simulator's steady-clock timers
+    # (one state published, then nothing) and ignored SIGTERM; short spin_once calls do neither.
+    while rclpy.ok():
+        executor.spin_once(timeout_sec=0.1)

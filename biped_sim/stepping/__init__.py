@@ -1,0 +1,1 @@
+"""The simulator's stepping policy: command checks and realtime pacing (no ROS)."""
