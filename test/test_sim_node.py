@@ -390,7 +390,7 @@ def test_paper_half_step_deviation_is_applied_once_at_its_time_and_rearmed_by_re
     t_ns, dq, keep, q_before, applied, q_after = calls[0]
     assert due_ns <= t_ns < due_ns + 2_000_000
     assert np.array_equal(dq, sc.deviation_rad) and np.abs(dq).max() > np.radians(5)
-    assert keep == sc.stance_at_perturbation()
+    assert keep == sc.perturb_stance and keep in ('left', 'right')
     assert np.allclose(q_after - q_before, applied, atol=1e-9)
     assert not sim.deviation_pending
     client = harness.helper('reset_client').create_client(Trigger, '/biped_sim/reset')
