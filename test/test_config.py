@@ -141,12 +141,15 @@ def test_a_runtime_parameter_set_is_refused_with_a_reason(harness):
     assert mux.get_parameter('garic_wait_s').value == 0.05
 
 
-def test_the_nodes_page_is_what_the_nodes_declare():
-    # docs/nodes.md is generated from the nodes (topics, services) and their specs.
+def test_the_nodes_page_and_the_readme_table_are_what_the_nodes_declare():
+    # docs/nodes.md and the README's node table are generated from the nodes and their specs.
     import importlib.util
     path = CONFIG.parents[1] / 'docs' / 'make_nodes_md.py'
     spec = importlib.util.spec_from_file_location('make_nodes_md', path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    assert module.PAGE.read_text(encoding='utf-8') == module.render(), \
+    page, table = module.render_both()
+    assert module.PAGE.read_text(encoding='utf-8') == page, \
         'docs/nodes.md is out of date: run docs/make_nodes_md.py'
+    assert module.README.read_text(encoding='utf-8') == module.readme_with(table), \
+        "README.md's node table is out of date: run docs/make_nodes_md.py"
