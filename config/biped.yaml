@@ -52,10 +52,12 @@
     fall_height_m: 0.55
     fall_tilt_deg: 45.0
     initial_state: scenario            # scenario | standing | custom (the initial_* below)
-    # Unset by default (ROS params files cannot hold empty lists):
-    # initial_joint_positions_rad: [18 values, joint_names order]  # unset: standing pose [rad]
-    # initial_joint_velocities_rad_s: [18 values]                  # unset: zero [rad/s]
-    # initial_base_twist: [vx, vy, vz, wx, wy, wz]                 # unset: zero, world axes
+    # custom: exactly these (default: the standing pose on flat ground, at rest)
+    initial_joint_positions_rad: [0.0, 0.0, -0.15, 0.3, -0.15, 0.0, 0.0, 0.0, -0.15, 0.3, -0.15,
+                                  0.0, 0.0, 0.0, 0.0, -0.3, 0.0, -0.3]   # joint_names order
+    initial_joint_velocities_rad_s: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                                     0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    initial_base_twist: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]   # vx vy vz wx wy wz, world axes
     initial_anchor: mid                # mid | left | right
     initial_anchor_xy_m: [0.0, 0.0]
     diagnostics_period_s: 1.0

@@ -14,13 +14,13 @@ from biped_sim.nodes.bag_recorder_node import BagRecorderNode
 from biped_sim.ros import topics
 from biped_sim.ros.bag import BagWriter, read_bag, TopicQos
 from biped_sim.ros.harness import GraphHarness
+from biped_sim.ros.pubsub import latched_qos
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 import numpy as np
 import pytest
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 import yaml
 
@@ -84,8 +84,7 @@ def test_the_recorder_node_records_the_graph_and_closes_the_bag(tmp_path):
     with GraphHarness() as h:
         helper = h.helper()
         pub = helper.create_publisher(PointStamped, topics.ZMP, 10)
-        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
-                             reliability=ReliabilityPolicy.RELIABLE)
+        latched = latched_qos()
         episode = helper.create_publisher(Time, topics.EPISODE_START, latched)
         episode.publish(Time(sec=7))
         rec = h.add(BagRecorderNode, {'output': str(bag)})

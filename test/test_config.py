@@ -2,6 +2,7 @@
 
 import math
 from pathlib import Path
+import shutil
 
 from biped_control.nodes.garic_node import GARIC_PARAMS
 from biped_control.nodes.mux_node import MUX_PARAMS
@@ -153,3 +154,37 @@ def test_the_nodes_page_and_the_readme_table_are_what_the_nodes_declare():
         'docs/nodes.md is out of date: run docs/make_nodes_md.py'
     assert module.README.read_text(encoding='utf-8') == module.readme_with(table), \
         "README.md's node table is out of date: run docs/make_nodes_md.py"
+
+
+def test_every_parameter_has_a_value_and_a_dump_round_trips(tmp_path):
+    # As `ros2 param dump` then `--params-file`: every declared parameter has a value (none
+    # 'not set'), and the dumped file gives the node the same parameters.
+    from biped_control.nodes.garic_node import GaricNode
+    from biped_control.nodes.mux_node import TorqueMuxNode
+    from biped_control.nodes.scenario_sim_node import ScenarioSimNode
+    from biped_control.nodes.tracking_node import TrackingNode
+    from biped_control.nodes.zmp_node import ZmpEstimatorNode
+    from biped_sim.nodes.bag_recorder_node import BagRecorderNode
+    from biped_sim.ros.harness import GraphHarness
+    from rclpy.parameter import Parameter
+    nodes = (ScenarioSimNode, ZmpEstimatorNode, TrackingNode, GaricNode, TorqueMuxNode,
+             BagRecorderNode)
+    given = {BagRecorderNode: {'output': str(tmp_path / 'bag')}}
+    dumped = {}
+    with GraphHarness() as h:
+        for cls in nodes:
+            node = h.add(cls, given.get(cls, {}))
+            values = {}
+            for name, param in node._parameters.items():
+                assert param.type_ != Parameter.Type.NOT_SET, (node.get_name(), name)
+                value = param.value
+                values[name] = list(value) if hasattr(value, 'tolist') or isinstance(
+                    value, (list, tuple)) else value
+            dumped[cls] = (node.get_name(), values, dict(node.p))
+    shutil.rmtree(tmp_path / 'bag')         # the recorder writes a new bag at the same path
+    path = tmp_path / 'dump.yaml'
+    path.write_text(yaml.safe_dump({name: {'ros__parameters': values}
+                                    for name, values, _ in dumped.values()}))
+    with GraphHarness(args=['--ros-args', '--params-file', str(path)]) as h:
+        for cls in nodes:
+            assert h.add(cls).p == dumped[cls][2], cls.__name__

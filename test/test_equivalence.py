@@ -24,11 +24,11 @@ from biped_control.study.trials import run_trial
 from biped_sim.ros import topics
 from biped_sim.ros.harness import GraphHarness, TopicLog
 from biped_sim.ros.messages import stamp_ns
+from biped_sim.ros.pubsub import latched_qos
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped
 import numpy as np
 import pytest
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 # Seed 4 loses its stance soles for a few periods at the end (no /zmp then) and falls just
@@ -108,8 +108,7 @@ def test_the_executables_as_separate_processes_give_the_studys_torques_and_zmp(r
             node = h.helper('observer')
             log = TopicLog(node, GRAPH_INPUTS, depth=100_000)
             episode = []
-            latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
-                                 reliability=ReliabilityPolicy.RELIABLE)
+            latched = latched_qos()
             node.create_subscription(Time, topics.EPISODE_START,
                                      lambda m: episode.append(stamp_ns(m)), latched)
             assert h.spin_until(lambda: all(node.count_publishers(t) for t in (

@@ -10,11 +10,11 @@ from biped_sim.ros import topics
 from biped_sim.ros.harness import GraphHarness, TopicLog
 from biped_sim.ros.messages import stamp_ns
 from biped_sim.ros.param_specs import ParameterError
+from biped_sim.ros.pubsub import latched_qos
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
 import numpy as np
 import pytest
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 
 SLOPE = {'slope_sagittal_deg': 3.0, 'slope_frontal_deg': 2.0}
@@ -89,8 +89,7 @@ def test_every_state_gets_an_answer_an_empty_p2_where_garic_has_none(compensatio
         publish_state(kinds, pubs, 0, 400.0, 0.0)
         h.spin_for(0.2)
         assert garic.counters['no_episode'] == 1 and not log.messages[topics.GARIC_TORQUE]
-        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
-                             reliability=ReliabilityPolicy.RELIABLE)
+        latched = latched_qos()
         episode = helper.create_publisher(Time, topics.EPISODE_START, latched)
         episode.publish(Time())
         h.spin_for(0.2)

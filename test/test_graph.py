@@ -14,6 +14,7 @@ from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
 from biped_sim.ros import topics
 from biped_sim.ros.harness import GraphHarness, TopicLog
 from biped_sim.ros.messages import diagnostic_values, stamp_ns
+from biped_sim.stepping.command import REJECT_REASONS
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
@@ -311,3 +312,30 @@ def test_each_nodes_diagnostics_carry_its_clock_and_its_own_hardware_id(harness)
     for name in ('torque_mux', 'zmp_estimator'):
         hardware_id, stamp = seen[name]
         assert hardware_id == name and stamp > 0
+
+
+@pytest.mark.slow
+def test_two_namespaced_graphs_share_a_domain_without_cross_talk():
+    graphs = [GraphHarness(args=['--ros-args', '-r', f'__ns:=/robot{k}']) for k in (1, 2)]
+    with graphs[0] as h1, graphs[1] as h2:
+        sims = []
+        for h, slope in ((h1, 0.0), (h2, 3.0)):
+            sims.append(h.add(ScenarioSimNode, {'slope_sagittal_deg': slope}))
+            for node in (ZmpEstimatorNode, TrackingNode, TorqueMuxNode):
+                h.add(node, {'slope_sagittal_deg': slope})
+        end = time.monotonic() + 300
+        while time.monotonic() < end and min(s.t_ns for s in sims) < 500_000_000:
+            h1.executor.spin_once(timeout_sec=0.001)
+            h2.executor.spin_once(timeout_sec=0.001)
+        assert min(s.t_ns for s in sims) >= 500_000_000
+        names = {n for n, _ in h1.helper('namespace_observer').get_topic_names_and_types()}
+        for k in (1, 2):
+            assert {f'/robot{k}/joint_states', f'/robot{k}/joint_torque_cmd',
+                    f'/robot{k}/biped_sim/episode_start'} <= names
+        assert '/joint_states' not in names and '/joint_torque_cmd' not in names
+        for sim in sims:
+            # Each simulator stepped on its own commands only: one per period, none refused.
+            c = sim.gate.counters
+            assert c['accepted'] == sim.t_ns // 2_000_000
+            assert not any(c[r] for r in REJECT_REASONS), c
+            assert not sim.physics.fallen

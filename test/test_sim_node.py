@@ -8,13 +8,14 @@ import sys
 import time
 
 from biped_control.nodes.scenario_sim_node import ScenarioSimNode
-from biped_sim.model.description import effort_limits_nm, JOINT_NAMES, NUM_JOINTS
+from biped_sim.model.description import effort_limits_nm, JOINT_NAMES, NUM_JOINTS, urdf_path
 from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
 from biped_sim.physics.plant import GRAVITY_M_S2
 from biped_sim.ros import topics
 from biped_sim.ros.harness import PDHoldNode, TopicLog
 from biped_sim.ros.messages import diagnostic_values, stamp_ns
 from biped_sim.ros.param_specs import ParameterError
+from biped_sim.ros.pubsub import latched_qos
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
@@ -419,3 +420,13 @@ def test_callbacks_end_quietly_only_once_the_context_has_shut_down():
         quiet_at_shutdown(alive, publish_fails)('msg')
     assert quiet_at_shutdown(stopped, publish_fails)('msg') is None
     assert quiet_at_shutdown(alive, lambda m: m + 1)(1) == 2
+
+
+def test_the_urdf_is_latched_on_robot_description(harness):
+    from std_msgs.msg import String
+    harness.add(ScenarioSimNode)
+    got = []
+    harness.helper('description_reader').create_subscription(
+        String, topics.ROBOT_DESCRIPTION, got.append, latched_qos())
+    assert harness.spin_until(lambda: got, 10)       # subscribed after it was published
+    assert got[0].data == urdf_path().read_text(encoding='utf-8') and '<robot' in got[0].data

@@ -34,13 +34,12 @@ from biped_sim.ros import topics
 from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.node_main import run_node
 from biped_sim.ros.param_specs import ParameterError, ParamSpec, SHARED_PARAMS
-from biped_sim.ros.pubsub import make_publisher, make_subscription, make_timer
+from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription, make_timer
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
 import numpy as np
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header
 import yaml
@@ -155,8 +154,7 @@ class GaricNode(Node):
         inputs = {k: v for k, v in inputs.items() if k in keys}
         for key, (kind, name) in inputs.items():
             make_subscription(self, kind, name, lambda m, k=key: self._on(k, m), 10)
-        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
-                             reliability=ReliabilityPolicy.RELIABLE)
+        latched = latched_qos()
         make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
         make_timer(self, 1.0, self._publish_diagnostics)
         if p['weights_out'] and p['save_period_s'] > 0.0 and p['learning']:

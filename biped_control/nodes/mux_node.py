@@ -24,12 +24,11 @@ from biped_sim.ros import topics
 from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.node_main import run_node
 from biped_sim.ros.param_specs import ParamSpec, SHARED_PARAMS
-from biped_sim.ros.pubsub import make_publisher, make_subscription, make_timer
+from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription, make_timer
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState
 
@@ -68,11 +67,12 @@ class TorqueMuxNode(Node):
         self.said_p1_only = False
         self.pub = make_publisher(self, JointState, topics.JOINT_TORQUE_CMD, 10)
         self.pub_diag = make_publisher(self, DiagnosticArray, topics.DIAGNOSTICS, 10)
-        make_subscription(self, JointState, topics.TRACKING_TORQUE, self._on_p1, 10)
-        make_subscription(self, JointState, topics.GARIC_TORQUE, self._on_p2, 10)
+        make_subscription(self, JointState, topics.TRACKING_TORQUE, self._on_p1, 10,
+                          report_incompatible_qos=True)
+        make_subscription(self, JointState, topics.GARIC_TORQUE, self._on_p2, 10,
+                          report_incompatible_qos=True)
         make_subscription(self, ClockMsg, topics.CLOCK, self._on_clock, 10)
-        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
-                             reliability=ReliabilityPolicy.RELIABLE)
+        latched = latched_qos()
         make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         make_timer(self, 0.005, self._flush_late, steady)
@@ -103,7 +103,7 @@ class TorqueMuxNode(Node):
         if not self._believable('p1', stamp):
             return
         if not self.policy.should_wait(stamp, self.mux,
-                                       self.count_publishers(topics.GARIC_TORQUE)):
+                                       self.count_publishers(topics.in_namespace(topics.GARIC_TORQUE))):
             self._send(stamp, msg)
         else:
             if self.pending is not None:
@@ -128,7 +128,7 @@ class TorqueMuxNode(Node):
             return
         waited = time.monotonic() - self.pending[2]
         if self.policy.lockstep:
-            if self.count_publishers(topics.GARIC_TORQUE) == 0:
+            if self.count_publishers(topics.in_namespace(topics.GARIC_TORQUE)) == 0:
                 self.mux.counters['p2_absent'] += 1
                 self.get_logger().warning('/garic/torque has no publisher any more: sending P1 '
                                           'alone')

@@ -17,12 +17,11 @@ from biped_sim.ros import topics
 from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.node_main import run_node
 from biped_sim.ros.param_specs import SHARED_PARAMS
-from biped_sim.ros.pubsub import make_publisher, make_subscription
+from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped, WrenchStamped
 import numpy as np
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 
@@ -48,18 +47,19 @@ class TrackingNode(Node):
         # Set when the node joins an episode already under way: it does not track until the next.
         self.idle_episode_ns = None
         self.before_episode = None    # (stamp, messages) of a state older than any episode start
+        latched = latched_qos()
         self.pub_torque = make_publisher(self, JointState, topics.TRACKING_TORQUE, 10)
         self.pub_ref = make_publisher(self, JointState, topics.TRACKING_REFERENCE, 10)
         self.pub_zmp = make_publisher(self, PointStamped, topics.ZMP_NOMINAL, 10)
-        self.pub_support = make_publisher(self, String, topics.TRACKING_SUPPORT, 10)
+        # An event on change, latched: a late subscriber learns the current support at once.
+        self.pub_support = make_publisher(self, String, topics.TRACKING_SUPPORT, latched)
+        self.support = None
         make_subscription(self, JointState, topics.JOINT_STATES,
                           lambda m: self._on('joints', m), 10)
         make_subscription(self, Imu, topics.IMU, lambda m: self._on('imu', m), 10)
         for side, name in topics.FOOT_WRENCH.items():
             make_subscription(self, WrenchStamped, name,
                               lambda m, s=side: self._on(s, m), 10)
-        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
-                             reliability=ReliabilityPolicy.RELIABLE)
         make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
         self.get_logger().info(f"tracking the {self.p['scenario']} nominal "
                                f'({self.scenario.gait.t.size} samples) from '
@@ -134,7 +134,9 @@ class TrackingNode(Node):
         ref = out.reference
         self.pub_ref.publish(rm.reference_msg(header.stamp, ref.q, ref.qd))
         self.pub_zmp.publish(rm.point_msg(header.stamp, ref.zmp_nominal_m))
-        self.pub_support.publish(String(data=out.support))
+        if out.support != self.support:
+            self.support = out.support
+            self.pub_support.publish(String(data=out.support))
 
 
 def main(args=None) -> int:

@@ -57,6 +57,9 @@ class ZmpEstimatorNode(Node):
             make_subscription(self, WrenchStamped, name,
                               lambda m, s=side: self._on(s, m), 10)
         make_timer(self, 1.0, self._publish_diagnostics)
+        self.get_logger().info(
+            'ZMP of the sole wrenches, sole poses from the joint states and the odometry; a sole '
+            f"counts above {self.p['contact_threshold_n']:g} N")
 
     def _on(self, key: str, msg) -> None:
         stamp = rm.stamp_ns(msg.header.stamp)

@@ -3,7 +3,8 @@
 ``ros2 run biped_garic bag_recorder --ros-args -p output:=bags/run1 [-p topics:="['/zmp']"]``.
 Subscribes to each topic serialized (no deserialization on the way) and writes the bytes with
 `biped_sim.ros.bag.BagWriter`, received at the node's clock (sim time with ``use_sim_time``). With
-the default empty `topics` it records every topic of the graph (`topics.GRAPH_TOPIC_TYPES`);
+the default `topics`, `['all']`, it records every topic of the graph
+(`topics.GRAPH_TOPIC_TYPES`);
 named topics of other types are recorded once their type shows up in the graph. The bag is
 closed (metadata written) on shutdown, Ctrl-C and SIGTERM included, so a stopped recording is
 a complete bag. Every `flush_period_s` the messages received so far are written to the file as a
@@ -25,9 +26,13 @@ from biped_sim.ros.param_specs import ParamSpec
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+#: The `topics` entry that stands for every topic of the graph (the default).
+ALL_TOPICS = 'all'
+
 RECORDER_PARAMS = (
     ParamSpec('output', '', 'str', "Bag directory to create ('' = bags/biped_<date-time>)."),
-    ParamSpec('topics', [], 'str_list', 'Topics to record (empty: every topic of the graph).'),
+    ParamSpec('topics', [ALL_TOPICS], 'str_list',
+              f"Topics to record ('{ALL_TOPICS}': every topic of the graph)."),
     ParamSpec('discovery_period_s', 0.5, 'float',
               'How often to look for the types of topics not seen yet [s].', 0.05, 60.0),
     ParamSpec('flush_period_s', 0.1, 'float',
@@ -51,7 +56,12 @@ class BagRecorderNode(Node):
         self.p = declare_validated(self, RECORDER_PARAMS)
         out = self.p['output'] or f"bags/biped_{time.strftime('%Y%m%d_%H%M%S')}"
         self.writer = BagWriter(Path(out))
-        self.wanted = list(self.p['topics']) or list(topics.GRAPH_TOPIC_TYPES)
+        # The graph's topics as this node's namespace resolves them (bags hold full names).
+        self.known_types = {self.resolve_topic_name(topics.in_namespace(n)): kind
+                            for n, kind in topics.GRAPH_TOPIC_TYPES.items()}
+        named = [self.resolve_topic_name(t) for t in self.p['topics'] if t != ALL_TOPICS]
+        every = list(self.known_types) if ALL_TOPICS in self.p['topics'] else []
+        self.wanted = every + [t for t in named if t not in every]
         self.received: Dict[str, int] = {}
         self._subs = {}
         self._discover()
@@ -64,7 +74,7 @@ class BagRecorderNode(Node):
         for name in self.wanted:
             if name in self._subs:
                 continue
-            kind = topics.GRAPH_TOPIC_TYPES.get(name) or (graph.get(name) or [None])[0]
+            kind = self.known_types.get(name) or (graph.get(name) or [None])[0]
             if kind is None:
                 continue
             qos = self._offered_qos(name)
@@ -86,7 +96,8 @@ class BagRecorderNode(Node):
             return TopicQos(q.reliability == ReliabilityPolicy.RELIABLE,
                             q.durability == DurabilityPolicy.TRANSIENT_LOCAL,
                             int(q.depth) or 10)
-        return TopicQos(transient_local=name == topics.EPISODE_START)
+        return TopicQos(transient_local=any(
+            name == self.resolve_topic_name(topics.in_namespace(t)) for t in topics.LATCHED))
 
     def _on(self, name: str, raw: bytes) -> None:
         if self.writer.closed:

@@ -9,12 +9,13 @@ the simulator never imports the controllers.
 import time
 from typing import Callable, Optional
 
+from biped_sim.model.description import urdf_path
 from biped_sim.physics.initial_state import SimScenario
 from biped_sim.physics.plant import BipedPhysics, quiet_client
 from biped_sim.ros import messages as rm
 from biped_sim.ros import topics
 from biped_sim.ros.declare import declare_validated
-from biped_sim.ros.pubsub import make_publisher, make_subscription, make_timer
+from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription, make_timer
 from biped_sim.ros.sim_params import config_from_params, initial_state_from_params, SIM_PARAMS
 from biped_sim.stepping.command import CommandGate, CommandRejected, REJECT_REASONS
 from biped_sim.stepping.realtime_pacing import RealtimePacer
@@ -26,9 +27,9 @@ import numpy as np
 import pybullet
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 DIAGNOSTIC_NAME = 'biped_sim: safety'
@@ -71,10 +72,13 @@ class SimNode(Node):
         self.pub_imu = make_publisher(self, Imu, topics.IMU, 10)
         self.pub_odom = make_publisher(self, Odometry, topics.GROUND_TRUTH_ODOM, 10)
         self.pub_diag = make_publisher(self, DiagnosticArray, topics.DIAGNOSTICS, 10)
-        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
-                             reliability=ReliabilityPolicy.RELIABLE)
+        latched = latched_qos()
         self.pub_episode = make_publisher(self, Time, topics.EPISODE_START, latched)
-        make_subscription(self, JointState, topics.JOINT_TORQUE_CMD, self._on_command, 10)
+        # Once, latched: what RViz and robot_state_publisher read the robot from.
+        self.pub_description = make_publisher(self, String, topics.ROBOT_DESCRIPTION, latched)
+        self.pub_description.publish(String(data=urdf_path().read_text(encoding='utf-8')))
+        make_subscription(self, JointState, topics.JOINT_TORQUE_CMD, self._on_command, 10,
+                          report_incompatible_qos=True)
         self.create_service(Trigger, '~/reset', self._on_reset)
 
         # Timers run on the steady clock: the sim is the time source and must not wait on itself.
@@ -163,6 +167,10 @@ class SimNode(Node):
         try:
             tau = self.gate.accept(list(msg.name), list(msg.effort), stamp, oldest, self.t_ns)
         except CommandRejected as err:
+            if err.reason == 'stale' and stamp < self.episode_start_ns:
+                # The answer to a state of the episode a reset just ended: expected, counted.
+                self.get_logger().debug(f'dropped a command of the previous episode: {err}')
+                return
             self.get_logger().error(f'rejected torque command: {err}',
                                     throttle_duration_sec=1.0)
             self.publish_diagnostics()

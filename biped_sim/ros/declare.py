@@ -7,9 +7,8 @@ from typing import Any, Dict, FrozenSet, Iterable, List
 from biped_sim.model.description import config_path
 from biped_sim.ros.param_specs import ParameterError, ParamSpec
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 
 
 def declare_validated(node: Node, specs: Iterable[ParamSpec]) -> Dict[str, Any]:
@@ -30,36 +29,17 @@ def declare_validated(node: Node, specs: Iterable[ParamSpec]) -> Dict[str, Any]:
             name=spec.name, description=spec.description + ' (read-only: set at start)',
             additional_constraints=f'{spec.allowed()}', dynamic_typing=True, read_only=True)
         _add_range(descriptor, spec)
-        default = spec.default
-        if isinstance(default, list) and not default:
-            # An empty list carries no element type; declare the array type explicitly.
-            kind = (Parameter.Type.DOUBLE_ARRAY if spec.kind == 'float_list'
-                    else Parameter.Type.STRING_ARRAY)
-            descriptor.dynamic_typing = False
-            try:
-                param = node.declare_parameter(spec.name, kind, descriptor)
-            except InvalidParameterTypeException:
-                # e.g. -p initial_base_twist:=[0,0,0,0,0,0] (integers) or -p topics:=/zmp (a
-                # string): validate the given value as the spec would, then declare it typed.
-                raw = node._parameter_overrides[spec.name].value
-                raw = list(raw) if isinstance(raw, (list, tuple)) or hasattr(raw, 'tolist') \
-                    else raw
-                node._parameter_overrides[spec.name] = Parameter(spec.name,
-                                                                 value=spec.validate(raw))
-                param = node.declare_parameter(spec.name, kind, descriptor)
-        else:
-            try:
-                param = node.declare_parameter(spec.name, default, descriptor)
-            except InvalidParameterValueException as err:
-                # Outside the descriptor's range: the spec names the parameter and its range.
-                given = node._parameter_overrides.get(spec.name)
-                spec.validate(default if given is None else given.value)
-                raise ParameterError(f"parameter '{spec.name}': {err}") from None
+        try:
+            param = node.declare_parameter(spec.name, spec.default, descriptor)
+        except InvalidParameterValueException as err:
+            # Outside the descriptor's range: the spec names the parameter and its range.
+            given = node._parameter_overrides.get(spec.name)
+            spec.validate(spec.default if given is None else given.value)
+            raise ParameterError(f"parameter '{spec.name}': {err}") from None
         value = param.value
-        if value is None:
-            value = []
-        elif spec.kind.endswith('_list'):
-            value = list(value)
+        if spec.kind.endswith('_list') and (isinstance(value, (list, tuple))
+                                            or hasattr(value, 'tolist')):
+            value = list(value)      # rclpy gives array.array for numeric arrays
         values[spec.name] = spec.validate(value)
     for warning in unknown_override_warnings(set(node._parameters),
                                              set(getattr(node, '_parameter_overrides', {}))):

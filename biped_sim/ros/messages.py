@@ -60,7 +60,10 @@ def wrench_msgs(state: RobotState, t_ns: int) -> Dict[str, WrenchStamped]:
 
 
 def imu_msg(state: RobotState, t_ns: int) -> Imu:
-    """/imu on the trunk: world orientation; angular velocity and specific force in trunk axes."""
+    """/imu on the trunk: world orientation; angular velocity and specific force in trunk axes.
+
+    The covariances are `EXACT_VARIANCE` on the diagonal (the simulated sensor is exact).
+    """
     msg = Imu()
     msg.header.stamp = time_msg(t_ns)
     msg.header.frame_id = topics.IMU_FRAME
@@ -72,11 +75,30 @@ def imu_msg(state: RobotState, t_ns: int) -> Imu:
     msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = (float(v) for v in w)
     msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = (
         float(v) for v in a)
+    # Exact simulated readings: a tiny diagonal, not zeros ("unknown") nor -1 ("not provided").
+    msg.orientation_covariance = _COV3
+    msg.angular_velocity_covariance = _COV3
+    msg.linear_acceleration_covariance = _COV3
     return msg
 
 
+#: The simulator's sensors are exact up to float64 rounding: a small diagonal covariance says
+#: "known very well", where all zeros would read as "unknown" (sensor_msgs/Imu's convention).
+EXACT_VARIANCE = 1e-12
+
+
+def _diagonal(n: int) -> List[float]:
+    return [EXACT_VARIANCE if i % (n + 1) == 0 else 0.0 for i in range(n * n)]
+
+
+_COV3, _COV6 = _diagonal(3), _diagonal(6)
+
+
 def odom_msg(state: RobotState, t_ns: int) -> Odometry:
-    """/ground_truth/odom: pelvis pose in world; twist in the pelvis frame (REP 105 convention)."""
+    """/ground_truth/odom: pelvis pose in world; twist in the pelvis frame (REP 105 convention).
+
+    Ground truth: pose and twist covariances are `EXACT_VARIANCE` on the diagonal.
+    """
     msg = Odometry()
     msg.header.stamp = time_msg(t_ns)
     msg.header.frame_id = topics.WORLD_FRAME
@@ -92,6 +114,8 @@ def odom_msg(state: RobotState, t_ns: int) -> Odometry:
     tw = msg.twist.twist
     tw.linear.x, tw.linear.y, tw.linear.z = (float(x) for x in v)
     tw.angular.x, tw.angular.y, tw.angular.z = (float(x) for x in w)
+    msg.pose.covariance = _COV6
+    msg.twist.covariance = _COV6
     return msg
 
 

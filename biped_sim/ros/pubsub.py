@@ -3,7 +3,9 @@
 rclpy gives every publisher and subscription default event handlers (incompatible QoS, matched
 events) that the executor adds to its wait set on every spin; with ~40 endpoints per process they
 cost about a third of the closed loop's time (bench/RESULTS.md). Our endpoints use fixed, matching
-QoS, so the nodes go without them.
+QoS, so the nodes go without them, except where a user's own publisher may meet them (the
+command inputs of the simulator and the mux): there a QoS mismatch, which would otherwise leave
+the two unmatched in silence, is logged once per endpoint.
 
 Callbacks of subscriptions and timers are also guarded against shutdown: SIGINT/SIGTERM can
 invalidate the context while a callback runs, and its next publish then raises; that is an
@@ -12,15 +14,23 @@ ordinary end, not an error.
 
 from typing import Any, Callable, Optional
 
+from biped_sim.ros.topics import in_namespace
 from rclpy.clock import Clock
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+
+def latched_qos() -> QoSProfile:
+    """Return the QoS of the graph's latched topics: reliable, transient local, depth 1."""
+    return QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                      reliability=ReliabilityPolicy.RELIABLE)
 
 
 def make_publisher(node: Node, msg_type: Any, topic: str, qos: Any = 10):
-    """Create a publisher on `node` without default event handlers."""
+    """Create a publisher on `node` without default event handlers (`topic` namespaced)."""
     return node.create_publisher(
-        msg_type, topic, qos, event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+        msg_type, in_namespace(topic), qos, event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
 
 
 def quiet_at_shutdown(node: Node, callback: Callable) -> Callable:
@@ -40,8 +50,29 @@ def make_timer(node: Node, period_s: float, callback: Callable, clock: Optional[
     return node.create_timer(period_s, quiet_at_shutdown(node, callback), clock=clock)
 
 
-def make_subscription(node: Node, msg_type: Any, topic: str, callback: Callable, qos: Any = 10):
-    """Create a subscription on `node` without default event handlers (callback guarded)."""
-    return node.create_subscription(
-        msg_type, topic, quiet_at_shutdown(node, callback), qos,
-        event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False))
+def make_subscription(node: Node, msg_type: Any, topic: str, callback: Callable, qos: Any = 10,
+                      report_incompatible_qos: bool = False):
+    """Create a subscription on `node` without default event handlers (callback guarded).
+
+    `topic` is a root-namespace name of `biped_sim.ros.topics`; the subscription takes it
+    relative to the node's namespace (`in_namespace`).
+
+    With `report_incompatible_qos`, a publisher whose QoS cannot match (e.g. a best-effort
+    ``ros2 topic pub`` to a reliable subscription) is logged as a warning.
+    """
+    events = SubscriptionEventCallbacks(use_default_callbacks=False)
+    if report_incompatible_qos:
+        said = []
+
+        def incompatible(event):
+            if not said:
+                said.append(True)
+                policy = getattr(event.last_policy_kind, 'name', event.last_policy_kind)
+                node.get_logger().warning(
+                    f'a publisher of {topic} offers a QoS this subscription cannot match '
+                    f'({policy}; this subscription is reliable, volatile, depth 10): its '
+                    'messages never arrive')
+        events.incompatible_qos = incompatible
+    return node.create_subscription(msg_type, in_namespace(topic),
+                                    quiet_at_shutdown(node, callback), qos,
+                                    event_callbacks=events)

@@ -7,7 +7,7 @@ configuration, the scenario and the initial state.
 import copy
 from typing import Optional, Tuple
 
-from biped_sim.model.description import NUM_JOINTS
+from biped_sim.model.description import NUM_JOINTS, standing_pose
 from biped_sim.physics.initial_state import SimScenario
 from biped_sim.physics.plant import InitialState, SimConfig, standing_initial_state
 from biped_sim.ros.param_specs import ParameterError, ParamSpec, SHARED_PARAMS
@@ -52,14 +52,15 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
               'scenario: the nominal state where the scenario starts (with its deviations); '
               'standing: the standing pose; custom: the initial_* parameters below.',
               choices=('scenario', 'standing', 'custom')),
-    ParamSpec('initial_joint_positions_rad', [], 'float_list',
-              'custom: initial joint positions in joint_names order; empty: the standing pose '
-              '[rad].', length=(0, NUM_JOINTS)),
-    ParamSpec('initial_joint_velocities_rad_s', [], 'float_list',
-              'Initial joint velocities; empty: zero [rad/s].', length=(0, NUM_JOINTS)),
-    ParamSpec('initial_base_twist', [], 'float_list',
-              'Initial base twist in world, vx vy vz wx wy wz; empty: zero [m/s, rad/s].',
-              length=(0, 6)),
+    ParamSpec('initial_joint_positions_rad', standing_pose().tolist(), 'float_list',
+              'custom: initial joint positions in joint_names order (default: the standing '
+              'pose on flat ground) [rad].', length=(NUM_JOINTS,)),
+    ParamSpec('initial_joint_velocities_rad_s', [0.0] * NUM_JOINTS, 'float_list',
+              'custom: initial joint velocities in joint_names order [rad/s].',
+              length=(NUM_JOINTS,)),
+    ParamSpec('initial_base_twist', [0.0] * 6, 'float_list',
+              'custom: initial base twist in world, vx vy vz wx wy wz [m/s, rad/s].',
+              length=(6,)),
     ParamSpec('initial_anchor', 'mid', 'str',
               'Which sole lies flat on the slope at initial_anchor_xy_m (mid: the midpoint '
               'of both soles).', choices=('mid', 'left', 'right')),
@@ -92,7 +93,7 @@ def config_from_params(p: dict) -> SimConfig:
 
 def initial_state_from_params(p: dict, config: SimConfig,
                               scenario: Optional[SimScenario] = None) -> InitialState:
-    """Build the initial state from validated parameters (empty lists take the defaults).
+    """Build the initial state from validated parameters.
 
     Raises:
         ParameterError: for `initial_state` 'scenario' without a `scenario`.
@@ -104,15 +105,10 @@ def initial_state_from_params(p: dict, config: SimConfig,
                 'the biped_sim executable (biped_control.nodes.scenario_sim_node), or choose '
                 "'standing' or 'custom'")
         return copy.deepcopy(scenario.initial)
-    init = standing_initial_state(config.slope_sagittal_deg)
     if p['initial_state'] == 'standing':
-        return init
-    if p['initial_joint_positions_rad']:
-        init.q_rad = np.array(p['initial_joint_positions_rad'])
-    if p['initial_joint_velocities_rad_s']:
-        init.qd_rad_s = np.array(p['initial_joint_velocities_rad_s'])
-    if p['initial_base_twist']:
-        init.base_twist_world = np.array(p['initial_base_twist'])
-    init.anchor = p['initial_anchor']
-    init.anchor_xy_m = tuple(p['initial_anchor_xy_m'])
-    return init
+        return standing_initial_state(config.slope_sagittal_deg)
+    return InitialState(q_rad=np.array(p['initial_joint_positions_rad']),
+                        qd_rad_s=np.array(p['initial_joint_velocities_rad_s']),
+                        anchor=p['initial_anchor'],
+                        anchor_xy_m=tuple(p['initial_anchor_xy_m']),
+                        base_twist_world=np.array(p['initial_base_twist']))

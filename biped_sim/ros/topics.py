@@ -1,4 +1,9 @@
-"""Single source of truth for the graph's topic and service names."""
+"""Single source of truth for the graph's topic and service names.
+
+The names are written as they appear in the root namespace (what bags, reports and
+``ros2 topic echo`` see there); the nodes use them relative (`in_namespace`), so that
+``-r __ns:=/robot1`` moves a whole graph, except the global names (`GLOBAL_NAMES`).
+"""
 
 CLOCK = '/clock'
 JOINT_STATES = '/joint_states'
@@ -9,6 +14,8 @@ JOINT_TORQUE_CMD = '/joint_torque_cmd'
 DIAGNOSTICS = '/diagnostics'
 SIM_RESET = '/biped_sim/reset'
 EPISODE_START = '/biped_sim/episode_start'
+#: std_msgs/String, transient local: the URDF the simulator runs (for RViz and the like).
+ROBOT_DESCRIPTION = '/robot_description'
 
 TRACKING_TORQUE = '/tracking/torque'
 TRACKING_REFERENCE = '/tracking/reference'
@@ -23,6 +30,18 @@ GARIC_MOMENT = '/garic/moment'
 GARIC_DELTA_M = '/garic/delta_m'
 ZMP = '/zmp'
 ZMP_STANCE = '/zmp/stance'
+
+#: The latched topics (transient local, depth 1).
+LATCHED = frozenset({EPISODE_START, ROBOT_DESCRIPTION, TRACKING_SUPPORT})
+
+#: Names that stay global in any namespace: /diagnostics collects every node's status.
+GLOBAL_NAMES = frozenset({DIAGNOSTICS})
+
+
+def in_namespace(name: str) -> str:
+    """Return the name a node creates an endpoint with: relative, unless it is global."""
+    return name if name in GLOBAL_NAMES or not name.startswith('/') else name[1:]
+
 
 #: Frame ids used in headers.
 WORLD_FRAME = 'world'
@@ -39,6 +58,7 @@ GRAPH_TOPIC_TYPES = {
     JOINT_TORQUE_CMD: 'sensor_msgs/msg/JointState',
     DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
     EPISODE_START: 'builtin_interfaces/msg/Time',
+    ROBOT_DESCRIPTION: 'std_msgs/msg/String',
     TRACKING_TORQUE: 'sensor_msgs/msg/JointState',
     TRACKING_REFERENCE: 'sensor_msgs/msg/JointState',
     TRACKING_SUPPORT: 'std_msgs/msg/String',

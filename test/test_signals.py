@@ -1,0 +1,41 @@
+"""Every executable exits 0, without a traceback, on SIGINT (Ctrl-C) and on SIGTERM."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from biped_sim.ros.harness import GraphHarness
+import pytest
+
+EXECUTABLES = {'biped_sim': 'biped_sim', 'zmp_estimator': 'zmp_estimator',
+               'tracking_controller': 'tracking_controller',
+               'garic_compensator': 'garic_compensator', 'torque_mux': 'torque_mux',
+               'bag_recorder': 'bag_recorder'}
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+@pytest.mark.parametrize('executable', sorted(EXECUTABLES))
+def test_the_executable_exits_cleanly_on_a_signal(executable, sig, tmp_path):
+    args = ['--ros-args']
+    if executable == 'bag_recorder':
+        args += ['-p', f'output:={tmp_path / "bag"}']
+    proc = subprocess.Popen([os.path.join(os.path.dirname(sys.executable), executable)] + args,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        with GraphHarness() as h:
+            observer = h.helper('signal_observer')
+            up = h.spin_until(lambda: EXECUTABLES[executable] in observer.get_node_names(), 60)
+        assert up, f'{executable} did not come up'
+        time.sleep(1.0)     # let it run a moment: the simulator publishes, GARIC learns, ...
+        proc.send_signal(sig)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, err
+    for bad in ('Traceback', 'Failed to publish log message', 'RCLError'):
+        assert bad not in err + out, err
