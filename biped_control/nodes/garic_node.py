@@ -32,7 +32,7 @@ from biped_sim.model.description import config_path, JOINT_NAMES
 from biped_sim.ros import messages as rm
 from biped_sim.ros import topics
 from biped_sim.ros.declare import declare_validated
-from biped_sim.ros.node_main import run_node
+from biped_sim.ros.node_main import info_at_exit, run_node
 from biped_sim.ros.param_specs import ParameterError, ParamSpec, SHARED_PARAMS
 from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription, make_timer
 from builtin_interfaces.msg import Time
@@ -178,7 +178,7 @@ class GaricNode(Node):
         """Write the weights to `weights_out` (if set)."""
         if self.p['weights_out']:
             garic_weights.save(self.core.garic, Path(self.p['weights_out']))
-            self.get_logger().info(f"saved GARIC weights to {self.p['weights_out']}")
+            info_at_exit(self, f"saved GARIC weights to {self.p['weights_out']}")
 
     def _answer(self, stamp_ns: int, messages) -> None:
         """Publish this state's answer, (publisher, message) pairs, and remember it."""

@@ -102,8 +102,7 @@ class TorqueMuxNode(Node):
         stamp = rm.stamp_ns(msg.header.stamp)
         if not self._believable('p1', stamp):
             return
-        if not self.policy.should_wait(stamp, self.mux,
-                                       self.count_publishers(topics.in_namespace(topics.GARIC_TORQUE))):
+        if not self.policy.should_wait(stamp, self.mux, self._p2_publishers()):
             self._send(stamp, msg)
         else:
             if self.pending is not None:
@@ -123,12 +122,15 @@ class TorqueMuxNode(Node):
         if self.pending is not None and self.pending[0] == stamp:
             self._send(*self.pending[:2])
 
+    def _p2_publishers(self) -> int:
+        return self.count_publishers(topics.in_namespace(topics.GARIC_TORQUE))
+
     def _flush_late(self) -> None:
         if self.pending is None:
             return
         waited = time.monotonic() - self.pending[2]
         if self.policy.lockstep:
-            if self.count_publishers(topics.in_namespace(topics.GARIC_TORQUE)) == 0:
+            if self._p2_publishers() == 0:
                 self.mux.counters['p2_absent'] += 1
                 self.get_logger().warning('/garic/torque has no publisher any more: sending P1 '
                                           'alone')

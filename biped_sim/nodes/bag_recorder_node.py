@@ -21,7 +21,7 @@ from typing import Dict
 from biped_sim.ros import topics
 from biped_sim.ros.bag import BagWriter, TopicQos
 from biped_sim.ros.declare import declare_validated
-from biped_sim.ros.node_main import run_node
+from biped_sim.ros.node_main import info_at_exit, run_node
 from biped_sim.ros.param_specs import ParamSpec
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -109,8 +109,8 @@ class BagRecorderNode(Node):
         """Close the bag (its metadata is written now) and go."""
         try:
             self.writer.close()
-            self.get_logger().info(f'bag closed: {self.writer.path} '
-                                   f'({sum(self.writer.counts.values())} messages)')
+            info_at_exit(self, f'bag closed: {self.writer.path} '
+                               f'({sum(self.writer.counts.values())} messages)')
         finally:
             super().destroy_node()
 

@@ -27,11 +27,24 @@ def run_node(make_node: Callable[[], Node], name: str, args=None) -> int:
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        if rclpy.ok():
+            raise
+        # SIGINT/SIGTERM while the node was being built or spun: the context is gone, and
+        # whatever rcl call came next failed; that is an ordinary end.
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def info_at_exit(node: Node, text: str) -> None:
+    """Log `text` as info, also once the context is shut down (then to stderr, not /rosout)."""
+    if node.context.ok():
+        node.get_logger().info(text)
+    else:
+        print(f'[INFO] [{node.get_name()}]: {text}', file=sys.stderr)
 
 
 def spin_with_events_executor(node: Node) -> None:

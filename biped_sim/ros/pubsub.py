@@ -30,7 +30,8 @@ def latched_qos() -> QoSProfile:
 def make_publisher(node: Node, msg_type: Any, topic: str, qos: Any = 10):
     """Create a publisher on `node` without default event handlers (`topic` namespaced)."""
     return node.create_publisher(
-        msg_type, in_namespace(topic), qos, event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+        msg_type, in_namespace(topic), qos,
+        event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
 
 
 def quiet_at_shutdown(node: Node, callback: Callable) -> Callable:
