@@ -61,6 +61,7 @@
     initial_anchor: mid                # mid | left | right
     initial_anchor_xy_m: [0.0, 0.0]
     diagnostics_period_s: 1.0
+    tf_period_s: 0.02                  # sim time between /tf messages (0: none; needs tf2_msgs)
     gui: false
     # --- torque_mux ---
     garic_wait_s: 0.05           # realtime: wall time P1 waits for its P2 while GARIC is alive

@@ -29,8 +29,10 @@ def _type_name(cls) -> str:
 
 
 def _interface(node):
+    # /tf and /tf_static exist only where tf2_msgs is installed: the header names them, so that
+    # the page is the same on every machine.
     pubs = sorted({(p.topic_name, _type_name(p.msg_type)) for p in node.publishers
-                   if p.topic_name != '/parameter_events'})
+                   if p.topic_name not in ('/parameter_events', '/tf', '/tf_static')})
     subs = sorted({(s.topic_name, _type_name(s.msg_type)) for s in node.subscriptions})
     srvs = sorted({(s.srv_name.replace('~/', f'/{node.get_name()}/'), _type_name(s.srv_type))
                    for s in node.services
@@ -83,7 +85,8 @@ def render_both():
              'do not edit. Every parameter is read-only (set it at start: `--params-file '
              'config/biped.yaml`, then `-p name:=value`). Names are shown in the root namespace: '
              'every topic and service but `/diagnostics` is relative, so `-r __ns:=/robot1` '
-             'moves it.', '']
+             'moves it. Where tf2_msgs is installed (a ROS 2 Jazzy install), `biped_sim` also '
+             "publishes the robot's frames on `/tf` and `/tf_static` (tf2_msgs/TFMessage).", '']
     rows = [BEGIN, '| node | subscribes to | publishes (and /diagnostics) | serves | parameters |',
             '| --- | --- | --- | --- | --- |']
     with tempfile.TemporaryDirectory() as tmp, GraphHarness() as h:

@@ -138,3 +138,26 @@ def test_two_simulations_live_in_one_process():
     finally:
         a.close()
         b.close()
+
+
+def test_the_urdf_frames_give_pinocchios_sole_poses():
+    # The /tf core walks the URDF's joints itself; Pinocchio's kinematics must agree.
+    from biped_control.dynamics import robot_model as dyn
+    from biped_sim.model.description import JOINT_NAMES, urdf_path
+    from biped_sim.model.frames import KinematicTree
+    from biped_sim.model.transforms import pose_matrix
+    tree = KinematicTree(urdf_path().read_text(encoding='utf-8'))
+    rm = dyn.RobotModel()
+    data = rm.new_data()
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        q = rng.uniform(-0.5, 0.5, len(JOINT_NAMES))
+        base = rng.uniform(-1.0, 1.0, 3)
+        quat = rng.normal(size=4)
+        quat /= np.linalg.norm(quat)
+        poses = tree.link_poses_world(pose_matrix(base, quat), dict(zip(JOINT_NAMES, q)))
+        for side, sole in dyn.sole_placements(rm, data, dyn.configuration(base, quat, q)).items():
+            frame = poses[f'{side[0]}_sole']
+            assert np.allclose(frame[:3, 3], sole.translation, atol=1e-12)
+            assert np.allclose(frame[:3, :3], sole.rotation, atol=1e-12)
+    assert tree.roots == ['pelvis'] and len(tree.joints) == 20

@@ -9,6 +9,7 @@ import time
 
 from biped_control.nodes.scenario_sim_node import ScenarioSimNode
 from biped_sim.model.description import effort_limits_nm, JOINT_NAMES, NUM_JOINTS, urdf_path
+from biped_sim.model.transforms import rotation_from_quat
 from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
 from biped_sim.physics.plant import GRAVITY_M_S2
 from biped_sim.ros import topics
@@ -430,3 +431,35 @@ def test_the_urdf_is_latched_on_robot_description(harness):
         String, topics.ROBOT_DESCRIPTION, got.append, latched_qos())
     assert harness.spin_until(lambda: got, 10)       # subscribed after it was published
     assert got[0].data == urdf_path().read_text(encoding='utf-8') and '<robot' in got[0].data
+
+
+def test_the_tf_messages_compose_to_the_simulators_sole_poses():
+    # What /tf and /tf_static carry (built without tf2_msgs), chained world -> sole, against
+    # PyBullet's own sole poses of a displaced state.
+    from biped_sim.model.description import urdf_path as path
+    from biped_sim.model.frames import KinematicTree
+    from biped_sim.model.transforms import pose_matrix
+    from biped_sim.physics.plant import BipedPhysics, SimConfig, standing_initial_state
+    from biped_sim.ros.tf_broadcast import state_transforms, static_transforms
+    tree = KinematicTree(path().read_text(encoding='utf-8'))
+    sim = BipedPhysics(SimConfig(slope_sagittal_deg=3.0))
+    try:
+        sim.reset(standing_initial_state(3.0))
+        sim.perturb_joints(np.radians(np.linspace(-4.0, 4.0, NUM_JOINTS)))
+        state = sim.state()
+    finally:
+        sim.close()
+    msgs = state_transforms(tree, state, 123) + static_transforms(tree)
+    parent_of = {m.child_frame_id: m for m in msgs}
+
+    def world_pose(frame):
+        m = parent_of[frame]
+        t, r = m.transform.translation, m.transform.rotation
+        local = pose_matrix([t.x, t.y, t.z], [r.x, r.y, r.z, r.w])
+        return local if m.header.frame_id == topics.WORLD_FRAME else world_pose(
+            m.header.frame_id) @ local
+    for side, wrench in state.sole_wrenches.items():
+        pose = world_pose(f'{side[0]}_sole')
+        assert np.allclose(pose[:3, 3], wrench.sole_position_world_m, atol=1e-6)
+        assert np.allclose(pose[:3, :3], rotation_from_quat(wrench.sole_quat_world_xyzw),
+                           atol=1e-6)

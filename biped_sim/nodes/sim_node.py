@@ -17,6 +17,7 @@ from biped_sim.ros import topics
 from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription, make_timer
 from biped_sim.ros.sim_params import config_from_params, initial_state_from_params, SIM_PARAMS
+from biped_sim.ros.tf_broadcast import TfBroadcaster
 from biped_sim.stepping.command import CommandGate, CommandRejected, REJECT_REASONS
 from biped_sim.stepping.realtime_pacing import RealtimePacer
 from builtin_interfaces.msg import Time
@@ -75,6 +76,7 @@ class SimNode(Node):
         latched = latched_qos()
         self.pub_episode = make_publisher(self, Time, topics.EPISODE_START, latched)
         # Once, latched: what RViz and robot_state_publisher read the robot from.
+        self.tf = TfBroadcaster(self, rm.seconds_to_ns(self.p['tf_period_s']))
         self.pub_description = make_publisher(self, String, topics.ROBOT_DESCRIPTION, latched)
         self.pub_description.publish(String(data=urdf_path().read_text(encoding='utf-8')))
         make_subscription(self, JointState, topics.JOINT_TORQUE_CMD, self._on_command, 10,
@@ -121,6 +123,7 @@ class SimNode(Node):
         # After what the tracking controller waits for (it closes the loop): the rest.
         self.pub_odom.publish(rm.odom_msg(state, t))
         self.pub_clock.publish(rm.clock_msg(t))
+        self.tf.maybe_publish(state, t)
         self.published_wall_s = time.monotonic()
         if state.fallen and not self.reported_fall:
             self.reported_fall = True

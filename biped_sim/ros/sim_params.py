@@ -68,6 +68,9 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
               'Anchor position in ground-plane coordinates [m].', length=(2,)),
     ParamSpec('diagnostics_period_s', 1.0, 'float', 'Wall time between /diagnostics [s].',
               0.05, 60.0),
+    ParamSpec('tf_period_s', 0.02, 'float',
+              "Sim time between /tf messages of the robot's frames (0: none; needs tf2_msgs) "
+              '[s].', 0.0, 10.0),
     ParamSpec('gui', False, 'bool', 'Open the PyBullet window (needs a display).'),
 )
 

@@ -14,6 +14,9 @@ JOINT_TORQUE_CMD = '/joint_torque_cmd'
 DIAGNOSTICS = '/diagnostics'
 SIM_RESET = '/biped_sim/reset'
 EPISODE_START = '/biped_sim/episode_start'
+#: tf2_msgs/TFMessage: the robot's frames (where tf2_msgs is installed).
+TF = '/tf'
+TF_STATIC = '/tf_static'
 #: std_msgs/String, transient local: the URDF the simulator runs (for RViz and the like).
 ROBOT_DESCRIPTION = '/robot_description'
 
@@ -32,10 +35,11 @@ ZMP = '/zmp'
 ZMP_STANCE = '/zmp/stance'
 
 #: The latched topics (transient local, depth 1).
-LATCHED = frozenset({EPISODE_START, ROBOT_DESCRIPTION, TRACKING_SUPPORT})
+LATCHED = frozenset({EPISODE_START, ROBOT_DESCRIPTION, TRACKING_SUPPORT, TF_STATIC})
 
 #: Names that stay global in any namespace: /diagnostics collects every node's status.
 GLOBAL_NAMES = frozenset({DIAGNOSTICS})
+# (/tf and /tf_static are namespaced too, as robot_state_publisher's are under a namespace.)
 
 
 def in_namespace(name: str) -> str:
