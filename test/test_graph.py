@@ -13,7 +13,7 @@ from biped_sim.model.description import JOINT_NAMES
 from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
 from biped_sim.ros import topics
 from biped_sim.ros.harness import GraphHarness, TopicLog
-from biped_sim.ros.messages import diagnostic_values, stamp_ns
+from biped_sim.ros.messages import diagnostic_values, stamp_ns, zmp_error_by_stamp
 from biped_sim.stepping.command import REJECT_REASONS
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, WrenchStamped
@@ -27,12 +27,8 @@ WALK_END_S = 9.5          # 1 s start + 10 x 0.75 s + 1.5 s end - 0.5 s
 
 def zmp_rms_m(log):
     """Return the RMS of /zmp - /zmp/nominal over the stamps both have, per axis."""
-    nominal = {stamp_ns(m.header.stamp): (m.point.x, m.point.y)
-               for m in log.messages[topics.ZMP_NOMINAL]}
-    pairs = [(np.array([m.point.x, m.point.y]), np.array(nominal[stamp_ns(m.header.stamp)]))
-             for m in log.messages[topics.ZMP] if stamp_ns(m.header.stamp) in nominal]
-    err = np.array([a - b for a, b in pairs])
-    return np.sqrt(np.mean(err**2, axis=0)), len(pairs)
+    stamps, err = zmp_error_by_stamp(log.messages[topics.ZMP], log.messages[topics.ZMP_NOMINAL])
+    return np.sqrt(np.mean(err**2, axis=0)), len(stamps)
 
 
 @pytest.mark.slow

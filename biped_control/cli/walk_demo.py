@@ -15,7 +15,7 @@ from biped_control.nodes.tracking_node import TrackingNode
 from biped_control.nodes.zmp_node import ZmpEstimatorNode
 from biped_sim.ros import topics
 from biped_sim.ros.harness import GraphHarness, TopicLog
-from biped_sim.ros.messages import stamp_ns
+from biped_sim.ros.messages import zmp_error_by_stamp
 from geometry_msgs.msg import PointStamped
 import numpy as np
 
@@ -36,10 +36,7 @@ def walk(slope, steps: int) -> str:
         h.spin_until(lambda: sim.t_ns >= end_s * 1e9 or sim.physics.fallen, 3600)
         wall = time.monotonic() - wall0
         h.spin_for(0.1)
-        nominal = {stamp_ns(m.header.stamp): (m.point.x, m.point.y)
-                   for m in log.messages[topics.ZMP_NOMINAL]}
-        err = np.array([np.array([m.point.x, m.point.y]) - nominal[stamp_ns(m.header.stamp)]
-                        for m in log.messages[topics.ZMP] if stamp_ns(m.header.stamp) in nominal])
+        _, err = zmp_error_by_stamp(log.messages[topics.ZMP], log.messages[topics.ZMP_NOMINAL])
         rms = np.sqrt(np.mean(err**2, axis=0)) * 100
         dist = sim.physics.state().base_position_world_m[0] - x0
         outcome = f'FELL at t = {sim.t_ns * 1e-9:.2f} s' if sim.physics.fallen else 'no fall'

@@ -187,6 +187,35 @@ class ZmpCompensator:
             return (-1.0 if failure else 0.0), failure
         return -min(1.0, ratio**2), failure
 
+    def step_state(self, zmp_error_m: np.ndarray, normal_forces_n: Dict[str, float], t_s: float,
+                   q_rad: np.ndarray, qd_rad_s: np.ndarray, q_nominal_rad: np.ndarray,
+                   qd_nominal_rad_s: np.ndarray, trunk_quat_world_xyzw: np.ndarray,
+                   p1_nm: np.ndarray) -> Optional[CompensatorOutput]:
+        """Advance one control period from one state's measurements (the node's step).
+
+        The stance is the loaded sole (the more loaded of two), the tracking law's contacts the
+        soles above `params.contact_threshold_n`; None (nothing learned) when no sole is loaded.
+
+        Args:
+            zmp_error_m: measured ZMP - nominal ZMP (x, y) [m, world].
+            normal_forces_n: side -> the sole's normal force [N].
+            t_s: time on the nominal's clock [s].
+            q_rad: (18,) measured joint positions [rad].
+            qd_rad_s: (18,) their rates [rad/s].
+            q_nominal_rad: (18,) the tracking reference [rad].
+            qd_nominal_rad_s: (18,) its rates [rad/s].
+            trunk_quat_world_xyzw: the trunk's orientation (the IMU's).
+            p1_nm: (18,) the tracking loop's torque for this state.
+        """
+        threshold = self.params.contact_threshold_n
+        stance = stance_from_normal_forces(normal_forces_n, threshold)
+        if stance is None:
+            return None
+        contact = {side: f > threshold for side, f in normal_forces_n.items()}
+        return self.step(zmp_error_m, sum(normal_forces_n.values()), stance, TrackingInputs(
+            t_s, q_rad, qd_rad_s, q_nominal_rad, qd_nominal_rad_s, trunk_quat_world_xyzw,
+            contact, p1_nm))
+
     def step(self, zmp_error_m: np.ndarray, normal_force_n: float, stance: str,
              tracking: TrackingInputs) -> CompensatorOutput:
         """Advance one control period: ZMP error (x, y) [m, world], total F_z [N], stance sole."""

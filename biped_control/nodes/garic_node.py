@@ -35,6 +35,7 @@ from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.node_main import info_at_exit, run_node
 from biped_sim.ros.param_specs import ParameterError, ParamSpec, SHARED_PARAMS
 from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription, make_timer
+from biped_sim.ros.sim_params import CONTROL_PERIOD_PARAM
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
@@ -72,9 +73,7 @@ GARIC_PARAMS = SHARED_PARAMS + TRACKING_LAW_PARAMS + (
     ParamSpec('moment_limit_nm', _DEFAULT.moment_limit_nm, 'float',
               'Clip of the moment command per axis [N m].',
               0.0, 500.0),
-    ParamSpec('control_period_s', _DEFAULT.control_period_s, 'float',
-              'Period of the states [s] (for dM/dt).',
-              1e-4, 0.1),
+    CONTROL_PERIOD_PARAM,
     ParamSpec('posture_damping_n_s', _POSTURE.damping_n_s, 'float',
               'Posture: D of the damping law ds/dt = (-M_y, M_x) / D(M) - s / T [N s].',
               1.0, 1e5),
@@ -243,20 +242,17 @@ class GaricNode(Node):
                                     'force: no P2 for this state', throttle_duration_sec=1.0)
             self._answer_none(js.header.stamp, 'malformed')
             return
-        stance = comp.stance_from_normal_forces(fz, self.core.params.contact_threshold_n)
-        if stance is None:
-            self._answer_none(js.header.stamp, 'no_stance')
-            return
         q, qd, q0, qd0 = arrays[:4]
-        threshold = self.p['contact_threshold_n']
         t_s = self.scenario.t_start_s + (stamp_ns - self.episode_start_ns) * 1e-9
         try:
-            out = self.core.step(zmp, sum(fz.values()), stance, comp.TrackingInputs(
-                t_s, q, qd, q0, qd0, quat, {s: f > threshold for s, f in fz.items()}, p1))
+            out = self.core.step_state(zmp, fz, t_s, q, qd, q0, qd0, quat, p1)
         except (np.linalg.LinAlgError, ValueError) as err:
             # The models cannot be evaluated for this state (e.g. a degenerate pose).
             self.get_logger().error(f'no P2 for this state: {err}', throttle_duration_sec=1.0)
             self._answer_none(js.header.stamp, 'model_error')
+            return
+        if out is None:
+            self._answer_none(js.header.stamp, 'no_stance')
             return
         outputs = [out.tau_nm.values(), [out.reinforcement, out.internal_reinforcement,
                                          out.value], out.moment_nm, out.delta_m_nm]

@@ -10,8 +10,7 @@ from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
 from biped_control.gait.nominal import NominalGait
-from biped_control.garic.compensator import (CompensatorOutput, stance_from_normal_forces,
-                                             TrackingInputs, ZmpCompensator)
+from biped_control.garic.compensator import CompensatorOutput, ZmpCompensator
 from biped_control.tracking.computed_torque import TrackingController
 from biped_sim.physics.sole_wrench import ZmpEstimate
 import numpy as np
@@ -52,17 +51,13 @@ class CompensatorHook:
             zmp: the ZMP estimator's step for this state (what /zmp carries).
         """
         fz = {side: float(w.force_n[2]) for side, w in state.sole_wrenches.items()}
-        threshold = self.compensator.params.contact_threshold_n
-        stance = stance_from_normal_forces(fz, threshold)
-        if stance is None or zmp.zmp_m is None:
+        ref = out.reference
+        res = None if zmp.zmp_m is None else self.compensator.step_state(
+            zmp.zmp_m[:2] - ref.zmp_nominal_m, fz, t_s, state.q_rad, state.qd_rad_s, ref.q,
+            ref.qd, state.trunk_quat_world_xyzw, out.tau_nm)
+        if res is None:
             self.skipped += 1
             return {}
-        ref = out.reference
-        res = self.compensator.step(zmp.zmp_m[:2] - ref.zmp_nominal_m, sum(fz.values()), stance,
-                                    TrackingInputs(t_s, state.q_rad, state.qd_rad_s, ref.q,
-                                                   ref.qd, state.trunk_quat_world_xyzw,
-                                                   {side: f > threshold for side, f in fz.items()},
-                                                   out.tau_nm))
         self.last = res
         self.rows.append((t_s, res.reinforcement, res.internal_reinforcement, res.value,
                           *res.moment_nm, *res.delta_m_nm, float(res.failure)))

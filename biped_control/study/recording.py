@@ -25,15 +25,9 @@ from rclpy.serialization import serialize_message
 
 ODOM_EVERY = 10
 #: Topic -> ROS type of everything a Recorder writes.
-RECORDED_TOPICS: Dict[str, str] = {
-    topics.JOINT_STATES: 'sensor_msgs/msg/JointState',
-    topics.TRACKING_REFERENCE: 'sensor_msgs/msg/JointState',
-    topics.ZMP: 'geometry_msgs/msg/PointStamped',
-    topics.ZMP_NOMINAL: 'geometry_msgs/msg/PointStamped',
-    topics.GROUND_TRUTH_ODOM: 'nav_msgs/msg/Odometry',
-    topics.GARIC_TORQUE: 'sensor_msgs/msg/JointState',
-    topics.GARIC_REINFORCEMENT: 'geometry_msgs/msg/Vector3Stamped',
-}
+RECORDED_TOPICS: Dict[str, str] = {name: topics.GRAPH_TOPIC_TYPES[name] for name in (
+    topics.JOINT_STATES, topics.TRACKING_REFERENCE, topics.ZMP, topics.ZMP_NOMINAL,
+    topics.GROUND_TRUTH_ODOM, topics.GARIC_TORQUE, topics.GARIC_REINFORCEMENT)}
 
 
 class Recorder:

@@ -16,6 +16,7 @@ from biped_control.study.recording import Recorder
 from biped_sim.model.description import compensation_joints, JOINT_NAMES
 from biped_sim.ros import topics
 from biped_sim.ros.bag import read_bag
+from biped_sim.ros.messages import stamp_ns, zmp_error_by_stamp
 import numpy as np
 
 FIGURES = ('fig4_zmp_error_x.png', 'fig5_zmp_error_y.png', 'fig6_joint_errors.png',
@@ -51,7 +52,7 @@ def from_recorder(label: str, rec: Recorder, joint_names: Sequence[str],
 
 
 def _by_stamp(msgs) -> Dict[int, object]:
-    return {m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec: m for _, m in msgs}
+    return {stamp_ns(m.header.stamp): m for _, m in msgs}
 
 
 def from_bag(path: Path) -> Series:
@@ -63,10 +64,8 @@ def from_bag(path: Path) -> Series:
     """
     msgs, custom = read_bag(path, [topics.ZMP, topics.ZMP_NOMINAL, topics.JOINT_STATES,
                                    topics.TRACKING_REFERENCE, topics.GARIC_REINFORCEMENT])
-    zmp, nom = _by_stamp(msgs.get(topics.ZMP, [])), _by_stamp(msgs.get(topics.ZMP_NOMINAL, []))
-    both = sorted(set(zmp) & set(nom))
-    err = np.array([[zmp[s].point.x - nom[s].point.x, zmp[s].point.y - nom[s].point.y]
-                    for s in both]).reshape(-1, 2)
+    both, err = zmp_error_by_stamp((m for _, m in msgs.get(topics.ZMP, [])),
+                                   (m for _, m in msgs.get(topics.ZMP_NOMINAL, [])))
     names = tuple(custom['compensation_joints'].split(',')) if 'compensation_joints' in custom \
         else compensation_joints('left')
     js = _by_stamp(msgs.get(topics.JOINT_STATES, []))

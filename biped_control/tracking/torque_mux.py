@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from typing import Dict, Optional, Sequence
 
 from biped_sim.model.description import effort_limits_nm, JOINT_NAMES
+from biped_sim.stepping.command import CommandRejected, efforts_by_joint
 import numpy as np
 
 COUNTERS = ('sent', 'sent_p1_only', 'rejected_p1', 'rejected_p2', 'clipped', 'p2_late',
@@ -33,26 +34,16 @@ class MuxInputError(ValueError):
 
 def efforts_by_name(names: Sequence[str], efforts: Sequence[float],
                     require_all: bool) -> Dict[str, float]:
-    """Return name -> effort after checking names, lengths and finiteness.
+    """Return name -> effort after the simulator's own content checks (`efforts_by_joint`).
 
     Raises:
         MuxInputError: on unknown, duplicate or (when `require_all`) missing joints, a length
             mismatch or a non-finite effort.
     """
-    if len(names) != len(efforts):
-        raise MuxInputError(f'{len(names)} names but {len(efforts)} efforts')
-    unknown = [n for n in names if n not in JOINT_NAMES]
-    if unknown:
-        raise MuxInputError(f'unknown joints {unknown}')
-    if len(set(names)) != len(names):
-        raise MuxInputError('a joint is named twice')
-    if require_all and set(names) != set(JOINT_NAMES):
-        raise MuxInputError(f'missing joints {sorted(set(JOINT_NAMES) - set(names))}')
-    values = dict(zip(names, (float(e) for e in efforts)))
-    bad = [n for n, e in values.items() if not np.isfinite(e)]
-    if bad:
-        raise MuxInputError(f'non-finite effort for {bad}')
-    return values
+    try:
+        return efforts_by_joint(names, efforts, require_all)
+    except CommandRejected as err:
+        raise MuxInputError(str(err).split(': ', 1)[1]) from None
 
 
 @dataclass

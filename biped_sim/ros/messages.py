@@ -1,6 +1,6 @@
 """Conversions between the simulator core's records and ROS messages."""
 
-from typing import Dict, List, Sequence
+from typing import Dict, Iterable, List, Sequence, Tuple
 
 from biped_sim.model.description import BASE_LINK, JOINT_NAMES, SOLE_FRAMES
 from biped_sim.model.transforms import rotation_from_quat
@@ -10,6 +10,7 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry
+import numpy as np
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
@@ -22,6 +23,24 @@ def time_msg(t_ns: int) -> Time:
 def stamp_ns(stamp: Time) -> int:
     """Return the nanoseconds of a builtin_interfaces/Time."""
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def zmp_error_by_stamp(zmp_msgs: Iterable, nominal_msgs: Iterable
+                       ) -> Tuple[List[int], np.ndarray]:
+    """Return the stamps that /zmp and /zmp/nominal both have, and /zmp - nominal there.
+
+    Args:
+        zmp_msgs: PointStamped messages of /zmp.
+        nominal_msgs: PointStamped messages of /zmp/nominal.
+
+    Returns:
+        (sorted stamps [ns], (K, 2) errors in x and y [m]).
+    """
+    zmp = {stamp_ns(m.header.stamp): m.point for m in zmp_msgs}
+    nominal = {stamp_ns(m.header.stamp): m.point for m in nominal_msgs}
+    both = sorted(set(zmp) & set(nominal))
+    err = np.array([[zmp[s].x - nominal[s].x, zmp[s].y - nominal[s].y] for s in both])
+    return both, err.reshape(-1, 2)
 
 
 def seconds_to_ns(t_s: float) -> int:

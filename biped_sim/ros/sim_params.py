@@ -13,10 +13,14 @@ from biped_sim.physics.plant import InitialState, SimConfig, standing_initial_st
 from biped_sim.ros.param_specs import ParameterError, ParamSpec, SHARED_PARAMS
 import numpy as np
 
+#: The simulator's control period; garic_compensator declares the same spec (its dM/dt).
+CONTROL_PERIOD_PARAM = ParamSpec(
+    'control_period_s', 0.002, 'float',
+    'Sim time between published states; a multiple of physics_dt_s [s].', 1e-4, 0.1)
+
 SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
     ParamSpec('physics_dt_s', 0.001, 'float', 'Physics time step [s].', 1e-4, 0.01),
-    ParamSpec('control_period_s', 0.002, 'float',
-              'Sim time between published states; a multiple of physics_dt_s [s].', 1e-4, 0.1),
+    CONTROL_PERIOD_PARAM,
     ParamSpec('command_timeout_s', 0.5, 'float',
               'lockstep: wall time after which an overdue command is reported and the state '
               'sent again; sim time waits for the command however long it takes [s].',

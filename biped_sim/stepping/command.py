@@ -28,28 +28,41 @@ class CommandRejected(ValueError):
         self.reason = reason
 
 
-def order_efforts(names: Sequence[str], efforts: Sequence[float],
-                  joint_names: Sequence[str] = JOINT_NAMES) -> np.ndarray:
-    """Return efforts [N m] ordered as `joint_names`, or raise CommandRejected."""
+def efforts_by_joint(names: Sequence[str], efforts: Sequence[float], require_all: bool,
+                     joint_names: Sequence[str] = JOINT_NAMES) -> Dict[str, float]:
+    """Return name -> effort [N m] after checking names, lengths and finiteness.
+
+    The one check of a torque message's content, for the simulator's gate and the mux alike.
+
+    Raises:
+        CommandRejected: on a length mismatch, unknown or duplicate joints, (with
+            `require_all`) missing joints, or a non-finite effort.
+    """
     if len(names) != len(efforts):
         raise CommandRejected('length_mismatch',
                               f'{len(names)} names but {len(efforts)} efforts')
-    index = {n: i for i, n in enumerate(joint_names)}
-    unknown = [n for n in names if n not in index]
+    known = set(joint_names)
+    unknown = [n for n in names if n not in known]
     if unknown:
         raise CommandRejected('unknown_joint', f'unknown joints {unknown}')
     if len(set(names)) != len(names):
         raise CommandRejected('duplicate_joint', 'a joint is named twice')
-    missing = [n for n in joint_names if n not in set(names)]
-    if missing:
-        raise CommandRejected('missing_joint', f'no effort for {missing}')
-    tau = np.empty(len(joint_names))
-    for n, e in zip(names, efforts):
-        tau[index[n]] = e
-    if not np.all(np.isfinite(tau)):
-        bad = [n for n, e in zip(names, efforts) if not np.isfinite(e)]
+    if require_all:
+        missing = [n for n in joint_names if n not in set(names)]
+        if missing:
+            raise CommandRejected('missing_joint', f'missing joints, no effort for {missing}')
+    values = dict(zip(names, (float(e) for e in efforts)))
+    bad = [n for n, e in values.items() if not np.isfinite(e)]
+    if bad:
         raise CommandRejected('non_finite', f'non-finite effort for {bad}')
-    return tau
+    return values
+
+
+def order_efforts(names: Sequence[str], efforts: Sequence[float],
+                  joint_names: Sequence[str] = JOINT_NAMES) -> np.ndarray:
+    """Return efforts [N m] ordered as `joint_names`, or raise CommandRejected."""
+    values = efforts_by_joint(names, efforts, True, joint_names)
+    return np.array([values[n] for n in joint_names])
 
 
 @dataclass
