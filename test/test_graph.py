@@ -105,9 +105,12 @@ def test_in_lockstep_p1_waits_for_its_p2_until_the_last_p2_publisher_goes(harnes
         m.header.stamp.nanosec = stamp
         return m
     p1 = [1.0] * 18
-    # The first state of the run waits too, and longer than any realtime wait.
+    # The first state of the run waits too, and longer than any realtime wait; its P1 sent
+    # again (the simulator resends an unanswered state) waits as well.
     p1_pub.publish(msg(0, list(JOINT_NAMES), p1))
-    harness.spin_for(0.5)
+    harness.spin_for(0.3)
+    p1_pub.publish(msg(0, list(JOINT_NAMES), p1))
+    harness.spin_for(0.3)
     assert not log.messages[topics.JOINT_TORQUE_CMD]
     p2_pub.publish(msg(0, ['waist_roll'], [0.5]))
     assert harness.spin_until(lambda: log.messages[topics.JOINT_TORQUE_CMD], 5)
@@ -335,3 +338,49 @@ def test_two_namespaced_graphs_share_a_domain_without_cross_talk():
             assert c['accepted'] == sim.t_ns // 2_000_000
             assert not any(c[r] for r in REJECT_REASONS), c
             assert not sim.physics.fallen
+
+
+@pytest.mark.integration
+def test_a_killed_garic_in_lockstep_stops_the_world_until_dds_sees_it_gone_then_p1_alone(
+        monkeypatch):
+    import signal
+    # UDP only: a SIGKILLed process leaves its shared-memory segments behind, and they were
+    # seen to stall a later graph of the same domain; over UDP the dead participant is dropped
+    # when its lease runs out.
+    monkeypatch.setenv('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')
+    exe = os.path.dirname(sys.executable)
+    args = ['--ros-args', '-p', 'diagnostics_period_s:=0.2']
+    names = ('zmp_estimator', 'tracking_controller', 'garic_compensator', 'torque_mux',
+             'biped_sim')
+    procs = {n: subprocess.Popen([os.path.join(exe, n)] + args, stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL) for n in names}
+    status = {}
+    try:
+        with GraphHarness() as h:
+            def on_diagnostics(msg):
+                for name in (DIAGNOSTIC_NAME, 'torque_mux'):
+                    values = diagnostic_values(msg, name)
+                    if values:
+                        status[name] = values
+
+            def sim_time():
+                return float(status.get(DIAGNOSTIC_NAME, {}).get('sim_time_s', 0.0))
+            h.helper('observer').create_subscription(DiagnosticArray, topics.DIAGNOSTICS,
+                                                     on_diagnostics, 50)
+            assert h.spin_until(lambda: sim_time() >= 2.0, 300), status
+            procs['garic_compensator'].send_signal(signal.SIGKILL)
+            killed_at = sim_time()
+            # The mux waits for the P2 of the state until DDS drops the dead participant (at
+            # once, or when its lease runs out: about 20 s with Fast DDS's defaults), then P1
+            # goes out alone; nothing falls meanwhile.
+            assert h.spin_until(lambda: sim_time() >= killed_at + 1.0, 120), status
+            assert status[DIAGNOSTIC_NAME]['fallen'] == 'false'
+            assert int(status['torque_mux']['p2_absent']) == 1
+    finally:
+        for p in procs.values():
+            p.terminate()
+        for p in procs.values():
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()

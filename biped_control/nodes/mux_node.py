@@ -104,9 +104,12 @@ class TorqueMuxNode(Node):
             return
         if not self.policy.should_wait(stamp, self.mux, self._p2_publishers()):
             self._send(stamp, msg)
+        elif self.pending is not None and self.pending[0] == stamp:
+            # The same state's P1 again (the simulator sent its state again): keep waiting.
+            self.pending = (stamp, msg, self.pending[2])
         else:
             if self.pending is not None:
-                self._send(*self.pending[:2])
+                self._send(*self.pending[:2])     # a newer state: the older P1 goes alone
             self.pending = (stamp, msg, time.monotonic())
 
     def _on_p2(self, msg: JointState) -> None:
