@@ -21,7 +21,7 @@ SIM_NS, CTL_NS = f'{PREFIX}_sim', f'{PREFIX}_ctl'
 SIM_IF, CTL_IF = f'{PREFIX}s', f'{PREFIX}c'
 ADDRESS = {SIM_NS: '10.231.7.1/24', CTL_NS: '10.231.7.2/24'}
 # Prints the simulator's sim time, fallen flag and waiting flag from /diagnostics, one line each.
-OBSERVER = '''
+OBSERVER = """
 import rclpy
 from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
 from biped_sim.ros.messages import diagnostic_values
@@ -34,7 +34,7 @@ def on(msg):
         print(v['sim_time_s'], v['fallen'], v.get('waiting', ''), flush=True)
 node.create_subscription(DiagnosticArray, '/diagnostics', on, 10)
 rclpy.spin(node)
-'''
+"""
 
 
 def ip(*args, ns=None, check=True):
