@@ -133,8 +133,10 @@ def test_a_p2_from_the_future_or_beyond_its_bound_is_refused_and_the_walk_goes_o
     harness.add(TrackingNode)
     mux = harness.add(TorqueMuxNode)
     helper = harness.helper()
-    p2_pub = helper.create_publisher(JointState, topics.GARIC_TORQUE, 10)
     assert harness.spin_until(lambda: sim.t_ns >= 0.2e9, 60)
+    # A hand-made P2 publisher (while it exists, a lockstep mux waits for a P2 of every state).
+    p2_pub = helper.create_publisher(JointState, topics.GARIC_TORQUE, 10)
+    assert harness.spin_until(lambda: p2_pub.get_subscription_count(), 10)
     future = JointState(name=['waist_roll'], effort=[1.0])
     future.header.stamp.sec = 1_000_000            # one P2 'from the future'
     huge = JointState(name=['waist_roll'], effort=[1e9])
