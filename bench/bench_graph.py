@@ -23,7 +23,7 @@ from biped_control.nodes.zmp_node import ZmpEstimatorNode
 from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
 from biped_sim.physics.plant import SimConfig
 from biped_sim.ros import topics
-from biped_sim.ros.harness import GraphHarness, keep_dds_local
+from biped_sim.ros.harness import GraphHarness, keep_dds_local, stop_processes
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 
@@ -106,13 +106,7 @@ def separate_processes(seconds: float, executor: str, stepping: str
             diag['x_m'] = f'{odom[0].x:.2f}' if odom else '?'
             return (s1 - s0) / (w1 - w0), cpu, diag
     finally:
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        stop_processes(procs)
 
 
 def main() -> None:

@@ -21,7 +21,7 @@ from typing import Dict, List
 
 from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
 from biped_sim.ros import topics
-from biped_sim.ros.harness import GraphHarness, keep_dds_local
+from biped_sim.ros.harness import GraphHarness, keep_dds_local, stop_processes
 from diagnostic_msgs.msg import DiagnosticArray
 from std_srvs.srv import Trigger
 
@@ -101,13 +101,7 @@ def main() -> None:
                     trial_start = float(diag['sim_time_s'])
             alive = {n: p.poll() is None for n, p in procs.items()}
     finally:
-        for p in procs.values():
-            p.terminate()
-        for p in procs.values():
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        stop_processes(procs.values())
     print(f'soak: {args.minutes:g} min, {args.stepping} stepping, executor {args.executor}, '
           f'{len(nodes)} processes, '
           f'{trials} trials of {args.trial_s:g} s sim time, falls seen {falls}')

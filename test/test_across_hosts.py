@@ -12,6 +12,7 @@ import subprocess
 import sys
 import time
 
+from biped_sim.ros.harness import stop_processes
 import pytest
 
 pytestmark = pytest.mark.integration
@@ -106,10 +107,4 @@ def test_the_walk_crosses_the_link_waits_while_it_is_cut_and_goes_on(two_hosts):
         after = sim_time_after(240, until=during[0] + 2.0)
         assert after[0] >= during[0] + 2.0 and not after[1], (during, after)
     finally:
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        stop_processes(procs)

@@ -22,7 +22,7 @@ from biped_control.study.garic_trials import CompensatorHook
 from biped_control.study.recording import Recorder
 from biped_control.study.trials import run_trial
 from biped_sim.ros import topics
-from biped_sim.ros.harness import GraphHarness, TopicLog
+from biped_sim.ros.harness import GraphHarness, stop_processes, TopicLog
 from biped_sim.ros.messages import stamp_ns
 from biped_sim.ros.pubsub import latched_qos
 from builtin_interfaces.msg import Time
@@ -122,11 +122,5 @@ def test_the_executables_as_separate_processes_give_the_studys_torques_and_zmp(r
             h.spin_for(0.5)
             assert_identical(graph_trace(log, episode[0], periods), reference)
     finally:
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        stop_processes(procs)
         time.sleep(0.1)

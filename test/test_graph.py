@@ -12,7 +12,7 @@ from biped_control.nodes.zmp_node import ZmpEstimatorNode
 from biped_sim.model.description import JOINT_NAMES
 from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
 from biped_sim.ros import topics
-from biped_sim.ros.harness import GraphHarness, TopicLog
+from biped_sim.ros.harness import GraphHarness, stop_processes, TopicLog
 from biped_sim.ros.messages import diagnostic_values, stamp_ns, zmp_error_by_stamp
 from biped_sim.stepping.command import REJECT_REASONS
 from diagnostic_msgs.msg import DiagnosticArray
@@ -232,13 +232,7 @@ def test_the_graph_walks_as_separate_processes(executor):
             sent, p1_only = int(mux['sent']), int(mux['sent_p1_only'])
             assert sent > 4000 and sent - p1_only >= 0.75 * sent, mux
     finally:
-        for p in procs:
-            p.terminate()
-        for p in procs:
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        stop_processes(procs)
         time.sleep(0.1)
 
 
@@ -379,10 +373,4 @@ def test_a_killed_garic_in_lockstep_stops_the_world_until_dds_sees_it_gone_then_
             assert status[DIAGNOSTIC_NAME]['fallen'] == 'false'
             assert int(status['torque_mux']['p2_absent']) == 1
     finally:
-        for p in procs.values():
-            p.terminate()
-        for p in procs.values():
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                p.kill()
+        stop_processes(procs.values())

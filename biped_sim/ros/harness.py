@@ -15,8 +15,9 @@ Before rclpy starts it makes DDS discovery stay on this machine unless the calle
 
 from collections import defaultdict
 import os
+import subprocess
 import time
-from typing import Any, Callable, Dict, List, Optional, Type
+from typing import Any, Callable, Dict, Iterable, List, Optional, Type
 
 from biped_sim.model.description import JOINT_NAMES
 from biped_sim.physics.pd_hold import pd_hold_torque
@@ -38,6 +39,19 @@ def private_domain_id() -> str:
     ephemeral range (32768 and up), where another graph's sockets may sit.
     """
     return str(10 + os.getpid() % 90)
+
+
+def stop_processes(procs: Iterable[subprocess.Popen], timeout_s: float = 20.0) -> None:
+    """Send SIGTERM to every process, then wait for each (SIGKILL after `timeout_s`)."""
+    procs = list(procs)
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        try:
+            p.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
 
 
 def keep_dds_local() -> None:
