@@ -84,10 +84,10 @@ def test_the_nodes_in_one_executor_give_the_studys_torques_and_zmp(reference):
         for node in (ZmpEstimatorNode, TrackingNode, GaricNode, TorqueMuxNode):
             h.add(node, PARAMS)
         sim = h.add(ScenarioSimNode, PARAMS)
-        assert h.spin_until(lambda: sim.t_ns >= sim.episode_start_ns + periods * PERIOD_NS,
-                            600)
+        start_ns = sim.stepping.episode_start_ns
+        assert h.spin_until(lambda: sim.t_ns >= start_ns + periods * PERIOD_NS, 600)
         h.spin_for(0.2)
-        assert_identical(graph_trace(log, sim.episode_start_ns, periods), reference)
+        assert_identical(graph_trace(log, start_ns, periods), reference)
 
 
 @pytest.mark.integration

@@ -279,7 +279,7 @@ def test_a_restarted_tracking_controller_waits_for_the_next_episode(harness):
     assert harness.spin_until(lambda: again.idle_episode_ns == 0, 30)
     harness.spin_for(0.3)
     assert not log.messages[topics.TRACKING_TORQUE]
-    assert sim.t_ns == died_at and sim.waiting and not sim.physics.fallen
+    assert sim.t_ns == died_at and sim.stepping.waiting and not sim.physics.fallen
     from std_srvs.srv import Trigger
     client = harness.helper('reset_client').create_client(Trigger, '/biped_sim/reset')
     assert client.wait_for_service(timeout_sec=5)

@@ -201,13 +201,13 @@ def test_in_lockstep_a_missing_command_stops_sim_time_and_the_state_goes_out_aga
     q = sim.physics.state().q_rad
     harness.spin_for(0.5)                     # several timeouts of wall time
     assert sim.t_ns == stopped_at and sim.gate.counters['fallback_steps'] == 0
-    assert sim.gate.counters['missed_deadlines'] >= 3 and sim.waiting
+    assert sim.gate.counters['missed_deadlines'] >= 3 and sim.stepping.waiting
     assert np.array_equal(sim.physics.state().q_rad, q)
     again = [m for m in log.messages[topics.JOINT_STATES]
              if stamp_ns(m.header.stamp) == stopped_at]
     assert len(again) >= 3                    # the waiting state, sent again each timeout
     harness.executor.add_node(pd)             # a controller again: the walk goes on
-    assert harness.spin_until(lambda: sim.t_ns > stopped_at, 10) and not sim.waiting
+    assert harness.spin_until(lambda: sim.t_ns > stopped_at, 10) and not sim.stepping.waiting
 
 
 @pytest.mark.parametrize('stepping', ['lockstep', 'realtime'])
@@ -242,7 +242,7 @@ def test_realtime_mode_holds_the_command_and_falls_back_when_it_goes_stale(harne
     assert harness.spin_until(lambda: sim.t_ns >= 0.2 * SECOND_NS, 30)
     assert pd.answered > 0 and sim.gate.counters['accepted'] > 0
     # In one executor the answer usually comes before the next tick (late ticks catch up).
-    ages = sim.command_age_counts
+    ages = sim.stepping.command_age_counts
     assert ages['0'] > 0 and sum(ages.values()) >= sim.t_ns // sim.period_ns - 1
     harness.executor.remove_node(pd)
     before = sim.gate.counters['fallback_steps']
@@ -279,7 +279,7 @@ def test_realtime_without_holding_starts_its_clock_at_start_up(harness):
     harness.spin_for(0.3)
     elapsed_periods = (time.monotonic() - started) * SECOND_NS / sim.period_ns
     # A slow machine may drop some periods; a clock started at boot would drop millions.
-    assert sim.pacer.dropped + sim.t_ns // sim.period_ns <= elapsed_periods + 50
+    assert sim.stepping.pacer.dropped + sim.t_ns // sim.period_ns <= elapsed_periods + 50
     assert sim.t_ns > 0
     assert sim.gate.counters['fallback_steps'] == sim.t_ns // sim.period_ns
 
@@ -394,17 +394,17 @@ def test_paper_half_step_deviation_is_applied_once_at_its_time_and_rearmed_by_re
     assert np.array_equal(dq, sc.deviation_rad) and np.abs(dq).max() > np.radians(5)
     assert keep == sc.perturb_stance and keep in ('left', 'right')
     assert np.allclose(q_after - q_before, applied, atol=1e-9)
-    assert not sim.deviation_pending
+    assert not sim.deviation.pending
     client = harness.helper('reset_client').create_client(Trigger, '/biped_sim/reset')
     assert client.wait_for_service(timeout_sec=5)
     future = client.call_async(Trigger.Request())
     assert harness.spin_until(future.done, 5) and future.result().success
-    assert sim.deviation_pending and sim.episode_start_ns == sim.t_ns
+    assert sim.deviation.pending and sim.stepping.episode_start_ns == sim.t_ns
 
 
 def test_walk_has_no_scheduled_deviation(harness):
     sim = harness.add(ScenarioSimNode, {'scenario': 'walk'})
-    assert sim.scenario.perturb_at_s is None and not sim.deviation_pending
+    assert sim.scenario.perturb_at_s is None and not sim.deviation.pending
 
 
 def test_callbacks_end_quietly_only_once_the_context_has_shut_down():

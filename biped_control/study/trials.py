@@ -2,9 +2,9 @@
 
 The loop the lockstep ROS graph runs, without the transport: each state goes through the same
 steps the nodes call (ZMP estimator, tracking, compensator, mux), the sum drives the simulation
-core, the scheduled deviation is applied, falls end the trial. test/test_equivalence.py holds
-its torques and ZMP equal, period by period, to the graph's. Used by the study, the tests and
-the benchmarks.
+core, the simulator node's `DeviationSchedule` applies the scheduled deviation, falls end the
+trial. test/test_equivalence.py holds its torques and ZMP equal, period by period, to the
+graph's. Used by the study, the tests and the benchmarks.
 """
 
 from dataclasses import dataclass, field
@@ -17,6 +17,7 @@ from biped_control.tracking.torque_mux import MuxInputError, TorqueMux
 from biped_sim.model.description import JOINT_NAMES
 from biped_sim.physics.plant import BipedPhysics, SimConfig
 from biped_sim.physics.sole_wrench import CONTACT_THRESHOLD_N
+from biped_sim.stepping.deviation import DeviationSchedule
 import numpy as np
 
 
@@ -72,14 +73,12 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
         end = scenario.window_s[1] if duration_s is None else scenario.t_start_s + duration_s
         periods = int(round((end - scenario.t_start_s) / sim.config.control_period_s))
         t_log, zmp_log, q_log, base_log, fell = [], [], [], [], None
-        perturbed = scenario.perturb_at_s is None
+        deviation = DeviationSchedule(scenario.for_simulator())
         s = sim.state()
         zmp = zmp_core.estimate_state(s)
         for k in range(periods):
             t = scenario.t_start_s + sim.t_s
-            if not perturbed and t >= scenario.perturb_at_s - 1e-9:
-                sim.perturb_joints(scenario.deviation_rad, scenario.stance_at_perturbation())
-                perturbed = True
+            if deviation.apply_if_due(sim, sim.t_s) is not None:
                 s = sim.state()
                 zmp = zmp_core.estimate_state(s)
             contact = {side: w.force_n[2] > contact_threshold_n

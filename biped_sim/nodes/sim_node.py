@@ -19,7 +19,8 @@ from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription,
 from biped_sim.ros.sim_params import config_from_params, initial_state_from_params, SIM_PARAMS
 from biped_sim.ros.tf_broadcast import TfBroadcaster
 from biped_sim.stepping.command import CommandGate, CommandRejected, REJECT_REASONS
-from biped_sim.stepping.realtime_pacing import RealtimePacer
+from biped_sim.stepping.deviation import DeviationSchedule
+from biped_sim.stepping.policy import Fallback, SteppingPolicy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
@@ -34,7 +35,6 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 DIAGNOSTIC_NAME = 'biped_sim: safety'
-HOLD_REPUBLISH_S = 0.05     # how often a held state is republished while waiting [s, wall]
 
 
 class SimNode(Node):
@@ -52,7 +52,6 @@ class SimNode(Node):
         super().__init__('biped_sim', **kwargs)
         self.p = declare_validated(self, SIM_PARAMS)
         config = config_from_params(self.p)
-        # paper_half_step: the scenario's deviation is applied mid-walk, as in the trial loop.
         self.scenario = (scenario_source(self.p) if scenario_source is not None
                          and self.p['initial_state'] == 'scenario' else None)
         self.initial = initial_state_from_params(self.p, config, self.scenario)
@@ -60,11 +59,12 @@ class SimNode(Node):
         self.physics = BipedPhysics(config, quiet_client(mode))
         self.gate = CommandGate(self.physics.effort_limit_nm)
         self.fallback_effort_nm = self.p['fallback_effort_fraction'] * self.physics.effort_limit_nm
-        self.lockstep = self.p['stepping'] == 'lockstep'
-        self.timeout_s = self.p['command_timeout_s']
-        self.hold_ns = rm.seconds_to_ns(self.p['realtime_hold_s'])
-        self.fallback_pose: Optional[np.ndarray] = None   # hold: the pose when it began
+        self.fallback = Fallback(self.p['fallback'])
         self.period_ns = rm.seconds_to_ns(config.substeps * config.physics_dt_s)
+        self.stepping = SteppingPolicy(
+            self.p['stepping'] == 'lockstep', self.period_ns, self.p['command_timeout_s'],
+            self.p['realtime_hold_s'], self.p['hold_until_first_command'], self.gate.counters)
+        self.deviation = DeviationSchedule(self.scenario)
 
         self.pub_clock = make_publisher(self, ClockMsg, topics.CLOCK, 10)
         self.pub_joints = make_publisher(self, JointState, topics.JOINT_STATES, 10)
@@ -85,33 +85,28 @@ class SimNode(Node):
 
         # Timers run on the steady clock: the sim is the time source and must not wait on itself.
         steady = Clock(clock_type=ClockType.STEADY_TIME)
-        if self.lockstep:
-            make_timer(self, min(self.timeout_s / 5.0, 0.05), self._watchdog, steady)
+        if self.stepping.lockstep:
+            make_timer(self, min(self.p['command_timeout_s'] / 5.0, 0.05), self._watchdog,
+                       steady)
         else:
             make_timer(self, config.control_period_s, self._realtime_tick, steady)
         make_timer(self, self.p['diagnostics_period_s'], self.publish_diagnostics, steady)
 
-        self.t_ns = 0
-        self.state_deferred = False
-        self.waiting = False           # lockstep: the command is overdue
-        self.any_command = False
         self.reported_fall = False
-        self.held_tau: Optional[np.ndarray] = None
-        self.held_stamp_ns = -1
-        # Realtime: the age of each applied command in control periods (0: it answers the state
-        # being stepped, 1: the one before, as when the controllers need more than a period).
-        self.command_age_counts = {'0': 0, '1': 0, '2+': 0}
-        self.pacer = RealtimePacer(config.control_period_s)
-        self.episode_start_ns = 0
-        self.deviation_pending = self._has_scheduled_deviation()
         self.physics.reset(self.initial, t_s=0.0)
+        self._apply_deviation_if_due()
         self.pub_episode.publish(rm.time_msg(self.t_ns))
         self._publish_state()
-        self.pacer.restart(time.monotonic())
+        self.stepping.start(time.monotonic())
         self.get_logger().info(
             f"{self.p['stepping']} stepping, control period {config.control_period_s * 1e3:g} ms, "
             f'physics {config.physics_dt_s * 1e3:g} ms, slope {config.slope_sagittal_deg:g} deg '
             f'sagittal / {config.slope_frontal_deg:g} deg frontal')
+
+    @property
+    def t_ns(self) -> int:
+        """Sim time of the state being answered [ns]."""
+        return self.stepping.t_ns
 
     def _publish_state(self) -> None:
         state = self.physics.state()
@@ -124,53 +119,44 @@ class SimNode(Node):
         self.pub_odom.publish(rm.odom_msg(state, t))
         self.pub_clock.publish(rm.clock_msg(t))
         self.tf.maybe_publish(state, t)
-        self.published_wall_s = time.monotonic()
+        self.stepping.published(time.monotonic())
         if state.fallen and not self.reported_fall:
             self.reported_fall = True
             self.get_logger().warning(f'the robot has fallen at t = {t * 1e-9:.3f} s')
             self.publish_diagnostics()
 
     def _advance(self, tau: Optional[np.ndarray], publish: bool = True) -> None:
-        """Step one control period with `tau`, or the safe fallback when None; publish."""
+        """Step one control period with `tau`, or the fallback when None; publish."""
         if tau is None:
             self.gate.counters['fallback_steps'] += 1
-            if self.p['fallback'] == 'damp':
+            pose = self.fallback.target(self.physics.state().q_rad)
+            if pose is None:
                 self.physics.brake(self.fallback_effort_nm)
             else:
-                if self.fallback_pose is None:
-                    self.fallback_pose = self.physics.state().q_rad.copy()
-                self.physics.hold(self.fallback_pose, self.fallback_effort_nm)
+                self.physics.hold(pose, self.fallback_effort_nm)
         else:
-            self.fallback_pose = None
+            self.fallback.clear()
             self.physics.step(tau)
-        self.t_ns += self.period_ns
+        self.stepping.stepped()
         self._apply_deviation_if_due()
         if publish:
             self._publish_state()
 
-    def _has_scheduled_deviation(self) -> bool:
-        return self.scenario is not None and self.scenario.perturb_at_s is not None
-
     def _apply_deviation_if_due(self) -> None:
-        if not self.deviation_pending:
+        applied = self.deviation.apply_if_due(self.physics, self.stepping.t_episode_s())
+        if applied is None:
             return
-        sc = self.scenario
-        t_scenario_s = sc.t_start_s + (self.t_ns - self.episode_start_ns) * 1e-9
-        if t_scenario_s < sc.perturb_at_s - 1e-9:
-            return
-        self.deviation_pending = False
-        applied = self.physics.perturb_joints(sc.deviation_rad, sc.perturb_stance)
         self.get_logger().info(
             f'scenario deviation applied at t = {self.t_ns * 1e-9:.3f} s: max |dq| '
             f'{np.degrees(np.max(np.abs(applied))):.2f} deg over {applied.size} joints')
 
     def _on_command(self, msg: JointState) -> None:
         stamp = rm.stamp_ns(msg.header.stamp)
-        oldest = self.t_ns if self.lockstep else self.t_ns - self.hold_ns
+        oldest, newest = self.stepping.accepted_stamps()
         try:
-            tau = self.gate.accept(list(msg.name), list(msg.effort), stamp, oldest, self.t_ns)
+            tau = self.gate.accept(list(msg.name), list(msg.effort), stamp, oldest, newest)
         except CommandRejected as err:
-            if err.reason == 'stale' and stamp < self.episode_start_ns:
+            if err.reason == 'stale' and self.stepping.from_previous_episode(stamp):
                 # The answer to a state of the episode a reset just ended: expected, counted.
                 self.get_logger().debug(f'dropped a command of the previous episode: {err}')
                 return
@@ -178,81 +164,47 @@ class SimNode(Node):
                                     throttle_duration_sec=1.0)
             self.publish_diagnostics()
             return
-        self.any_command = True
-        self.waiting = False
-        if self.lockstep:
-            self._advance(tau)
-        else:
-            self.held_tau, self.held_stamp_ns = tau, stamp
+        now = self.stepping.on_command(tau, stamp)
+        if now is not None:
+            self._advance(now)
 
     def _watchdog(self) -> None:
-        if self.state_deferred:
-            self.state_deferred = False
+        action = self.stepping.watchdog(time.monotonic())
+        if action == 'missed':
+            # Lockstep never steps without the command: sim time waits (a stalled or dead
+            # controller freezes the world rather than changing its trajectory).
+            self.get_logger().warning(
+                f'no valid command for t = {self.t_ns * 1e-9:.3f} s within '
+                f"{self.p['command_timeout_s']:g} s of wall time: waiting (sim time stands "
+                'still), state sent again', throttle_duration_sec=5.0)
+        if action != 'none':
             self._publish_state()
-            return
-        if time.monotonic() - self.published_wall_s < self.timeout_s:
-            return
-        if not self.any_command and self.p['hold_until_first_command']:
-            self._publish_state()
-            return
-        # Lockstep never steps without the command: sim time waits (a stalled or dead
-        # controller freezes the world rather than changing its trajectory), and the state
-        # goes out again for a controller that missed it or (re)started meanwhile.
-        self.gate.counters['missed_deadlines'] += 1
-        self.waiting = True
-        self.get_logger().warning(
-            f'no valid command for t = {self.t_ns * 1e-9:.3f} s within {self.timeout_s:g} s of '
-            'wall time: waiting (sim time stands still), state sent again',
-            throttle_duration_sec=5.0)
-        self._publish_state()
 
     def _realtime_tick(self) -> None:
-        if not self.any_command and self.p['hold_until_first_command']:
-            # As in lockstep: wait, unstepped, for the controllers to start answering.
-            self.pacer.restart(time.monotonic())
-            if (self.state_deferred
-                    or time.monotonic() - self.published_wall_s >= HOLD_REPUBLISH_S):
-                self.state_deferred = False
-                self._publish_state()
-            return
-        self.state_deferred = False
-        # A late tick catches up the periods it missed; only the last state is published.
-        dropped = self.pacer.dropped
-        due = self.pacer.due(time.monotonic())
-        if self.pacer.dropped > dropped:
+        plan = self.stepping.realtime_tick(time.monotonic())
+        if plan.newly_dropped:
             self.get_logger().warning(
-                f'realtime stepping fell more than {self.pacer.max_catch_up} periods behind the '
-                'wall clock: that sim time is dropped', throttle_duration_sec=1.0)
-        for k in range(due):
-            fresh = (self.held_tau is not None
-                     and self.t_ns - self.held_stamp_ns <= self.hold_ns)
-            if fresh:
-                age = (self.t_ns - self.held_stamp_ns) // self.period_ns
-                self.command_age_counts['2+' if age >= 2 else str(age)] += 1
-            elif self.any_command:
-                self.get_logger().warning(
-                    f'torque command older than {self.p["realtime_hold_s"]:g} s: '
-                    f'{self._fallback_words()}', throttle_duration_sec=1.0)
-            self._advance(self.held_tau if fresh else None, publish=k == due - 1)
-
-    def _fallback_words(self) -> str:
-        return ('braking the joints' if self.p['fallback'] == 'damp'
-                else 'holding the posture')
+                f'realtime stepping fell more than {self.stepping.pacer.max_catch_up} periods '
+                'behind the wall clock: that sim time is dropped', throttle_duration_sec=1.0)
+        if plan.stale:
+            self.get_logger().warning(
+                f'torque command older than {self.p["realtime_hold_s"]:g} s: '
+                f'{self.fallback.words()}', throttle_duration_sec=1.0)
+        if plan.republish:
+            self._publish_state()
+        # A late tick catches up the periods it missed; only the last state is published.
+        for k, tau in enumerate(plan.commands):
+            self._advance(tau, publish=k == len(plan.commands) - 1)
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response):
         # Sim time keeps increasing across resets so /clock never jumps backwards.
-        self.t_ns += self.period_ns
+        self.stepping.reset(time.monotonic())
         self.physics.reset(self.initial, t_s=self.t_ns * 1e-9)
         self.reported_fall = False
-        self.held_tau, self.any_command = None, False
-        self.fallback_pose = None
-        self.pacer.restart(time.monotonic())
-        self.episode_start_ns = self.t_ns
-        self.deviation_pending = self._has_scheduled_deviation()
+        self.fallback.clear()
+        self.deviation.restart()
+        self._apply_deviation_if_due()
         self.pub_episode.publish(rm.time_msg(self.t_ns))
-        # The reset state goes out on the next watchdog tick, so that controllers have seen the
-        # new episode start before they answer it (topics are not ordered across each other).
-        self.state_deferred = True
         response.success = True
         response.message = f'reset to the initial state at t = {self.t_ns * 1e-9:.3f} s'
         self.get_logger().info(response.message)
@@ -266,15 +218,15 @@ class SimNode(Node):
             warnings.append('fallen')
         if c['fallback_steps']:
             warnings.append(f"{c['fallback_steps']} fallback steps")
-        if self.waiting:
+        if self.stepping.waiting:
             warnings.append('waiting for a command (lockstep)')
         warnings += [f'{c[k]} commands rejected: {k}' for k in REJECT_REASONS if c[k]]
         extra = {'fallen': str(self.physics.fallen).lower(),
                  'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'stepping': self.p['stepping']}
-        if not self.lockstep:
+        if not self.stepping.lockstep:
             extra.update({f'applied_command_age_{k}_periods': str(n)
-                          for k, n in self.command_age_counts.items()})
-            extra['realtime_periods_dropped'] = str(self.pacer.dropped)
+                          for k, n in self.stepping.command_age_counts.items()})
+            extra['realtime_periods_dropped'] = str(self.stepping.pacer.dropped)
         self.pub_diag.publish(rm.diagnostics_msg(self.t_ns, DIAGNOSTIC_NAME, c, extra, warnings,
                                                  hardware_id='biped_sim'))
 
