@@ -1,5 +1,7 @@
 """The nominal gait: balanced with margin, consistent derivatives, exact IK, cached, stored."""
 
+from concurrent.futures import ThreadPoolExecutor
+
 from biped_control.cli.gait import zmp_margins_m
 from biped_control.dynamics import robot_model as dyn
 from biped_control.gait import footsteps as fs
@@ -119,6 +121,17 @@ def test_cache_is_keyed_by_the_parameters(tmp_path, monkeypatch, capsys):
     regenerated = gait_mod.load_or_generate(p, tmp_path)
     assert np.array_equal(regenerated.q, first.q)
     assert 'regenerating' in capsys.readouterr().out
+
+
+def test_processes_caching_the_same_gait_at_once_do_not_collide(tmp_path):
+    # Parallel trials on an empty cache all write the same gait file at the same time.
+    walk = gait_mod.load_or_generate(fs.GaitParams(steps=1), tmp_path)
+    path = tmp_path / 'shared.npz'
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        list(pool.map(lambda _: walk.save(path), range(8)))
+    assert np.array_equal(gait_mod.NominalGait.load(path).q, walk.q)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        [path.name, *(p.name for p in tmp_path.glob('gait-*.npz'))])     # no temporary left
 
 
 def test_unreachable_gait_fails_loudly():

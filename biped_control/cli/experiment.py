@@ -1,7 +1,9 @@
 """``biped_experiment``: the paper's study end to end, headless (the main job).
 
 Usage: ``biped_experiment [--quick] [--report DIR] [--video] [--retrain] [--seeds N]
-[--train-trials N] [--deviation-max-deg D]``. Prints progress and where the report is.
+[--train-trials N] [--deviation-max-deg D] [--workers N]``. Prints progress and where the
+report is. The trials run in N worker processes (default: one per core); the results do not
+depend on N.
 """
 
 import argparse
@@ -12,6 +14,7 @@ from typing import List, Optional
 
 from biped_control.garic.weights import WeightsError
 from biped_control.study.experiment import Experiment, Settings
+from biped_control.study.parallel import default_workers
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -25,6 +28,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--seeds', type=int, help='held-out seeds per case')
     ap.add_argument('--train-trials', type=int)
     ap.add_argument('--deviation-max-deg', type=float)
+    ap.add_argument('--workers', type=int, default=default_workers(),
+                    help='worker processes for the trials (default: the number of cores)')
     args = ap.parse_args(argv)
     s = Settings.quick() if args.quick else Settings()
     s.retrain = args.retrain
@@ -36,19 +41,18 @@ def main(argv: Optional[List[str]] = None) -> int:
         s.deviation_max_deg = args.deviation_max_deg
     if s.eval_seeds < 1 or s.train_trials < 1 or not 0.0 <= s.deviation_max_deg <= 10.0:
         ap.error('--seeds and --train-trials must be >= 1, --deviation-max-deg in [0, 10]')
+    if args.workers < 1:
+        ap.error('--workers must be >= 1')
     t0 = time.monotonic()
+    video = args.report / 'walk_slope.gif' if args.video else None
     try:
-        outcome = Experiment(args.report, s).execute()
+        outcome = Experiment(args.report, s, workers=args.workers, video=video).execute()
     except WeightsError as err:
         print(f'biped_experiment: {err}', file=sys.stderr)
         return 2
-    if args.video:
-        from biped_control.study.video import render_walk
-        gif = render_walk(args.report / 'walk_slope.gif', s.slope_deg, s.walk_steps)
-        print(f'video: {gif}')
     print((args.report / 'summary.md').read_text(encoding='utf-8'))
     print(f'report: {args.report.resolve()} ({len(outcome.figures)} figures, '
-          f'{len(outcome.bags)} bags, {time.monotonic() - t0:.0f} s)')
+          f'{len(outcome.bags)} bags, {args.workers} workers, {time.monotonic() - t0:.0f} s)')
     return 0
 
 

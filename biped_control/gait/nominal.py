@@ -15,6 +15,7 @@ import hashlib
 import json
 import os
 from pathlib import Path
+import tempfile
 from typing import Dict, Optional
 
 from biped_control.dynamics import robot_model as dyn
@@ -58,13 +59,22 @@ class NominalGait:
     params: Optional[dict] = None
 
     def save(self, path: Path) -> None:
-        """Write the gait as .npz (atomically: a temporary file, then a rename)."""
+        """Write the gait as .npz (atomically: a temporary file, then a rename).
+
+        The temporary file's name is unique, so that processes that generate the same gait at
+        once (parallel trials on an empty cache) do not write into each other's file.
+        """
         path = Path(path)
-        tmp = path.with_name(path.name + '.tmp.npz')
-        arrays = {k: getattr(self, k) for k in FIELDS}
-        np.savez_compressed(tmp, joint_names=np.array(self.joint_names),
-                            params_json=np.array(json.dumps(self.params or {})), **arrays)
-        os.replace(tmp, path)
+        fd, tmp = tempfile.mkstemp(prefix=path.name + '.', suffix='.tmp.npz', dir=path.parent)
+        try:
+            with os.fdopen(fd, 'wb') as f:
+                arrays = {k: getattr(self, k) for k in FIELDS}
+                np.savez_compressed(f, joint_names=np.array(self.joint_names),
+                                    params_json=np.array(json.dumps(self.params or {})),
+                                    **arrays)
+            os.replace(tmp, path)
+        finally:
+            Path(tmp).unlink(missing_ok=True)
 
     @classmethod
     def load(cls, path: Path) -> 'NominalGait':

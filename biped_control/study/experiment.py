@@ -12,16 +12,17 @@
    summary.md and summary.json.
 """
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 import json
 from pathlib import Path
 import shutil
 import time
-from typing import Callable, Dict, List, Tuple
+from typing import Callable, Dict, List, Optional, Tuple
 
 from biped_control.gait import scenarios
 from biped_control.garic import compensator as comp
 from biped_control.study import cases as study
+from biped_control.study import parallel
 from biped_control.study import report
 from biped_control.study import training
 from biped_control.study.summary import markdown
@@ -89,92 +90,166 @@ def labels() -> List[Tuple[str, str, str]]:
         (f'{case}_{mode}', case, mode) for mode in MODES for case in study.CASES[1:]]
 
 
+@dataclass
+class TrialJob:
+    """One recorded trial of the experiment, as a worker process gets it (picklable)."""
+
+    out: Path
+    label: str
+    case: str
+    mode: str
+    name: str
+    scenario: str
+    build: Dict[str, float]           # `scenarios.build` keywords besides the name
+    slope: Tuple[float, float]
+    seed: int
+    weights: Optional[Path]
+
+    @property
+    def bag(self) -> Path:
+        """Return where the trial's bag goes."""
+        return self.out / 'bags' / f'{self.name}_{self.label}'
+
+    def run(self) -> study.TrialResult:
+        """Run the trial, record its bag; return its metrics (without the in-memory record)."""
+        sc = scenarios.build(self.scenario, **self.build)
+        if self.bag.exists():
+            shutil.rmtree(self.bag)
+        joints = compensation_joints(study.window_stance(sc))
+        custom = {'case': self.label, 'run': self.name, 'seed': self.seed,
+                  'scenario': sc.name, 'compensation': self.mode or 'none',
+                  'compensation_joints': ','.join(joints), 'window_start_s': sc.window_s[0],
+                  'window_end_s': sc.window_s[1],
+                  'slope_deg': f'{self.slope[0]},{self.slope[1]}'}
+        with BagWriter(self.bag, custom) as bag:
+            rules = study.load_rules(compensation=self.mode) if self.mode else {}
+            compensator = study.make_compensator(self.case, rules, self.seed, self.weights,
+                                                 compensation=self.mode or 'posture')
+            res = study.run(self.case, sc, self.slope, self.seed, compensator, bag)
+        return replace(res, recorder=None)
+
+
+@dataclass
+class TrainJob:
+    """The training of one compensation mode (its trials run in order: GARIC learns online)."""
+
+    out: Path
+    settings: Settings
+    mode: str
+
+    def run(self) -> Tuple[Path, str]:
+        """Train, or reuse the previous run's weights; return (path, what was done)."""
+        path = self.out / f'garic_weights_{self.mode}.npz'
+        if path.is_file() and not self.settings.retrain:
+            return path, f'reused the weights of a previous run ({path}; --retrain to train anew)'
+        s = self.settings
+        rows = training.train(s.train_trials, path, self.out / f'training_{self.mode}',
+                              fresh=True, deviation_max_deg=s.train_deviation_max_deg,
+                              slope=s.slope_deg, progress=lambda _msg: None,
+                              compensation=self.mode)
+        return path, f'trained {len(rows)} trials into {path}'
+
+
+@dataclass
+class VideoJob:
+    """The GIF of the slope walk."""
+
+    path: Path
+    slope: Tuple[float, float]
+    steps: int
+
+    def run(self) -> Path:
+        """Render it; return its path."""
+        from biped_control.study.video import render_walk
+        return render_walk(self.path, self.slope, self.steps)
+
+
+def run_job(job):
+    """Run a job in whichever process gets it (`parallel.map_ordered` pickles it)."""
+    return job.run()
+
+
 class Experiment:
     """Runs the study into a report directory."""
 
-    def __init__(self, out: Path, settings: Settings = Settings(), progress: Callable = print):
-        """Write everything under `out` (created)."""
+    def __init__(self, out: Path, settings: Settings = Settings(), progress: Callable = print,
+                 workers: int = 1, video: Optional[Path] = None):
+        """Write everything under `out` (created), with `workers` processes.
+
+        `video`, if given, is where the GIF of the slope walk goes (rendered among the trials).
+        """
         self.out = Path(out)
         self.s = settings
         self.progress = progress
-        self.rules = {mode: study.load_rules(compensation=mode) for mode in MODES}
+        self.workers = parallel.check_workers(workers)
+        self.video = video
         self.bags: List[Path] = []
 
     def weights(self, mode: str) -> Tuple[Path, str]:
         """Train, or reuse the previous run's weights of a mode; return (path, what was done)."""
-        path = self.out / f'garic_weights_{mode}.npz'
-        if path.is_file() and not self.s.retrain:
-            return path, f'reused the weights of a previous run ({path}; --retrain to train anew)'
-        rows = training.train(self.s.train_trials, path, self.out / f'training_{mode}',
-                              fresh=True, deviation_max_deg=self.s.train_deviation_max_deg,
-                              slope=self.s.slope_deg, progress=lambda _msg: None,
-                              compensation=mode)
-        return path, f'trained {len(rows)} trials into {path}'
+        return TrainJob(self.out, self.s, mode).run()
 
-    def run(self, label: str, case: str, mode: str, name: str, sc: scenarios.Scenario, slope,
-            seed: int, weights: Dict[str, Path]) -> study.TrialResult:
-        """Run one recorded trial of a case in a mode."""
-        bag_path = self.out / 'bags' / f'{name}_{label}'
-        if bag_path.exists():
-            shutil.rmtree(bag_path)
-        joints = compensation_joints(study.window_stance(sc))
-        custom = {'case': label, 'run': name, 'seed': seed, 'scenario': sc.name,
-                  'compensation': mode or 'none',
-                  'compensation_joints': ','.join(joints), 'window_start_s': sc.window_s[0],
-                  'window_end_s': sc.window_s[1], 'slope_deg': f'{slope[0]},{slope[1]}'}
-        with BagWriter(bag_path, custom) as bag:
-            compensator = study.make_compensator(case, self.rules.get(mode, {}), seed,
-                                                 weights.get(mode), compensation=mode or
-                                                 'posture')
-            res = study.run(case, sc, slope, seed, compensator, bag)
-        self.bags.append(bag_path)
-        return res
+    def jobs(self, label: str, case: str, mode: str, weights: Dict[str, Path]
+             ) -> List[TrialJob]:
+        """Return a case's trials: the held-out half-steps, the slope-only one, the walks."""
+        s = self.s
+        slope = tuple(s.slope_deg)
+        on_slope = {'slope_sagittal_deg': slope[0], 'slope_frontal_deg': slope[1]}
+        w = weights.get(mode)
+        jobs = [TrialJob(self.out, label, case, mode, f'half_step_seed{seed}', 'paper_half_step',
+                         {'seed': seed, 'deviation_max_deg': s.deviation_max_deg, **on_slope},
+                         slope, seed, w) for seed in range(s.eval_seeds)]
+        jobs.append(TrialJob(self.out, label, case, mode, 'half_step_no_deviation',
+                             'paper_half_step', on_slope, slope, 0, w))
+        for walk_name, walk_slope in WALKS.items():
+            walk_slope = slope if walk_slope is None else tuple(walk_slope)
+            jobs.append(TrialJob(self.out, label, case, mode, f'walk_{walk_name}', 'walk',
+                                 {'steps': s.walk_steps, 'slope_sagittal_deg': walk_slope[0],
+                                  'slope_frontal_deg': walk_slope[1]}, walk_slope, 0, w))
+        return jobs
 
     def execute(self) -> Outcome:
         """Run everything and write the report."""
         t0 = time.monotonic()
         self.out.mkdir(parents=True, exist_ok=True)
+        s = self.s
         weights, how = {}, {}
-        for mode in MODES:
-            weights[mode], how[mode] = self.weights(mode)
+        trained = parallel.map_ordered(run_job, [TrainJob(self.out, s, m) for m in MODES],
+                                       self.workers)
+        for mode, (weights[mode], how[mode]) in zip(MODES, trained):
             self.progress(f'GARIC weights ({mode}): {how[mode]} '
                           f'({time.monotonic() - t0:.0f} s)')
-        s = self.s
+        runs = labels()
+        per_label = [self.jobs(label, case, mode, weights) for label, case, mode in runs]
+        jobs = [j for js in per_label for j in js]
+        if self.video is not None:
+            jobs.append(VideoJob(self.video, tuple(s.slope_deg), s.walk_steps))
+        results = parallel.map_ordered(run_job, jobs, self.workers)
         cases: Dict[str, dict] = {}
         extra: Dict[str, dict] = {}
         held: Dict[str, List[study.TrialResult]] = {}
-        runs = labels()
-        for n, (label, case, mode) in enumerate(runs):
-            held_out = []
-            for seed in range(s.eval_seeds):
-                sc = scenarios.build('paper_half_step', seed=seed,
-                                     deviation_max_deg=s.deviation_max_deg,
-                                     slope_sagittal_deg=s.slope_deg[0],
-                                     slope_frontal_deg=s.slope_deg[1])
-                held_out.append(self.run(label, case, mode, f'half_step_seed{seed}', sc,
-                                         s.slope_deg, seed, weights))
-            cases[label] = aggregate(held_out)
-            held[label] = held_out
-            sc = scenarios.build('paper_half_step', slope_sagittal_deg=s.slope_deg[0],
-                                 slope_frontal_deg=s.slope_deg[1])
-            only_slope = self.run(label, case, mode, 'half_step_no_deviation', sc, s.slope_deg,
-                                  0, weights)
-            extra.setdefault('half_step_no_deviation', {})[label] = aggregate([only_slope])
-            for walk_name, slope in WALKS.items():
-                slope = s.slope_deg if slope is None else slope
-                sc = scenarios.build('walk', steps=s.walk_steps, slope_sagittal_deg=slope[0],
-                                     slope_frontal_deg=slope[1])
-                walk = self.run(label, case, mode, f'walk_{walk_name}', sc, slope, 0, weights)
+        t_eval = time.monotonic()
+        for n, ((label, _, _), label_jobs) in enumerate(zip(runs, per_label)):
+            res = [next(results) for _ in label_jobs]
+            self.bags += [j.bag for j in label_jobs]
+            held[label] = res[:s.eval_seeds]
+            cases[label] = aggregate(held[label])
+            extra.setdefault('half_step_no_deviation', {})[label] = aggregate(
+                [res[s.eval_seeds]])
+            for job, walk in zip(label_jobs[s.eval_seeds + 1:], res[s.eval_seeds + 1:]):
+                walk_name = job.name[len('walk_'):]
                 cases[label][f'walk_distance_{walk_name}_m'] = walk.distance_m
-                extra.setdefault(f'walk_{walk_name}', {})[label] = {
+                extra.setdefault(job.name, {})[label] = {
                     **aggregate([walk]), 'distance_m': walk.distance_m,
-                    'slope_deg': list(slope)}
+                    'slope_deg': list(job.slope)}
             elapsed = time.monotonic() - t0
-            eta = elapsed / (n + 1) * (len(runs) - n - 1)
+            eta = (time.monotonic() - t_eval) / (n + 1) * (len(runs) - n - 1)
             self.progress(f'{label}: {s.eval_seeds} held-out half-steps '
                           f'({cases[label]["falls"]} falls), the half-step without deviation '
                           f'and {len(WALKS)} walks done ({elapsed:.0f} s, about {eta:.0f} s '
                           'to go)')
+        if self.video is not None:
+            self.progress(f'video: {next(results)}')
         # A paired comparison: the held-out seeds on which no case fell.
         common = [k for k in range(s.eval_seeds) if not any(held[c][k].fell for c in held)]
         extra['held_out_seeds_no_case_fell'] = {
@@ -191,7 +266,7 @@ class Experiment:
                 figures.append(curve)
         summary = {'settings': {**asdict(s), 'slope_deg': list(s.slope_deg)},
                    'weights': how, 'cases': cases, 'extra': extra,
-                   'elapsed_s': round(time.monotonic() - t0, 1)}
+                   'elapsed_s': round(time.monotonic() - t0, 1), 'workers': self.workers}
         (self.out / 'summary.json').write_text(json.dumps(summary, indent=2), encoding='utf-8')
         (self.out / 'summary.md').write_text(markdown(summary), encoding='utf-8')
         return Outcome(summary, figures, list(self.bags))

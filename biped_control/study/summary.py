@@ -23,6 +23,10 @@ def _weights(w) -> str:
     return '; '.join(f'{k}: {v}' for k, v in w.items()) if isinstance(w, dict) else str(w)
 
 
+def _workers(n: int) -> str:
+    return f' with {n} worker processes' if n > 1 else ''
+
+
 def markdown(summary: dict) -> str:
     """Return the report's summary.md text."""
     s = summary['settings']
@@ -31,7 +35,8 @@ def markdown(summary: dict) -> str:
              f"{s['slope_deg'][0]:g} deg sagittal / {s['slope_deg'][1]:g} deg frontal, initial "
              f"deviations uniform in +/- {s['deviation_max_deg']:g} deg on every joint. "
              f"Walks: {s['walk_steps']} steps. GARIC: {_weights(summary['weights'])}. "
-             f"Run time {summary['elapsed_s']:.0f} s.", '',
+             f"Run time {summary['elapsed_s']:.0f} s"
+             f"{_workers(summary.get('workers', 1))}.", '',
              '| case | mean RMS ZMP error x [cm] | y [cm] | max [cm] | least margin [cm] '
              '| mean least margin [cm] | falls / trials | ended astray | walk flat [m] '
              '| walk slope [m] | walk 5 deg frontal [m] | walk 5 deg sagittal [m] |',

@@ -1,0 +1,51 @@
+"""Trials in worker processes give what a serial run gives, bit for bit, in the same order."""
+
+import math
+
+from biped_control.study import parallel
+from biped_control.study.experiment import run_job, TrialJob
+from biped_control.study.report import from_bag
+import numpy as np
+import pytest
+
+SLOPE = {'slope_sagittal_deg': 3.0, 'slope_frontal_deg': 2.0}
+
+
+def test_results_come_back_in_the_order_of_the_jobs():
+    jobs = [9.0, 1.0, 4.0, 16.0, 0.25]
+    assert list(parallel.map_ordered(math.sqrt, jobs, workers=2)) == [3.0, 1.0, 2.0, 4.0, 0.5]
+    assert list(parallel.map_ordered(math.sqrt, jobs, workers=1)) == [3.0, 1.0, 2.0, 4.0, 0.5]
+
+
+@pytest.mark.parametrize('bad', [0, -2, 1.5, True, '2'])
+def test_a_bad_worker_count_is_refused(bad):
+    with pytest.raises(ValueError, match='workers'):
+        list(parallel.map_ordered(math.sqrt, [1.0, 4.0], workers=bad))
+
+
+def test_an_error_in_a_worker_reaches_the_caller():
+    with pytest.raises(ValueError, match='math domain'):
+        list(parallel.map_ordered(math.sqrt, [1.0, -1.0, 4.0], workers=2))
+
+
+@pytest.mark.slow
+def test_trials_in_two_workers_match_the_serial_run_bit_for_bit(tmp_path):
+    def jobs(out):
+        return [
+            TrialJob(out, 'tracking', 'tracking', '', 'walk_flat', 'walk', {'steps': 1},
+                     (0.0, 0.0), 0, None),
+            TrialJob(out, 'fuzzy_posture', 'fuzzy', 'posture', 'half_step_seed3',
+                     'paper_half_step', {'seed': 3, 'deviation_max_deg': 5.0, **SLOPE},
+                     (3.0, 2.0), 3, None),
+            TrialJob(out, 'fuzzy_additive', 'fuzzy', 'additive', 'walk_slope', 'walk',
+                     {'steps': 1, **SLOPE}, (3.0, 2.0), 0, None)]
+    serial_jobs, parallel_jobs = jobs(tmp_path / 'serial'), jobs(tmp_path / 'parallel')
+    serial = list(parallel.map_ordered(run_job, serial_jobs, workers=1))
+    two = list(parallel.map_ordered(run_job, parallel_jobs, workers=2))
+    for a, b, ja, jb in zip(serial, two, serial_jobs, parallel_jobs):
+        assert a.case == b.case and a.fell_at_s == b.fell_at_s
+        for field in ('rms_zmp_m', 'zmp_error_m', 'joint_error_rad', 't_s', 'learning'):
+            assert np.array_equal(getattr(a, field), getattr(b, field), equal_nan=True), field
+        assert len(a.t_s) > 100 and (a.case == 'tracking' or len(a.learning) > 0)
+        bag_a, bag_b = from_bag(ja.bag), from_bag(jb.bag)
+        assert np.array_equal(bag_a.zmp_error_m, bag_b.zmp_error_m) and len(bag_a.t_zmp_s)
