@@ -12,6 +12,7 @@ from typing import Optional, Tuple
 
 from biped_control.dynamics import robot_model as dyn
 from biped_sim.model import description as desc
+from biped_sim.model.transforms import cross3
 import numpy as np
 import pinocchio as pin
 
@@ -106,7 +107,7 @@ def inverse_dynamics(rm: dyn.RobotModel, data: pin.Data, q: np.ndarray, v: np.nd
         # The motion asks the ground to pull (no ZMP exists): share at the share point.
         zmp = ground.translation if share_point_world_m is None else np.asarray(
             share_point_world_m, dtype=float)
-    free_z = float((moment - np.cross(zmp, force)) @ normal)
+    free_z = float((moment - cross3(zmp, force)) @ normal)
     alpha, cop_l, cop_r = split_ground_wrench(zmp, soles['left'].translation,
                                               soles['right'].translation, share_point_world_m)
     tau = tau_full[dyn.BASE_DOF:].copy()
@@ -114,7 +115,7 @@ def inverse_dynamics(rm: dyn.RobotModel, data: pin.Data, q: np.ndarray, v: np.nd
     for side, share, cop in (('left', alpha, cop_l), ('right', 1.0 - alpha, cop_r)):
         sole = soles[side]
         f_w = share * force
-        m_w = np.cross(cop - sole.translation, f_w) + share * free_z * normal
+        m_w = cross3(cop - sole.translation, f_w) + share * free_z * normal
         f_s, m_s = sole.rotation.T @ f_w, sole.rotation.T @ m_w
         tau -= jac[side][:, dyn.BASE_DOF:].T @ np.concatenate([f_s, m_s])
         wrenches[side] = (f_s, m_s)
@@ -152,6 +153,6 @@ def total_wrench(wrenches: dict, soles: dict, base_from: str,
     for side, (f_s, m_s) in wrenches.items():
         rot, pos = soles[side].rotation, soles[side].translation
         f_w = rot @ f_s
-        m_w = rot @ m_s + np.cross(pos - np.asarray(point_world_m, float), f_w)
+        m_w = rot @ m_s + cross3(pos - np.asarray(point_world_m, float), f_w)
         total += np.concatenate([axes.T @ f_w, axes.T @ m_w])
     return total

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Dict, Optional, Sequence, Tuple
 
 from biped_sim.model import description as desc
+from biped_sim.model.transforms import cross3
 import numpy as np
 import pinocchio as pin
 
@@ -203,7 +204,7 @@ def total_ground_wrench_world(rm: RobotModel, data: pin.Data, q: np.ndarray, v: 
     tau_full = pin.rnea(rm.model, data, q, v, a)
     rot = pin.Quaternion(q[3:7]).toRotationMatrix()
     force = rot @ tau_full[:3]
-    moment = rot @ tau_full[3:6] + np.cross(q[:3], force)
+    moment = rot @ tau_full[3:6] + cross3(q[:3], force)
     return force, moment
 
 
@@ -221,5 +222,5 @@ def zmp_on_plane(force_world_n: np.ndarray, moment_origin_world_nm: np.ndarray,
     if not fn > 1e-6:
         return np.full(3, np.nan)
     # Moment about p0, then the in-plane point where the tangential moment vanishes.
-    m_p0 = m0 - np.cross(p0, f)
-    return p0 + np.cross(n, m_p0) / fn
+    m_p0 = m0 - cross3(p0, f)
+    return p0 + cross3(n, m_p0) / fn

@@ -55,3 +55,14 @@ def slope_rotation(sagittal_deg: float, frontal_deg: float) -> np.ndarray:
     r_y = np.array([[np.cos(a), 0, -np.sin(a)], [0, 1, 0], [np.sin(a), 0, np.cos(a)]])
     r_x = np.array([[1, 0, 0], [0, np.cos(b), -np.sin(b)], [0, np.sin(b), np.cos(b)]])
     return r_y @ r_x
+
+
+def cross3(a: Sequence[float], b: Sequence[float]) -> np.ndarray:
+    """Return the cross product a x b of two 3-vectors.
+
+    The same arithmetic as `np.cross` (bit for bit), without its checks and axis handling for
+    arbitrary shapes, which cost ten times the product in the controllers' per-period loops.
+    """
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
