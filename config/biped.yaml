@@ -60,6 +60,7 @@
     initial_base_twist: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]   # vx vy vz wx wy wz, world axes
     initial_anchor: mid                # mid | left | right
     initial_anchor_xy_m: [0.0, 0.0]
+    push_duration_s: 0.1               # how long a push on /biped_sim/push lasts [s, sim time]
     diagnostics_period_s: 1.0
     tf_period_s: 0.02                  # sim time between /tf messages (0: none; needs tf2_msgs)
     gui: false

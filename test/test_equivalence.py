@@ -3,7 +3,8 @@
 The slope half-step with a seeded deviation, GARIC learning online, run (a) by the in-process
 study (`trials.run_trial`), (b) by the five nodes in one executor in lockstep and (c) by the
 five executables as separate processes in lockstep: the torques the simulator applies and the
-measured ZMP are the same floats, period by period.
+measured ZMP are the same floats, period by period. A push on the trunk just after the
+deviation (the study's `pushes`, the graph's /biped_sim/push) is part of the trial.
 """
 
 import os
@@ -21,12 +22,13 @@ from biped_control.study import cases as study
 from biped_control.study.garic_trials import CompensatorHook
 from biped_control.study.recording import Recorder
 from biped_control.study.trials import run_trial
+from biped_sim.physics.push import Push
 from biped_sim.ros import topics
 from biped_sim.ros.harness import GraphHarness, stop_processes, TopicLog
-from biped_sim.ros.messages import stamp_ns
+from biped_sim.ros.messages import push_msg, stamp_ns
 from biped_sim.ros.pubsub import latched_qos
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, WrenchStamped
 import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
@@ -37,6 +39,7 @@ SEED, DEVIATION_DEG, SLOPE_DEG = 4, 5.0, (3.0, 2.0)
 PARAMS = {'scenario': 'paper_half_step', 'seed': SEED, 'deviation_max_deg': DEVIATION_DEG,
           'slope_sagittal_deg': SLOPE_DEG[0], 'slope_frontal_deg': SLOPE_DEG[1]}
 PERIOD_NS = 2_000_000
+PUSH = Push('trunk', (0.0, 40.0, 0.0), (0.0, 0.0, 1.0), 2_600_000_000, 100_000_000)
 GRAPH_INPUTS = {topics.JOINT_TORQUE_CMD: JointState, topics.ZMP: PointStamped}
 
 
@@ -46,7 +49,7 @@ def study_trace():
     compensator = study.make_compensator('fuzzy', study.load_rules(), SEED, learning=True)
     rec = Recorder(CompensatorHook.for_trial(compensator, sc.gait))
     applied = []
-    run_trial(sc, slope=SLOPE_DEG, compensator=rec,
+    run_trial(sc, slope=SLOPE_DEG, compensator=rec, pushes=[PUSH],
               observer=lambda sim: applied.append(sim.state().tau_applied_nm.copy()))
     assert len(applied) == len(rec.t_s) > 1000
     return np.array(applied), np.array(rec.zmp_m)
@@ -61,6 +64,14 @@ def graph_trace(log, episode_start_ns, periods):
     # No /zmp for a state without a loaded sole: NaN, as the study records it.
     return (np.array([cmd[s] for s in stamps]),
             np.array([zmp.get(s, (np.nan, np.nan)) for s in stamps]))
+
+
+def push_when_heard(h, node):
+    """Publish PUSH once the simulator subscribes to pushes; return the publisher."""
+    pub = node.create_publisher(WrenchStamped, topics.PUSH, 10)
+    assert h.spin_until(lambda: pub.get_subscription_count() > 0, 60), 'no push subscriber'
+    pub.publish(push_msg(PUSH))
+    return pub
 
 
 def assert_identical(graph, reference):
@@ -84,6 +95,8 @@ def test_the_nodes_in_one_executor_give_the_studys_torques_and_zmp(reference):
         for node in (ZmpEstimatorNode, TrackingNode, GaricNode, TorqueMuxNode):
             h.add(node, PARAMS)
         sim = h.add(ScenarioSimNode, PARAMS)
+        push_when_heard(h, h.helper('pusher'))
+        assert h.spin_until(lambda: sim.push_counts['pushes_accepted'] == 1, 10)
         start_ns = sim.stepping.episode_start_ns
         assert h.spin_until(lambda: sim.t_ns >= start_ns + periods * PERIOD_NS, 600)
         h.spin_for(0.2)
@@ -116,6 +129,7 @@ def test_the_executables_as_separate_processes_give_the_studys_torques_and_zmp(r
                 topics.ZMP)), 60), 'the controllers did not come up'
             h.spin_for(1.0)
             procs.append(start('biped_sim'))
+            push_when_heard(h, node)
             done = h.spin_until(lambda: episode and len(
                 log.messages[topics.JOINT_TORQUE_CMD]) >= periods, 900)
             assert done, 'the separate processes did not run the trial in time'

@@ -46,7 +46,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     t0 = time.monotonic()
     video = args.report / 'walk_slope.gif' if args.video else None
     try:
-        outcome = Experiment(args.report, s, workers=args.workers, video=video).execute()
+        # Flushed: a log redirected to a file shows the progress as it comes.
+        outcome = Experiment(args.report, s, progress=lambda line: print(line, flush=True),
+                             workers=args.workers, video=video).execute()
     except WeightsError as err:
         print(f'biped_experiment: {err}', file=sys.stderr)
         return 2

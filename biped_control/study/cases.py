@@ -19,6 +19,7 @@ from biped_control.study.garic_trials import CompensatorHook, LOG_COLUMNS
 from biped_control.study.recording import Recorder
 from biped_control.study.trials import run_trial
 from biped_sim.model.description import compensation_joints, config_path, JOINT_NAMES
+from biped_sim.physics.push import Push
 from biped_sim.ros.bag import BagWriter
 import numpy as np
 import yaml
@@ -94,12 +95,16 @@ def window_stance(sc: scenarios.Scenario) -> str:
 
 
 def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
-        compensator: Optional[comp.ZmpCompensator], bag: Optional[BagWriter] = None
-        ) -> TrialResult:
-    """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it."""
+        compensator: Optional[comp.ZmpCompensator], bag: Optional[BagWriter] = None,
+        pushes: Sequence[Push] = ()) -> TrialResult:
+    """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it.
+
+    `pushes` (sim time since the trial's start) act as /biped_sim/push does on the graph.
+    """
     hook = None if compensator is None else CompensatorHook.for_trial(compensator, sc.gait)
     rec = Recorder(hook, bag)
-    log = run_trial(sc, slope=tuple(slope), compensator=rec)
+    rec.add_pushes(pushes)
+    log = run_trial(sc, slope=tuple(slope), compensator=rec, pushes=pushes)
     return measure(case, seed, sc, rec, log.fell_at_s)
 
 

@@ -9,13 +9,14 @@ and, with a compensator, /garic/torque and /garic/reinforcement. Figures drawn f
 and from the memory are the same series (`biped_control.study.report` reads both).
 """
 
-from typing import Dict, List, Optional
+from typing import Dict, List, Optional, Sequence
 
 from biped_control.dynamics.measured_zmp import zmp_xy_or_nan
 from biped_control.dynamics.support_polygon import zmp_margin_m
 from biped_control.study.garic_trials import CompensatorHook
 from biped_sim.model.description import sole_size_m
 from biped_sim.model.transforms import rotation_from_quat
+from biped_sim.physics.push import Push
 from biped_sim.physics.sole_wrench import ZmpEstimate
 from biped_sim.ros import messages as rm
 from biped_sim.ros import topics
@@ -47,6 +48,13 @@ class Recorder:
         self.q_error_rad: List[np.ndarray] = []
         self.base_m: List[np.ndarray] = []
         self.margin_m: List[float] = []       # the ZMP's stability margin (NaN: no ZMP)
+
+    def add_pushes(self, pushes: Sequence[Push]) -> None:
+        """Record the trial's pushes as the messages /biped_sim/push would carry."""
+        if self.bag is not None and pushes:
+            self.bag.add_topic(topics.PUSH, topics.GRAPH_TOPIC_TYPES[topics.PUSH])
+            for push in pushes:
+                self._write(topics.PUSH, push.start_ns, rm.push_msg(push))
 
     def _write(self, name: str, t_ns: int, msg) -> None:
         if self.bag is not None:

@@ -8,7 +8,7 @@ graph's. Used by the study, the tests and the benchmarks.
 """
 
 from dataclasses import dataclass, field
-from typing import Callable, Dict, Optional
+from typing import Callable, Dict, Optional, Sequence
 
 from biped_control.dynamics.measured_zmp import zmp_xy_or_nan, ZmpEstimator
 from biped_control.gait.scenarios import Scenario
@@ -16,6 +16,7 @@ from biped_control.tracking.computed_torque import reference_at, TrackingControl
 from biped_control.tracking.torque_mux import MuxInputError, TorqueMux
 from biped_sim.model.description import JOINT_NAMES
 from biped_sim.physics.plant import BipedPhysics, SimConfig
+from biped_sim.physics.push import Push, PushSchedule
 from biped_sim.physics.sole_wrench import CONTACT_THRESHOLD_N
 from biped_sim.stepping.deviation import DeviationSchedule
 import numpy as np
@@ -47,7 +48,8 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
               landing_clearance_m: Optional[float] = 0.01,
               zmp_feasible_method: str = 'project',
               double_support_share: str = 'feasible',
-              compensator: Optional[Callable] = None) -> TrialLog:
+              compensator: Optional[Callable] = None,
+              pushes: Sequence[Push] = ()) -> TrialLog:
     """Run `scenario` as the lockstep graph does: ZMP, P1, P2 and their sum for every state.
 
     Per control period the state goes through the nodes' own steps in the graph's order: the
@@ -61,7 +63,9 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
     `landing_clearance_m` its late-touchdown rule (None: a planned double support is shared),
     `zmp_feasible_method` how the feedback is limited ('project' or 'scale'),
     `double_support_share` how double support shares the reaction ('feasible' or 'nominal'; the
-    compensator's copy of the tracking core uses the defaults).
+    compensator's copy of the tracking core uses the defaults). `pushes` act on the robot as
+    the simulator node's /biped_sim/push does (their times are sim time since the trial's
+    start, as /clock's in the node's first episode).
     """
     ctl = TrackingController(scenario.gait, gains, zmp_margin_m, landing_clearance_m,
                              zmp_feasible_method, double_support_share)
@@ -74,6 +78,8 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
         periods = int(round((end - scenario.t_start_s) / sim.config.control_period_s))
         t_log, zmp_log, q_log, base_log, fell = [], [], [], [], None
         deviation = DeviationSchedule(scenario.for_simulator())
+        push_schedule = PushSchedule(pushes)
+        period_ns = int(round(sim.config.substeps * sim.config.physics_dt_s * 1e9))
         s = sim.state()
         zmp = zmp_core.estimate_state(s)
         for k in range(periods):
@@ -93,6 +99,7 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
                     pass         # refused and counted, as the mux node does: P1 alone
             t_log.append(t)
             q_log.append(out.reference.q - s.q_rad)
+            sim.set_external_wrenches(push_schedule.wrenches_at(k * period_ns))
             sim.step(mux.combine(k, JOINT_NAMES, p1))
             if observer is not None:
                 observer(sim)

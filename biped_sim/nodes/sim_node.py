@@ -12,6 +12,7 @@ from typing import Callable, Optional
 from biped_sim.model.description import urdf_path
 from biped_sim.physics.initial_state import SimScenario
 from biped_sim.physics.plant import BipedPhysics, quiet_client
+from biped_sim.physics.push import make_push, PushRejected, PushSchedule
 from biped_sim.ros import messages as rm
 from biped_sim.ros import topics
 from biped_sim.ros.declare import declare_validated
@@ -81,6 +82,10 @@ class SimNode(Node):
         self.pub_description.publish(String(data=urdf_path().read_text(encoding='utf-8')))
         make_subscription(self, JointState, topics.JOINT_TORQUE_CMD, self._on_command, 10,
                           report_incompatible_qos=True)
+        self.pushes = PushSchedule()
+        self.push_counts = {'pushes_accepted': 0, 'pushes_rejected': 0}
+        self.last_push = 'none'
+        make_subscription(self, WrenchStamped, topics.PUSH, self._on_push, 10)
         self.create_service(Trigger, '~/reset', self._on_reset)
 
         # Timers run on the steady clock: the sim is the time source and must not wait on itself.
@@ -127,6 +132,7 @@ class SimNode(Node):
 
     def _advance(self, tau: Optional[np.ndarray], publish: bool = True) -> None:
         """Step one control period with `tau`, or the fallback when None; publish."""
+        self.physics.set_external_wrenches(self.pushes.wrenches_at(self.t_ns))
         if tau is None:
             self.gate.counters['fallback_steps'] += 1
             pose = self.fallback.target(self.physics.state().q_rad)
@@ -168,6 +174,23 @@ class SimNode(Node):
         if now is not None:
             self._advance(now)
 
+    def _on_push(self, msg: WrenchStamped) -> None:
+        f, m = msg.wrench.force, msg.wrench.torque
+        try:
+            push = make_push(msg.header.frame_id, (f.x, f.y, f.z), (m.x, m.y, m.z),
+                             rm.stamp_ns(msg.header.stamp), self.p['push_duration_s'],
+                             self.t_ns, self.physics.link_index)
+        except PushRejected as err:
+            self.push_counts['pushes_rejected'] += 1
+            self.get_logger().error(f'rejected push: {err}')
+            self.publish_diagnostics()
+            return
+        self.pushes.add(push)
+        self.push_counts['pushes_accepted'] += 1
+        self.last_push = push.words()
+        self.get_logger().info(f'push scheduled: {self.last_push}')
+        self.publish_diagnostics()
+
     def _watchdog(self) -> None:
         action = self.stepping.watchdog(time.monotonic())
         if action == 'missed':
@@ -202,6 +225,7 @@ class SimNode(Node):
         self.physics.reset(self.initial, t_s=self.t_ns * 1e-9)
         self.reported_fall = False
         self.fallback.clear()
+        self.pushes.clear()
         self.deviation.restart()
         self._apply_deviation_if_due()
         self.pub_episode.publish(rm.time_msg(self.t_ns))
@@ -221,7 +245,11 @@ class SimNode(Node):
         if self.stepping.waiting:
             warnings.append('waiting for a command (lockstep)')
         warnings += [f'{c[k]} commands rejected: {k}' for k in REJECT_REASONS if c[k]]
-        extra = {'fallen': str(self.physics.fallen).lower(),
+        c = {**c, **self.push_counts}
+        if self.push_counts['pushes_rejected']:
+            warnings.append(f"{self.push_counts['pushes_rejected']} pushes rejected")
+        extra = {'fallen': str(self.physics.fallen).lower(), 'last_push': self.last_push,
+                 'pushing': str(bool(self.physics.external)).lower(),
                  'sim_time_s': f'{self.t_ns * 1e-9:.3f}', 'stepping': self.p['stepping']}
         if not self.stepping.lockstep:
             extra.update({f'applied_command_age_{k}_periods': str(n)

@@ -4,22 +4,33 @@ Importing this package imports PyBullet with its C library's stdout silenced: Py
 its build time on import, a line a user's log does not need.
 """
 
+import ctypes
 import importlib
 import os
 import sys
 
 
 def _import_pybullet_quietly() -> None:
+    # PyBullet's C code writes the banner through C stdio, to stdout or stderr depending on the
+    # build, and buffers it when the stream is a file or a pipe: both descriptors point to
+    # /dev/null during the import, and C's buffers are flushed before they are restored.
     sys.stdout.flush()
-    saved = os.dup(1)
+    sys.stderr.flush()
+    saved = {fd: os.dup(fd) for fd in (1, 2)}
     try:
         null = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(null, 1)
+        for fd in saved:
+            os.dup2(null, fd)
         os.close(null)
         importlib.import_module('pybullet')
+        try:
+            ctypes.CDLL(None).fflush(None)
+        except (OSError, AttributeError):     # no C library to flush: nothing was buffered
+            pass
     finally:
-        os.dup2(saved, 1)
-        os.close(saved)
+        for fd, copy in saved.items():
+            os.dup2(copy, fd)
+            os.close(copy)
 
 
 _import_pybullet_quietly()

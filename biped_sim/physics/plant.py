@@ -17,6 +17,7 @@ from biped_sim.model.transforms import (pose_matrix, quat_from_rotation, rotatio
 from biped_sim.physics.contact_model import configure_contacts
 from biped_sim.physics.initial_state import InitialState, standing_initial_state
 from biped_sim.physics.perturbation import perturb_joints
+from biped_sim.physics.push import apply_pushes, Wrench
 from biped_sim.physics.robot_state import RobotState, SoleWrench
 from biped_sim.physics.sole_wrench import contact_wrench_in_sole
 import numpy as np
@@ -115,6 +116,7 @@ class BipedPhysics:
         self._prev_trunk_vel = np.zeros(3)
         self._trunk_acc = np.zeros(3)
         self._wrench_sum: Dict[str, np.ndarray] = {}
+        self.external: Dict[str, Wrench] = {}       # link -> pushing wrench, its frame
         self.reset(standing_initial_state(config.slope_sagittal_deg))
 
     @property
@@ -126,6 +128,7 @@ class BipedPhysics:
     def reset(self, initial: InitialState, t_s: Optional[float] = None) -> None:
         """Place the robot in `initial`; sim time becomes `t_s` (unchanged if None)."""
         c, r = self.client, self.robot_id
+        self.external = {}
         q = np.asarray(initial.q_rad, dtype=float)
         qd = np.asarray(initial.qd_rad_s, dtype=float)
         if q.shape != (desc.NUM_JOINTS,) or qd.shape != (desc.NUM_JOINTS,):
@@ -242,6 +245,19 @@ class BipedPhysics:
             'velocityGains': [velocity_gain] * desc.NUM_JOINTS,
             'forces': self.effort_limit_nm.tolist()})
 
+    def set_external_wrenches(self, wrenches: Dict[str, Wrench]) -> None:
+        """Push links during the next control periods (until set again; {} for none).
+
+        Args:
+            wrenches: link name -> (force [N], torque [N m]), both in that link's frame, the
+                force applied at the link frame's origin (`push.PushSchedule.wrenches_at`).
+        """
+        unknown = set(wrenches) - set(self.link_index)
+        if unknown:
+            raise ValueError(f'no such links: {sorted(unknown)}')
+        self.external = {k: (np.asarray(f, float), np.asarray(m, float))
+                         for k, (f, m) in wrenches.items()}
+
     def _advance(self, mode: int, motor_args: dict) -> None:
         c, r = self.client, self.robot_id
         self._wrench_sum = {s: np.zeros(6) for s in self.sole_links}
@@ -249,6 +265,7 @@ class BipedPhysics:
         for _ in range(self.config.substeps):
             # Bullet forgets torque commands after every stepSimulation: re-apply each substep.
             c.setJointMotorControlArray(r, self.joint_ids, mode, **motor_args)
+            apply_pushes(self)          # external forces too are cleared by each step
             c.stepSimulation()
             if mode != pybullet.TORQUE_CONTROL:
                 # The torque Bullet's motors applied (it reports zero under TORQUE_CONTROL).

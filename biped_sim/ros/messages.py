@@ -4,6 +4,7 @@ from typing import Dict, Iterable, List, Sequence, Tuple
 
 from biped_sim.model.description import BASE_LINK, JOINT_NAMES, SOLE_FRAMES
 from biped_sim.model.transforms import rotation_from_quat
+from biped_sim.physics.push import Push
 from biped_sim.physics.robot_state import RobotState
 from biped_sim.ros import topics
 from builtin_interfaces.msg import Time
@@ -76,6 +77,17 @@ def wrench_msgs(state: RobotState, t_ns: int) -> Dict[str, WrenchStamped]:
         msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = (float(v) for v in tq)
         out[side] = msg
     return out
+
+
+def push_msg(push: Push) -> WrenchStamped:
+    """Return the /biped_sim/push message of a push (frame = its link, stamp = its start)."""
+    msg = WrenchStamped()
+    msg.header.stamp = time_msg(push.start_ns)
+    msg.header.frame_id = push.link
+    w = msg.wrench
+    w.force.x, w.force.y, w.force.z = (float(v) for v in push.force_n)
+    w.torque.x, w.torque.y, w.torque.z = (float(v) for v in push.torque_nm)
+    return msg
 
 
 def imu_msg(state: RobotState, t_ns: int) -> Imu:

@@ -70,6 +70,8 @@ SIM_PARAMS: Tuple[ParamSpec, ...] = SHARED_PARAMS + (
               'of both soles).', choices=('mid', 'left', 'right')),
     ParamSpec('initial_anchor_xy_m', [0.0, 0.0], 'float_list',
               'Anchor position in ground-plane coordinates [m].', length=(2,)),
+    ParamSpec('push_duration_s', 0.1, 'float',
+              'How long a push on /biped_sim/push lasts [s of sim time].', 0.002, 10.0),
     ParamSpec('diagnostics_period_s', 1.0, 'float', 'Wall time between /diagnostics [s].',
               0.05, 60.0),
     ParamSpec('tf_period_s', 0.02, 'float',

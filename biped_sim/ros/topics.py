@@ -14,6 +14,8 @@ JOINT_TORQUE_CMD = '/joint_torque_cmd'
 DIAGNOSTICS = '/diagnostics'
 SIM_RESET = '/biped_sim/reset'
 EPISODE_START = '/biped_sim/episode_start'
+#: geometry_msgs/WrenchStamped: a push on the link `header.frame_id`, from `header.stamp`.
+PUSH = '/biped_sim/push'
 #: tf2_msgs/TFMessage: the robot's frames (where tf2_msgs is installed).
 TF = '/tf'
 TF_STATIC = '/tf_static'
@@ -60,6 +62,7 @@ GRAPH_TOPIC_TYPES = {
     IMU: 'sensor_msgs/msg/Imu',
     GROUND_TRUTH_ODOM: 'nav_msgs/msg/Odometry',
     JOINT_TORQUE_CMD: 'sensor_msgs/msg/JointState',
+    PUSH: 'geometry_msgs/msg/WrenchStamped',
     DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
     EPISODE_START: 'builtin_interfaces/msg/Time',
     ROBOT_DESCRIPTION: 'std_msgs/msg/String',

@@ -1,0 +1,111 @@
+"""The largest 0.1 s push on the trunk the walk survives, in 8 directions, per case.
+
+    .venv/bin/python bench/push_recovery.py [--steps 5] [--push-step 3] [--weights W]
+        [--max-force-n 1200] [--resolution-n 20] [--workers N]
+
+A flat `walk` of `--steps` steps; in the middle of the single support of step `--push-step`
+(counted from 1) the trunk is pushed for 0.1 s (`biped_sim.physics.push`, the force in the
+trunk's axes: 0 deg forward, 90 deg towards the robot's left). Per direction and case, a
+bisection over the magnitude finds the largest push after which the walk ends without a fall.
+Cases: tracking, the fuzzy posture compensator and, with `--weights` (e.g.
+report/garic_weights_posture.npz from `make experiment`), trained GARIC. Prints a Markdown table
+and which side the stance foot was on.
+"""
+
+import argparse
+from dataclasses import dataclass
+import time
+from typing import Optional
+
+from biped_control.gait import footsteps as fs
+from biped_control.gait import scenarios
+from biped_control.study import cases
+from biped_control.study.parallel import default_workers, map_ordered
+from biped_sim.physics.push import Push
+import numpy as np
+
+DIRECTIONS_DEG = tuple(range(0, 360, 45))
+PUSH_NS = 100_000_000
+
+
+def push_time_ns(gait, step: int) -> int:
+    """Return the middle of the single support of step `step` (1-based) [ns of sim time]."""
+    single = gait.stance != fs.DSP
+    starts = np.flatnonzero(single & ~np.r_[False, single[:-1]])
+    ends = np.flatnonzero(single & ~np.r_[single[1:], False])
+    if step > len(starts):
+        raise ValueError(f'the walk has {len(starts)} single supports, not {step}')
+    k = (starts[step - 1] + ends[step - 1]) // 2
+    return int(round(gait.t[k] * 1e9 / 2e6)) * 2_000_000        # on a control period
+
+
+@dataclass
+class Search:
+    """One bisection: a case, a direction, the walk and the bounds."""
+
+    case: str
+    weights: Optional[str]
+    direction_deg: float
+    steps: int
+    push_step: int
+    max_force_n: float
+    resolution_n: float
+
+    def survives(self, force_n: float) -> bool:
+        """Return whether the walk ends without a fall after a push of `force_n`."""
+        sc = scenarios.build('walk', steps=self.steps)
+        a = np.radians(self.direction_deg)
+        push = Push('trunk', (force_n * np.cos(a), force_n * np.sin(a), 0.0), (0.0, 0.0, 0.0),
+                    push_time_ns(sc.gait, self.push_step), PUSH_NS)
+        comp = cases.make_compensator(self.case, cases.load_rules(), 0, self.weights)
+        return not cases.run(self.case, sc, (0.0, 0.0), 0, comp, pushes=[push]).fell
+
+    def run(self) -> float:
+        """Return the largest survived force [N] (within the resolution)."""
+        lo, hi = 0.0, self.max_force_n
+        if self.survives(hi):
+            return hi
+        while hi - lo > self.resolution_n:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if self.survives(mid) else (lo, mid)
+        return lo
+
+
+def run_search(search: Search) -> float:
+    """Run one bisection (for the worker pool)."""
+    return search.run()
+
+
+def main() -> None:
+    """Print the table."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--steps', type=int, default=5)
+    ap.add_argument('--push-step', type=int, default=3)
+    ap.add_argument('--weights', help='trained GARIC weights (posture) for the garic case')
+    ap.add_argument('--max-force-n', type=float, default=1200.0)
+    ap.add_argument('--resolution-n', type=float, default=20.0)
+    ap.add_argument('--workers', type=int, default=default_workers())
+    args = ap.parse_args()
+    labels = ['tracking', 'fuzzy'] + (['garic'] if args.weights else [])
+    searches = [Search(case, args.weights if case == 'garic' else None, d, args.steps,
+                       args.push_step, args.max_force_n, args.resolution_n)
+                for case in labels for d in DIRECTIONS_DEG]
+    sc = scenarios.build('walk', steps=args.steps)
+    t_push = push_time_ns(sc.gait, args.push_step)
+    k = int(np.argmin(np.abs(sc.gait.t - t_push * 1e-9)))
+    stance = {fs.LEFT: 'left', fs.RIGHT: 'right'}[int(sc.gait.stance[k])]
+    t0 = time.monotonic()
+    found = list(map_ordered(run_search, searches, args.workers))
+    print(f'Flat {args.steps}-step walk, 0.1 s push on the trunk at t = {t_push * 1e-9:.3f} s '
+          f'(mid single support of step {args.push_step}, {stance} stance); largest survived '
+          f'force [N], bisection to {args.resolution_n:g} N up to {args.max_force_n:g} N '
+          f'({time.monotonic() - t0:.0f} s, {args.workers} workers):\n')
+    print('| case | ' + ' | '.join(f'{d} deg' for d in DIRECTIONS_DEG) + ' |')
+    print('| --- |' + ' --- |' * len(DIRECTIONS_DEG))
+    for i, case in enumerate(labels):
+        row = found[i * len(DIRECTIONS_DEG):(i + 1) * len(DIRECTIONS_DEG)]
+        print(f'| {case} | ' + ' | '.join(f'{f:.0f}' for f in row) + ' |')
+
+
+if __name__ == '__main__':
+    main()
