@@ -1,12 +1,15 @@
-"""Closed-loop real-time factor of the base graph (sim + ZMP estimator + tracking + mux).
+"""Closed-loop real-time factor of the graph, four nodes and five (with garic_compensator).
 
     .venv/bin/python bench/bench_graph.py [--seconds 9.5]
 
-In-process (one executor, lockstep) and as four separate processes over DDS on loopback, once
-per executor (the shared `executor` parameter) and simulator stepping (`lockstep`, `realtime`).
-For the separate processes it also prints each process's CPU time per 2 ms control period (from
-/proc, Linux), whether the robot was still upright at the end (the 10-step walk), and, for
-realtime stepping, how old the applied commands were (the simulator's diagnostics).
+The four: sim, ZMP estimator, tracking, mux. In-process (one executor, lockstep) and as
+separate processes over DDS on loopback, per executor (the shared `executor` parameter) and
+simulator stepping (`lockstep`, `realtime`).
+Before each configuration the sim-only rate is measured (`bench_sim.bench_core`, 3 s): the
+physical limit of that minute of the machine. For the separate processes it also gives each
+process's CPU time per 2 ms control period (from /proc, Linux), whether the robot was upright
+at the end (the 10-step walk), and, for realtime stepping, how old the applied commands were
+(the simulator's diagnostics). Prints a Markdown table.
 """
 
 import argparse
@@ -16,6 +19,8 @@ import sys
 import time
 from typing import Dict, Tuple
 
+from bench_sim import bench_core
+from biped_control.nodes.garic_node import GaricNode
 from biped_control.nodes.mux_node import TorqueMuxNode
 from biped_control.nodes.scenario_sim_node import ScenarioSimNode
 from biped_control.nodes.tracking_node import TrackingNode
@@ -28,18 +33,22 @@ from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 
 NODES = ('biped_sim', 'zmp_estimator', 'tracking_controller', 'torque_mux')
+WITH_GARIC = NODES + ('garic_compensator',)
+SHORT = {'biped_sim': 'sim', 'zmp_estimator': 'zmp', 'tracking_controller': 'tracking',
+         'torque_mux': 'mux', 'garic_compensator': 'garic'}
 CONTROL_PERIOD_S = SimConfig().control_period_s    # the node's default, config/biped.yaml
 DIAG_PERIOD_S = 0.2          # the simulator's diagnostics period during the bench [s, wall]
 REALTIME_HOLD_S = 0.1         # realtime stepping: a command 50 periods old is stale [s]
 AGES = ('0', '1', '2+')
 
 
-def in_process(seconds: float) -> float:
+def in_process(seconds: float, garic: bool) -> float:
     """Return the real-time factor of the graph spun in one executor."""
     with GraphHarness() as h:
-        sim = h.add(ScenarioSimNode)
-        for cls in (ZmpEstimatorNode, TrackingNode, TorqueMuxNode):
+        for cls in (ZmpEstimatorNode, TrackingNode, TorqueMuxNode) + ((GaricNode,) if garic
+                                                                      else ()):
             h.add(cls)
+        sim = h.add(ScenarioSimNode)
         h.spin_until(lambda: sim.t_ns > 0, 60)
         t0, s0 = time.perf_counter(), sim.t_ns
         h.spin_until(lambda: sim.t_ns >= seconds * 1e9, 600)
@@ -63,7 +72,7 @@ def _cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
-def separate_processes(seconds: float, executor: str, stepping: str
+def separate_processes(seconds: float, executor: str, stepping: str, nodes=NODES
                        ) -> Tuple[float, Dict[str, float], Dict[str, str]]:
     """Return the real-time factor, each process's CPU ms per period, the sim's diagnostics."""
     keep_dds_local()
@@ -78,7 +87,13 @@ def separate_processes(seconds: float, executor: str, stepping: str
     procs = [subprocess.Popen([os.path.join(exe, n), '--ros-args', '-p',
                                f'executor:={executor}'] + node_args.get(n, []),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-             for n in NODES]
+             for n in nodes[1:]]
+    # The simulator last: its first state finds the controllers (and GARIC known to the mux).
+    time.sleep(3.0)
+    procs.append(subprocess.Popen([os.path.join(exe, nodes[0]), '--ros-args', '-p',
+                                   f'executor:={executor}'] + node_args[nodes[0]],
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    order = list(nodes[1:]) + [nodes[0]]
     try:
         with GraphHarness() as h:
             samples, diag = [], {}
@@ -96,7 +111,7 @@ def separate_processes(seconds: float, executor: str, stepping: str
             w1, s1 = samples[-1]
             c1 = [_cpu_s(p.pid) for p in procs]
             periods = (s1 - s0) / CONTROL_PERIOD_S
-            cpu = {n: (b - a) / periods * 1e3 for n, a, b in zip(NODES, c0, c1)}
+            cpu = {n: (b - a) / periods * 1e3 for n, a, b in zip(order, c0, c1)}
             # Where the robot is now: one ground-truth message, subscribed only after the run.
             odom = []
             h.helper('bench_odom').create_subscription(
@@ -110,26 +125,35 @@ def separate_processes(seconds: float, executor: str, stepping: str
 
 
 def main() -> None:
-    """Print the figures."""
+    """Print the table."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seconds', type=float, default=9.5)
     args = ap.parse_args()
-    print(f'in-process graph (4 nodes, one executor): {in_process(args.seconds):.2f}x real time')
-    for stepping in ('lockstep', 'realtime'):
-        for executor in ('single_threaded', 'events'):
-            rtf, cpu, diag = separate_processes(args.seconds, executor, stepping)
-            per = ', '.join(f'{n} {ms:.2f}' for n, ms in cpu.items())
-            print(f'separate processes (4, DDS on loopback, {stepping} stepping, executor '
-                  f'{executor}): {rtf:.2f}x real time; fallen: {diag.get("fallen", "?")}, '
-                  f'x = {diag.get("x_m", "?")} m at {args.seconds:g} s; '
-                  f'CPU ms per control period: {per}')
-            if stepping == 'realtime':
-                ages = [int(diag.get(f'applied_command_age_{a}_periods', 0)) for a in AGES]
-                shares = ', '.join(f'{a}: {100 * n / max(1, sum(ages)):.0f} %'
-                                   for a, n in zip(AGES, ages))
-                print(f'    applied commands by age in control periods: {shares}; fallback '
-                      f'steps {diag.get("fallback_steps", "?")}; periods dropped '
-                      f'{diag.get("realtime_periods_dropped", "?")}')
+    print('| graph | stepping, executor | real-time factor | sim-only just before | outcome '
+          '| CPU ms per period | command age 0 / 1 / 2+ periods |')
+    print('| --- | --- | --- | --- | --- | --- | --- |')
+    for garic in (False, True):
+        limit = bench_core(3.0, quiet=True)
+        rtf = in_process(args.seconds, garic)
+        print(f'| in-process, {5 if garic else 4} nodes | lockstep, one executor | {rtf:.2f}x '
+              f'| {limit:.2f}x | | | |')
+    runs = [(NODES, 'lockstep', 'single_threaded'), (NODES, 'lockstep', 'events'),
+            (NODES, 'realtime', 'single_threaded'), (NODES, 'realtime', 'events'),
+            (WITH_GARIC, 'lockstep', 'single_threaded'), (WITH_GARIC, 'lockstep', 'events'),
+            (WITH_GARIC, 'realtime', 'events')]
+    for nodes, stepping, executor in runs:
+        limit = bench_core(3.0, quiet=True)
+        rtf, cpu, diag = separate_processes(args.seconds, executor, stepping, nodes)
+        per = ' / '.join(f'{SHORT[n]} {cpu[n]:.2f}' for n in nodes)
+        fallen = diag.get('fallen', '?')
+        outcome = f"{'fell' if fallen == 'true' else 'walked'}, x = {diag.get('x_m', '?')} m"
+        ages = ''
+        if stepping == 'realtime':
+            n = [int(diag.get(f'applied_command_age_{a}_periods', 0)) for a in AGES]
+            ages = ' / '.join(f'{100 * k / max(1, sum(n)):.0f} %' for k in n)
+            ages += f"; {diag.get('realtime_periods_dropped', '?')} periods dropped"
+        print(f'| {len(nodes)} processes | {stepping}, {executor} | {rtf:.2f}x | {limit:.2f}x '
+              f'| {outcome} | {per} | {ages} |')
 
 
 if __name__ == '__main__':

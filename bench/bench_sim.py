@@ -14,8 +14,8 @@ from biped_sim.physics.plant import BipedPhysics, SimConfig, standing_initial_st
 from biped_sim.ros.harness import GraphHarness, PDHoldNode
 
 
-def bench_core(sim_seconds: float) -> None:
-    """Physics steps per wall second, standing on both feet under a PD hold."""
+def bench_core(sim_seconds: float, quiet: bool = False) -> float:
+    """Print physics steps per wall second, standing under a PD hold; return the RTF."""
     sim = BipedPhysics(SimConfig())
     q_ref = standing_initial_state(sim.config.slope_sagittal_deg).q_rad
     periods = int(sim_seconds / sim.config.control_period_s)
@@ -27,10 +27,12 @@ def bench_core(sim_seconds: float) -> None:
         sim.step(pd_hold_torque(q_ref, s.q_rad, s.qd_rad_s))
     wall = time.perf_counter() - t0
     steps = periods * sim.config.substeps
-    print(f'sim-only (state read + 2 x 1 ms physics per 2 ms period, 18 joints, both feet in '
-          f'contact {contacts / periods:.0%} of periods): {steps / wall:,.0f} physics steps/s, '
-          f'{sim_seconds / wall:.2f}x real time')
     sim.close()
+    if not quiet:
+        print(f'sim-only (state read + 2 x 1 ms physics per 2 ms period, 18 joints, both feet '
+              f'in contact {contacts / periods:.0%} of periods): {steps / wall:,.0f} physics '
+              f'steps/s, {sim_seconds / wall:.2f}x real time')
+    return sim_seconds / wall
 
 
 def bench_lockstep(sim_seconds: float) -> None:
