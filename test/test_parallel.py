@@ -1,5 +1,6 @@
 """Trials in worker processes give what a serial run gives, bit for bit, in the same order."""
 
+from concurrent.futures import ThreadPoolExecutor
 import math
 
 from biped_control.study import parallel
@@ -21,6 +22,11 @@ def test_results_come_back_in_the_order_of_the_jobs():
 def test_a_bad_worker_count_is_refused(bad):
     with pytest.raises(ValueError, match='workers'):
         list(parallel.map_ordered(math.sqrt, [1.0, 4.0], workers=bad))
+
+
+def test_any_executor_with_an_ordered_map_runs_the_jobs():
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        assert list(parallel.map_ordered(math.sqrt, [4.0, 9.0], executor=pool)) == [2.0, 3.0]
 
 
 def test_an_error_in_a_worker_reaches_the_caller():

@@ -173,16 +173,20 @@ class Experiment:
     """Runs the study into a report directory."""
 
     def __init__(self, out: Path, settings: Settings = Settings(), progress: Callable = print,
-                 workers: int = 1, video: Optional[Path] = None):
+                 workers: int = 1, video: Optional[Path] = None, executor=None):
         """Write everything under `out` (created), with `workers` processes.
 
         `video`, if given, is where the GIF of the slope walk goes (rendered among the trials).
+        `executor`, if given, runs the jobs instead of a pool of `workers`: anything with an
+        order-keeping `map(fn, jobs)` (a `concurrent.futures` executor, a multiprocessing or
+        cluster pool) whose processes see the same `out`.
         """
         self.out = Path(out)
         self.s = settings
         self.progress = progress
         self.workers = parallel.check_workers(workers)
         self.video = video
+        self.executor = executor
         self.bags: List[Path] = []
 
     def weights(self, mode: str) -> Tuple[Path, str]:
@@ -215,7 +219,7 @@ class Experiment:
         s = self.s
         weights, how = {}, {}
         trained = parallel.map_ordered(run_job, [TrainJob(self.out, s, m) for m in MODES],
-                                       self.workers)
+                                       self.workers, self.executor)
         for mode, (weights[mode], how[mode]) in zip(MODES, trained):
             self.progress(f'GARIC weights ({mode}): {how[mode]} '
                           f'({time.monotonic() - t0:.0f} s)')
@@ -224,7 +228,7 @@ class Experiment:
         jobs = [j for js in per_label for j in js]
         if self.video is not None:
             jobs.append(VideoJob(self.video, tuple(s.slope_deg), s.walk_steps))
-        results = parallel.map_ordered(run_job, jobs, self.workers)
+        results = parallel.map_ordered(run_job, jobs, self.workers, self.executor)
         cases: Dict[str, dict] = {}
         extra: Dict[str, dict] = {}
         held: Dict[str, List[study.TrialResult]] = {}
