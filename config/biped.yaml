@@ -14,7 +14,7 @@
     deviation_max_deg: 0.0      # initial joint deviations, uniform in +/- this [deg]
     slope_sagittal_deg: 0.0     # ground rising along +x [deg]
     slope_frontal_deg: 0.0      # ground rising along +y [deg]
-    executor: single_threaded   # single_threaded | events (rclpy's experimental EventsExecutor)
+    executor: events            # events (rclpy's experimental EventsExecutor) | single_threaded
     stepping: lockstep          # lockstep | realtime (the simulator's; the mux waits by it)
     contact_threshold_n: 30.0   # a sole counts as loaded above this normal force: the ZMP,
                                 # the stance and the tracking law's contacts [N]

@@ -115,9 +115,9 @@ SHARED_PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('contact_threshold_n', CONTACT_THRESHOLD_N, 'float',
               'A sole counts as loaded above this normal force: for the ZMP, the stance and '
               'the tracking law alike [N].', 0.0, 500.0),
-    ParamSpec('executor', 'single_threaded', 'str',
-              "The executor `ros2 run` spins the node with: rclpy's SingleThreadedExecutor, or "
-              "rclpy's experimental C++ EventsExecutor (less overhead per message).",
+    ParamSpec('executor', 'events', 'str',
+              "The executor `ros2 run` spins the node with: rclpy's experimental C++ "
+              'EventsExecutor (less overhead per message), or its SingleThreadedExecutor.',
               choices=('single_threaded', 'events')),
     # The nominal gait (biped_control.gait.footsteps.GaitParams): every node must see the same one.
     ParamSpec('step_length_m', 0.40, 'float', 'Step length, the half-step of the paper [m].',
