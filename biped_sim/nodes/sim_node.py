@@ -39,7 +39,11 @@ DIAGNOSTIC_NAME = 'biped_sim: safety'
 
 
 class SimNode(Node):
-    """Thin ROS wrapper around `BipedPhysics` and `CommandGate`."""
+    """Thin ROS wrapper around the simulator's cores.
+
+    `BipedPhysics` steps as `SteppingPolicy` decides; `CommandGate` checks the commands,
+    `DeviationSchedule` and `PushSchedule` say when a deviation or a push acts.
+    """
 
     def __init__(self, scenario_source: Optional[Callable[[dict], SimScenario]] = None,
                  **kwargs):
