@@ -21,6 +21,7 @@ from biped_control.gait import footsteps as fs
 from biped_control.gait import scenarios
 from biped_control.study import cases
 from biped_control.study.parallel import default_workers, map_ordered
+from biped_sim.physics.plant import SimConfig
 from biped_sim.physics.push import Push
 import numpy as np
 
@@ -36,7 +37,15 @@ def push_time_ns(gait, step: int) -> int:
     if step > len(starts):
         raise ValueError(f'the walk has {len(starts)} single supports, not {step}')
     k = (starts[step - 1] + ends[step - 1]) // 2
-    return int(round(gait.t[k] * 1e9 / 2e6)) * 2_000_000        # on a control period
+    period_ns = SimConfig().control_period_ns
+    return int(round(gait.t[k] * 1e9 / period_ns)) * period_ns        # on a control period
+
+
+def trunk_push(force_n: float, direction_deg: float, start_ns: int) -> Push:
+    """Return a horizontal push on the trunk, `direction_deg` from its x axis towards its y."""
+    a = np.radians(direction_deg)
+    return Push('trunk', (force_n * np.cos(a), force_n * np.sin(a), 0.0), (0.0, 0.0, 0.0),
+                start_ns, PUSH_NS)
 
 
 @dataclass
@@ -54,9 +63,7 @@ class Search:
     def survives(self, force_n: float) -> bool:
         """Return whether the walk ends without a fall after a push of `force_n`."""
         sc = scenarios.build('walk', steps=self.steps)
-        a = np.radians(self.direction_deg)
-        push = Push('trunk', (force_n * np.cos(a), force_n * np.sin(a), 0.0), (0.0, 0.0, 0.0),
-                    push_time_ns(sc.gait, self.push_step), PUSH_NS)
+        push = trunk_push(force_n, self.direction_deg, push_time_ns(sc.gait, self.push_step))
         comp = cases.make_compensator(self.case, cases.load_rules(), 0, self.weights)
         return not cases.run(self.case, sc, (0.0, 0.0), 0, comp, pushes=[push]).fell
 
@@ -93,7 +100,7 @@ def main() -> None:
     sc = scenarios.build('walk', steps=args.steps)
     t_push = push_time_ns(sc.gait, args.push_step)
     k = int(np.argmin(np.abs(sc.gait.t - t_push * 1e-9)))
-    stance = {fs.LEFT: 'left', fs.RIGHT: 'right'}[int(sc.gait.stance[k])]
+    stance = fs.STANCE_NAME[int(sc.gait.stance[k])]
     t0 = time.monotonic()
     found = list(map_ordered(run_search, searches, args.workers))
     print(f'Flat {args.steps}-step walk, 0.1 s push on the trunk at t = {t_push * 1e-9:.3f} s '

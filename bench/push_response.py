@@ -17,7 +17,7 @@ from biped_control.study.recording import Recorder
 from biped_control.study.trials import run_trial
 from biped_sim.physics.push import Push
 import numpy as np
-from push_recovery import PUSH_NS, push_time_ns
+from push_recovery import push_time_ns, trunk_push
 
 
 def respond(case: str, push: Push, sc) -> None:
@@ -53,9 +53,7 @@ def main() -> None:
     ap.add_argument('--direction-deg', type=float, default=90.0)
     args = ap.parse_args()
     sc = scenarios.build('walk', steps=5)
-    a = np.radians(args.direction_deg)
-    push = Push('trunk', (args.force_n * np.cos(a), args.force_n * np.sin(a), 0.0),
-                (0.0, 0.0, 0.0), push_time_ns(sc.gait, 3), PUSH_NS)
+    push = trunk_push(args.force_n, args.direction_deg, push_time_ns(sc.gait, 3))
     for case in ('tracking', 'fuzzy'):
         respond(case, push, sc)
 

@@ -13,9 +13,8 @@ and timing so that the DCM offset at touchdown stays the nominal one).
 from dataclasses import dataclass
 from typing import Tuple
 
+from biped_control.gait.preview_control import GRAVITY_M_S2
 import numpy as np
-
-GRAVITY_M_S2 = 9.81
 
 
 def omega_rad_s(com_height_m: float, gravity_m_s2: float = GRAVITY_M_S2) -> float:

@@ -14,6 +14,7 @@ import numpy as np
 
 DSP, LEFT, RIGHT = 0, 1, 2
 STANCE_CODE = {'left': LEFT, 'right': RIGHT}
+STANCE_NAME = {LEFT: 'left', RIGHT: 'right'}     # the support code's stance foot
 OTHER = {'left': 'right', 'right': 'left'}
 
 

@@ -47,7 +47,7 @@ class Scenario:
         if self.perturb_at_s is None:
             return None
         k = int(np.argmin(np.abs(self.gait.t - self.perturb_at_s)))
-        return {fs.LEFT: 'left', fs.RIGHT: 'right'}.get(int(self.gait.stance[k]))
+        return fs.STANCE_NAME.get(int(self.gait.stance[k]))
 
     def for_simulator(self) -> SimScenario:
         """Return what the simulator needs of this scenario (its start and its deviation)."""

@@ -79,7 +79,7 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
         t_log, zmp_log, q_log, base_log, fell = [], [], [], [], None
         deviation = DeviationSchedule(scenario.for_simulator())
         push_schedule = PushSchedule(pushes)
-        period_ns = int(round(sim.config.substeps * sim.config.physics_dt_s * 1e9))
+        period_ns = sim.config.control_period_ns
         s = sim.state()
         zmp = zmp_core.estimate_state(s)
         for k in range(periods):

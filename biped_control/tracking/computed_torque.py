@@ -302,7 +302,7 @@ class TrackingController:
         A planned stance foot that carries nothing while the other does hands over to it. No
         loaded foot at all (a bounce, a fall): 'none', the floating-base dynamics.
         """
-        planned = {fs.LEFT: 'left', fs.RIGHT: 'right'}.get(ref.stance_code, 'double')
+        planned = fs.STANCE_NAME.get(ref.stance_code, 'double')
         by_share = 'left' if ref.left_share >= 0.5 else 'right'
         loaded = [s for s in ('left', 'right') if in_contact is None or in_contact.get(s)]
         if not loaded:

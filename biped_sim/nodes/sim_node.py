@@ -65,7 +65,7 @@ class SimNode(Node):
         self.gate = CommandGate(self.physics.effort_limit_nm)
         self.fallback_effort_nm = self.p['fallback_effort_fraction'] * self.physics.effort_limit_nm
         self.fallback = Fallback(self.p['fallback'])
-        self.period_ns = rm.seconds_to_ns(config.substeps * config.physics_dt_s)
+        self.period_ns = config.control_period_ns
         self.stepping = SteppingPolicy(
             self.p['stepping'] == 'lockstep', self.period_ns, self.p['command_timeout_s'],
             self.p['realtime_hold_s'], self.p['hold_until_first_command'], self.gate.counters)

@@ -76,6 +76,11 @@ class SimConfig:
         """Physics steps per control period."""
         return max(1, int(round(self.control_period_s / self.physics_dt_s)))
 
+    @property
+    def control_period_ns(self) -> int:
+        """The control period as stepped (a whole number of physics steps) [ns of sim time]."""
+        return int(round(self.substeps * self.physics_dt_s * 1e9))
+
 
 class BipedPhysics:
     """The simulated robot and ground. `step(tau)` advances one control period."""

@@ -10,6 +10,7 @@ acts on exactly the same periods in every lockstep run.
 from dataclasses import dataclass
 from typing import Dict, Iterable, List, Sequence, Tuple
 
+from biped_sim.model.transforms import rotation_from_quat
 import numpy as np
 import pybullet
 
@@ -123,17 +124,13 @@ def link_frame_world(sim, link: str) -> Tuple[np.ndarray, np.ndarray]:
     c, r, i = sim.client, sim.robot_id, sim.link_index[link]
     if i >= 0:
         st = c.getLinkState(r, i, computeForwardKinematics=1)
-        return np.array(st[4]), _rotation(st[5])
+        return np.array(st[4]), rotation_from_quat(st[5])
     # PyBullet's base pose is its inertial frame: undo the URDF's inertial offset.
     pos, orn = c.getBasePositionAndOrientation(r)
     local_pos, local_orn = c.getDynamicsInfo(r, -1)[3:5]
     inv_pos, inv_orn = c.invertTransform(local_pos, local_orn)
     pos, orn = c.multiplyTransforms(pos, orn, inv_pos, inv_orn)
-    return np.array(pos), _rotation(orn)
-
-
-def _rotation(q_xyzw) -> np.ndarray:
-    return np.array(pybullet.getMatrixFromQuaternion(q_xyzw)).reshape(3, 3)
+    return np.array(pos), rotation_from_quat(orn)
 
 
 def apply_pushes(sim) -> None:
