@@ -39,3 +39,35 @@ def test_the_executable_exits_cleanly_on_a_signal(executable, sig, tmp_path):
     assert proc.returncode == 0, err
     for bad in ('Traceback', 'Failed to publish log message', 'RCLError'):
         assert bad not in err + out, err
+
+
+INTERRUPTED_NODE = """
+import sys
+from biped_sim.ros.node_main import run_node
+from biped_sim.ros.pubsub import make_timer
+from rclpy.node import Node
+
+
+class Interrupted(Node):
+    def __init__(self):
+        super().__init__('interrupted')
+        self.declare_parameter('executor', sys.argv[1])
+        make_timer(self, 0.05, self.tick)
+
+    def tick(self):
+        raise KeyboardInterrupt     # what Python raises when Ctrl-C lands at a callback's start
+
+
+sys.exit(run_node(Interrupted, 'interrupted'))
+"""
+
+
+@pytest.mark.parametrize('executor', ['events', 'single_threaded'])
+def test_ctrl_c_inside_a_callback_ends_the_executable_quietly(executor):
+    # The race CI met: SIGINT reached Python inside a timer callback, and the EventsExecutor
+    # logged the KeyboardInterrupt as a fatal error (and, with no real signal, would spin on).
+    proc = subprocess.run([sys.executable, '-c', INTERRUPTED_NODE, executor],
+                          capture_output=True, text=True, timeout=30)
+    assert proc.returncode == 0, proc.stderr
+    for bad in ('Traceback', 'FATAL', 'Exception in'):
+        assert bad not in proc.stderr + proc.stdout, proc.stderr
