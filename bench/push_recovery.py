@@ -1,15 +1,17 @@
 """The largest 0.1 s push on the trunk the walk survives, in 8 directions, per case.
 
     .venv/bin/python bench/push_recovery.py [--steps 5] [--push-step 3] [--weights W]
-        [--max-force-n 1200] [--resolution-n 20] [--workers N]
+        [--cases tracking,fuzzy] [--recovery none,stepping] [--max-force-n 1200]
+        [--resolution-n 20] [--workers N]
 
 A flat `walk` of `--steps` steps; in the middle of the single support of step `--push-step`
 (counted from 1) the trunk is pushed for 0.1 s (`biped_sim.physics.push`, the force in the
 trunk's axes: 0 deg forward, 90 deg towards the robot's left). Per direction and case, a
 bisection over the magnitude finds the largest push after which the walk ends without a fall.
 Cases: tracking, the fuzzy posture compensator and, with `--weights` (e.g.
-report/garic_weights_posture.npz from `make experiment`), trained GARIC. Prints a Markdown table
-and which side the stance foot was on.
+report/garic_weights_posture.npz from `make experiment`), trained GARIC; each without and with
+balance recovery by stepping (`gait.step_recovery`). Prints a Markdown table and which side the
+stance foot was on.
 """
 
 import argparse
@@ -19,6 +21,7 @@ from typing import Optional
 
 from biped_control.gait import footsteps as fs
 from biped_control.gait import scenarios
+from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.study import cases
 from biped_control.study.parallel import default_workers, map_ordered
 from biped_sim.physics.plant import SimConfig
@@ -59,13 +62,16 @@ class Search:
     push_step: int
     max_force_n: float
     resolution_n: float
+    recovery: str = 'none'
 
     def survives(self, force_n: float) -> bool:
         """Return whether the walk ends without a fall after a push of `force_n`."""
         sc = scenarios.build('walk', steps=self.steps)
         push = trunk_push(force_n, self.direction_deg, push_time_ns(sc.gait, self.push_step))
         comp = cases.make_compensator(self.case, cases.load_rules(), 0, self.weights)
-        return not cases.run(self.case, sc, (0.0, 0.0), 0, comp, pushes=[push]).fell
+        recovery = RecoveryParams() if self.recovery == 'stepping' else None
+        return not cases.run(self.case, sc, (0.0, 0.0), 0, comp, pushes=[push],
+                             recovery=recovery).fell
 
     def run(self) -> float:
         """Return the largest survived force [N] (within the resolution)."""
@@ -92,11 +98,14 @@ def main() -> None:
     ap.add_argument('--max-force-n', type=float, default=1200.0)
     ap.add_argument('--resolution-n', type=float, default=20.0)
     ap.add_argument('--workers', type=int, default=default_workers())
+    ap.add_argument('--cases', default='tracking,fuzzy', help='tracking, fuzzy (and garic)')
+    ap.add_argument('--recovery', default='none,stepping', help='none, stepping or both')
     args = ap.parse_args()
-    labels = ['tracking', 'fuzzy'] + (['garic'] if args.weights else [])
+    names = args.cases.split(',') + (['garic'] if args.weights else [])
+    labels = [(c, r) for c in names for r in args.recovery.split(',')]
     searches = [Search(case, args.weights if case == 'garic' else None, d, args.steps,
-                       args.push_step, args.max_force_n, args.resolution_n)
-                for case in labels for d in DIRECTIONS_DEG]
+                       args.push_step, args.max_force_n, args.resolution_n, rec)
+                for case, rec in labels for d in DIRECTIONS_DEG]
     sc = scenarios.build('walk', steps=args.steps)
     t_push = push_time_ns(sc.gait, args.push_step)
     k = int(np.argmin(np.abs(sc.gait.t - t_push * 1e-9)))
@@ -107,11 +116,11 @@ def main() -> None:
           f'(mid single support of step {args.push_step}, {stance} stance); largest survived '
           f'force [N], bisection to {args.resolution_n:g} N up to {args.max_force_n:g} N '
           f'({time.monotonic() - t0:.0f} s, {args.workers} workers):\n')
-    print('| case | ' + ' | '.join(f'{d} deg' for d in DIRECTIONS_DEG) + ' |')
-    print('| --- |' + ' --- |' * len(DIRECTIONS_DEG))
-    for i, case in enumerate(labels):
+    print('| case | recovery | ' + ' | '.join(f'{d} deg' for d in DIRECTIONS_DEG) + ' |')
+    print('| --- | --- |' + ' --- |' * len(DIRECTIONS_DEG))
+    for i, (case, rec) in enumerate(labels):
         row = found[i * len(DIRECTIONS_DEG):(i + 1) * len(DIRECTIONS_DEG)]
-        print(f'| {case} | ' + ' | '.join(f'{f:.0f}' for f in row) + ' |')
+        print(f'| {case} | {rec} | ' + ' | '.join(f'{f:.0f}' for f in row) + ' |')
 
 
 if __name__ == '__main__':

@@ -37,6 +37,9 @@
                                    # than this above the other: stay single (0: always share)
     double_support_share: feasible # nominal: share by the nominal ZMP; feasible: moved as far
                                    # as both feet's CoPs need to stay on their soles
+    recovery: none                 # stepping: move the next footholds after a push (off for
+                                   # the paper's reproduction)
+    recovery_step_threshold_m: 0.03  # capture-point error the sole cannot absorb [m]
     # --- biped_sim ---
     physics_dt_s: 0.001
     control_period_s: 0.002

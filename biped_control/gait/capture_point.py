@@ -1,7 +1,8 @@
 """The capture point of the linear inverted pendulum, and the footstep that keeps it.
 
-The capture point is the pendulum's divergent component of motion (DCM); `adjust_step` is the
-law a stepping recovery would place the next foot by (not yet wired into the controllers).
+The capture point is the pendulum's divergent component of motion (DCM); `adjust_step` places
+the next foot by it with its timing free, `clip_step` bounds a foothold to what the legs reach
+(`step_recovery.py` uses it with the nominal timing).
 Pure numpy, horizontal plane, world axes [m]. With the CoM at constant height z over a ZMP p,
 c̈ = ω² (c − p), ω = √(g / z). Its divergent component ξ = c + ċ / ω obeys ξ̇ = ω (ξ − p): with p
 fixed, ξ(t) = p + (ξ₀ − p) e^{ωt} (Englsberger et al. 2015; Pratt et al. 2006's capture point
@@ -77,6 +78,22 @@ class StepPlan:
     clipped: bool                      # the kinematic limits bound the step
 
 
+def clip_step(foothold_m: np.ndarray, stance_m: np.ndarray, stance_side: float,
+              limits: StepLimits = StepLimits()) -> np.ndarray:
+    """Return the foothold [m, world xy] nearest `foothold_m` within reach of the stance sole.
+
+    Along x between `max_backward_m` behind and `max_forward_m` ahead; across, on the swing
+    side of the stance sole (`stance_side` +1: the left foot stands, the step goes to -y),
+    between `min_width_m` and `max_width_m` from it.
+    """
+    p = np.asarray(stance_m, float)
+    rel = np.asarray(foothold_m, float) - p
+    x = np.clip(rel[0], -limits.max_backward_m, limits.max_forward_m)
+    side = -stance_side
+    y = side * np.clip(side * rel[1], limits.min_width_m, limits.max_width_m)
+    return p + np.array([x, y])
+
+
 def adjust_step(xi_m: np.ndarray, stance_m: np.ndarray, stance_side: float,
                 nominal_offset_m: np.ndarray, time_left_s: float, omega: float,
                 limits: StepLimits = StepLimits()) -> StepPlan:
@@ -105,12 +122,7 @@ def adjust_step(xi_m: np.ndarray, stance_m: np.ndarray, stance_side: float,
         return capture_point_at(xi_m, p, omega, t_s) - b
 
     def clip(u: np.ndarray) -> np.ndarray:
-        rel = u - p
-        x = np.clip(rel[0], -limits.max_backward_m, limits.max_forward_m)
-        # Lateral: on the swing side of the stance foot, between the least and largest width.
-        side = -stance_side
-        y = side * np.clip(side * rel[1], limits.min_width_m, limits.max_width_m)
-        return p + np.array([x, y])
+        return clip_step(u, p, stance_side, limits)
 
     t_nom = float(np.clip(time_left_s, limits.min_time_s, limits.max_time_s))
     u = step_for(t_nom)

@@ -100,7 +100,7 @@ def _com_from_preview(gains, zmp_ref: np.ndarray) -> np.ndarray:
                      for i in range(2)], axis=1)
 
 
-def _left_load_fraction(zmp: np.ndarray, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+def left_load_fraction(zmp: np.ndarray, left: np.ndarray, right: np.ndarray) -> np.ndarray:
     """Return the left foot's share: the ZMP's position along the segment right -> left sole."""
     seg = left[:, :2] - right[:, :2]
     s = np.einsum('ij,ij->i', zmp - right[:, :2], seg) / np.einsum('ij,ij->i', seg, seg)
@@ -161,7 +161,7 @@ def generate(p: fs.GaitParams, corrections: int = 2) -> NominalGait:
         t=t, q=q_all[:, 7:], qd=v_all[:, 6:], qdd=a_all[:, 6:], zmp_nominal=zmp_full,
         zmp_reference=zmp_ref, com=com, stance=fs.stance_codes(t, steps),
         base_pose=q_all[:, :7], base_twist=base_twist, ground_force=force,
-        ground_moment=moment, left_load_fraction=_left_load_fraction(zmp_ref, sole_l, sole_r),
+        ground_moment=moment, left_load_fraction=left_load_fraction(zmp_ref, sole_l, sole_r),
         sole_left=sole_l, sole_right=sole_r, ik_residual=residual,
         params=dataclasses.asdict(p))
 

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Optional, Sequence, Tuple
 
 from biped_control.gait import scenarios
+from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.garic import compensator as comp
 from biped_control.garic import weights as garic_weights
 from biped_control.study.garic_trials import CompensatorHook, LOG_COLUMNS
@@ -96,15 +97,17 @@ def window_stance(sc: scenarios.Scenario) -> str:
 
 def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
         compensator: Optional[comp.ZmpCompensator], bag: Optional[BagWriter] = None,
-        pushes: Sequence[Push] = ()) -> TrialResult:
+        pushes: Sequence[Push] = (), recovery: Optional[RecoveryParams] = None) -> TrialResult:
     """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it.
 
-    `pushes` (sim time since the trial's start) act as /biped_sim/push does on the graph.
+    `pushes` (sim time since the trial's start) act as /biped_sim/push does on the graph;
+    `recovery` turns on balance recovery by stepping (the graph's `recovery: stepping`).
     """
-    hook = None if compensator is None else CompensatorHook.for_trial(compensator, sc.gait)
+    hook = (None if compensator is None
+            else CompensatorHook.for_trial(compensator, sc.gait, recovery))
     rec = Recorder(hook, bag)
     rec.add_pushes(pushes)
-    log = run_trial(sc, slope=tuple(slope), compensator=rec, pushes=pushes)
+    log = run_trial(sc, slope=tuple(slope), compensator=rec, pushes=pushes, recovery=recovery)
     return measure(case, seed, sc, rec, log.fell_at_s)
 
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from typing import Dict, List, Optional
 
 from biped_control.gait.nominal import NominalGait
+from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.garic.compensator import CompensatorOutput, ZmpCompensator
 from biped_control.tracking.computed_torque import TrackingController
 from biped_sim.physics.sole_wrench import ZmpEstimate
@@ -30,14 +31,16 @@ class CompensatorHook:
     last: Optional[CompensatorOutput] = None        # the latest step's result
 
     @classmethod
-    def for_trial(cls, compensator: ZmpCompensator, gait: NominalGait) -> 'CompensatorHook':
+    def for_trial(cls, compensator: ZmpCompensator, gait: NominalGait,
+                  recovery: Optional[RecoveryParams] = None) -> 'CompensatorHook':
         """Return a hook for a new trial of `gait` (the compensator starts a trial).
 
         In posture mode the compensator gets its copy of the tracking core: `run_trial`'s law
-        with the default gains and limits, for the same nominal.
+        with the default gains and limits, for the same nominal, and the same `recovery` (its
+        footsteps must move with the tracking law's).
         """
         if compensator.posture is not None:
-            compensator.controller = TrackingController(gait)
+            compensator.controller = TrackingController(gait, recovery=recovery)
         compensator.start_trial()
         return cls(compensator)
 

@@ -12,6 +12,7 @@ from typing import Callable, Dict, Optional, Sequence
 
 from biped_control.dynamics.measured_zmp import zmp_xy_or_nan, ZmpEstimator
 from biped_control.gait.scenarios import Scenario
+from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.tracking.computed_torque import reference_at, TrackingController, TrackingGains
 from biped_control.tracking.torque_mux import MuxInputError, TorqueMux
 from biped_sim.model.description import JOINT_NAMES
@@ -49,7 +50,8 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
               zmp_feasible_method: str = 'project',
               double_support_share: str = 'feasible',
               compensator: Optional[Callable] = None,
-              pushes: Sequence[Push] = ()) -> TrialLog:
+              pushes: Sequence[Push] = (),
+              recovery: Optional[RecoveryParams] = None) -> TrialLog:
     """Run `scenario` as the lockstep graph does: ZMP, P1, P2 and their sum for every state.
 
     Per control period the state goes through the nodes' own steps in the graph's order: the
@@ -65,10 +67,11 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
     `double_support_share` how double support shares the reaction ('feasible' or 'nominal'; the
     compensator's copy of the tracking core uses the defaults). `pushes` act on the robot as
     the simulator node's /biped_sim/push does (their times are sim time since the trial's
-    start, as /clock's in the node's first episode).
+    start, as /clock's in the node's first episode). `recovery` turns on balance recovery by
+    stepping (`gait.step_recovery`) in the tracking law.
     """
     ctl = TrackingController(scenario.gait, gains, zmp_margin_m, landing_clearance_m,
-                             zmp_feasible_method, double_support_share)
+                             zmp_feasible_method, double_support_share, recovery)
     zmp_core = ZmpEstimator(contact_threshold_n)
     mux = TorqueMux()
     sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1]))

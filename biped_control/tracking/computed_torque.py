@@ -41,6 +41,7 @@ from biped_control.dynamics import robot_model as dyn
 from biped_control.dynamics.zmp_feasible import cop_inside, feasible_correction, feasible_fraction
 from biped_control.gait import footsteps as fs
 from biped_control.gait.nominal import NominalGait
+from biped_control.gait.step_recovery import RecoveryParams, StepRecovery
 from biped_sim.model import description as desc
 from biped_sim.model.transforms import quat_from_rotation
 import numpy as np
@@ -124,13 +125,15 @@ class TrackingController:
                  zmp_margin_m: Optional[float] = 0.01,
                  landing_clearance_m: Optional[float] = 0.01,
                  zmp_feasible_method: str = 'project',
-                 double_support_share: str = 'feasible'):
+                 double_support_share: str = 'feasible',
+                 recovery: Optional[RecoveryParams] = None):
         """Keep the nominal and build the Pinocchio model.
 
         `zmp_margin_m`: the ZMP-feasible feedback keeps the model ZMP this far inside the sole
         edges; None applies eq. 2 as it is. `landing_clearance_m`: an unloaded landing sole
         higher than this above the loaded sole's plane keeps single support (None: a planned
-        double support is always shared).
+        double support is always shared). `recovery`: balance recovery by stepping with these
+        parameters (`gait.step_recovery`; None: the nominal's footsteps, always).
         """
         self.gait = gait
         self.gains = gains
@@ -151,6 +154,8 @@ class TrackingController:
         self.rm = dyn.RobotModel()
         self.data = self.rm.new_data()
         self.trunk_frame = self.rm.model.getFrameId(desc.TRUNK_LINK)
+        self.recovery = None if recovery is None else StepRecovery(gait, recovery, self.rm)
+        self._last_t_s = None
 
     def base_state(self, q_joints: np.ndarray, qd_joints: np.ndarray,
                    trunk_quat_world_xyzw: np.ndarray, stance: str):
@@ -187,12 +192,14 @@ class TrackingController:
                 posture compensation's reference; the returned reference includes it).
         """
         ref = reference_at(self.gait, t_s)
+        support, stance = self._support(ref, in_contact)
+        q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance)
+        if self.recovery is not None:
+            ref = self._recovered(ref, t_s, q, v, support, stance)
         if offset is not None:
             ref = Reference(ref.index, ref.q + offset[0], ref.qd + offset[1],
                             ref.qdd + offset[2], ref.stance_code, ref.left_share,
                             ref.zmp_nominal_m)
-        support, stance = self._support(ref, in_contact)
-        q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance)
         if (support == 'double' and self.landing_clearance_m is not None
                 and in_contact is not None and sum(map(bool, in_contact.values())) == 1
                 and self.sole_height_m(q, stance) > self.landing_clearance_m):
@@ -227,6 +234,25 @@ class TrackingController:
             if self.zmp_margin_m is not None:
                 tau = self._zmp_feasible(q, v, ref.qdd, qdd - ref.qdd, full, support)
         return TrackingOutput(tau, support, ref)
+
+    def _recovered(self, ref: Reference, t_s: float, q: np.ndarray, v: np.ndarray,
+                   support: str, stance: str) -> Reference:
+        """Return the reference of the recovery's plan (the nominal's until a step moves).
+
+        A clock that goes back (a new episode) starts the plan over from the nominal.
+        """
+        if self._last_t_s is not None and t_s < self._last_t_s - 1e-9:
+            self.recovery.reset()
+        self._last_t_s = t_s
+        if support != 'none':
+            self.recovery.update(t_s, q, v, stance, single=support in ('left', 'right'))
+        plan = self.recovery.reference(ref.index)
+        if plan is None:
+            return ref
+        q0, qd0, qdd0, zmp, share = plan
+        if t_s > self.gait.t[-1] + 1e-9:
+            qd0, qdd0 = np.zeros_like(qd0), np.zeros_like(qdd0)
+        return Reference(ref.index, q0, qd0, qdd0, ref.stance_code, share, zmp)
 
     def _feasible_share(self, wrenches: dict, soles: dict, stance: str,
                         alpha_nominal: float) -> float:

@@ -5,9 +5,10 @@ nodes must run the same law: these keys live in the `/**` section of config/bipe
 both nodes declare them.
 """
 
-from typing import Any, Dict
+from typing import Any, Dict, Optional
 
 from biped_control.gait.nominal import NominalGait
+from biped_control.gait.step_recovery import RECOVERY_MODES, RecoveryParams
 from biped_control.tracking.computed_torque import (DOUBLE_SUPPORT_SHARES, TrackingController,
                                                     TrackingGains)
 from biped_control.tracking.computed_torque import ZMP_FEASIBLE_METHODS
@@ -37,6 +38,13 @@ TRACKING_LAW_PARAMS = (
               "the nominal ZMP's place between them) or 'feasible' (that share, moved only as "
               "far as both feet's CoPs need to stay on their soles).",
               choices=DOUBLE_SUPPORT_SHARES),
+    ParamSpec('recovery', 'none', 'str',
+              "Balance recovery: 'stepping' moves the next footholds where the capture point "
+              "goes when the stance sole cannot hold it (gait/step_recovery.py); 'none' walks "
+              "the nominal's footsteps (the paper's reproduction).", choices=RECOVERY_MODES),
+    ParamSpec('recovery_step_threshold_m', RecoveryParams.step_threshold_m, 'float',
+              'Stepping: the least capture-point error the stance sole cannot absorb before '
+              'touchdown that moves the foot [m].', 0.005, 0.2),
 )
 
 
@@ -46,9 +54,16 @@ def gains_from_params(p: Dict[str, Any]) -> TrackingGains:
                          p['double_support_natural_frequency_rad_s'] or None)
 
 
+def recovery_from_params(p: Dict[str, Any]) -> Optional[RecoveryParams]:
+    """Return the step recovery's parameters, or None with `recovery: none`."""
+    if p['recovery'] != 'stepping':
+        return None
+    return RecoveryParams(step_threshold_m=p['recovery_step_threshold_m'])
+
+
 def controller_from_params(gait: NominalGait, p: Dict[str, Any]) -> TrackingController:
     """Return the tracking core for `gait` configured by validated parameters."""
     return TrackingController(gait, gains_from_params(p),
                               p['zmp_margin_m'] if p['zmp_feasible_feedback'] else None,
                               p['landing_clearance_m'] or None, p['zmp_feasible_method'],
-                              p['double_support_share'])
+                              p['double_support_share'], recovery_from_params(p))

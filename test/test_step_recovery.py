@@ -1,0 +1,144 @@
+"""Balance recovery by stepping (`gait.step_recovery`): decision, plan, and a push it survives."""
+
+import sys
+from pathlib import Path
+
+from biped_control.gait import footsteps as fs
+from biped_control.gait import scenarios
+from biped_control.gait.capture_point import StepLimits
+from biped_control.gait.step_recovery import RecoveryParams, StepRecovery
+from biped_control.study.trials import run_trial
+from biped_control.tracking.computed_torque import TrackingController
+import numpy as np
+import pinocchio as pin
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'bench'))
+from push_recovery import push_time_ns, trunk_push  # noqa: E402, I100
+
+
+@pytest.fixture(scope='module')
+def gait():
+    return scenarios.build('walk', steps=5).gait
+
+
+def nominal_state(gait, k, base_velocity_world=(0.0, 0.0, 0.0)):
+    """Return Pinocchio (q, v) of the nominal at sample k, the base moving as given plus."""
+    q = np.concatenate([gait.base_pose[k], gait.q[k]])
+    rot = pin.Quaternion(gait.base_pose[k][3:]).toRotationMatrix()
+    lin = gait.base_twist[k][:3] + np.asarray(base_velocity_world)
+    v = np.concatenate([rot.T @ lin, rot.T @ gait.base_twist[k][3:], gait.qd[k]])
+    return q, v
+
+
+def mid_single_support(gait, step):
+    """Return (sample, stance) in the middle of the single support of step `step` (0-based)."""
+    st = fs.plan_steps(fs.GaitParams(**gait.params))[step]
+    t = 0.5 * (st.liftoff_s + st.touchdown_s)
+    return int(round(t / (gait.t[1] - gait.t[0]))), fs.OTHER[st.side], st
+
+
+def test_the_nominal_itself_never_moves_a_foot(gait):
+    rec = StepRecovery(gait)
+    for k in range(0, gait.t.size, 5):
+        code = int(gait.stance[k])
+        if code != fs.DSP:
+            q, v = nominal_state(gait, k)
+            assert rec.update(float(gait.t[k]), q, v, fs.STANCE_NAME[code]) is None
+    assert rec.adjustments == [] and rec.reference(100) is None
+
+
+def test_a_lateral_velocity_moves_the_foot_by_the_capture_point_law(gait):
+    k, stance, st = mid_single_support(gait, 2)
+    rec = StepRecovery(gait)
+    side = -1.0 if stance == 'left' else 1.0          # towards the swing foot's side
+    dv = 0.25 * side
+    q, v = nominal_state(gait, k, (0.0, dv, 0.0))
+    adj = rec.update(float(gait.t[k]), q, v, stance)
+    assert adj is not None and adj.step == 2
+    tau = st.touchdown_s - gait.t[k]
+    # The CoM velocity error dv is a capture-point error dv / omega, grown by e^(omega tau).
+    expected = dv / rec.omega * np.exp(rec.omega * tau)
+    assert adj.xi_error_m[1] == pytest.approx(dv / rec.omega, rel=0.05)
+    assert adj.du_m[1] == pytest.approx(expected, rel=0.05)
+    assert abs(adj.du_m[0]) < 1e-9         # the sole absorbs the x error (there is none)
+    # The plan starts where the robot is and lands the swing sole on the new foothold.
+    q0, _, _, _, _ = rec.reference(k)
+    assert np.max(np.abs(q0 - gait.q[k])) < 0.05
+    k_td = int(round(st.touchdown_s / rec.dt_s))
+    tgt = rec._targets(k_td, st.touchdown_s, rec._com_offset(k_td))
+    assert tgt.sole_pos_m[st.side][:2] == pytest.approx(
+        [st.x_to_m, fs.foot_y(rec.p, st.side) + adj.du_m[1]], abs=1e-9)
+    # Once settled, the joints are the nominal's and only the ZMP stays shifted.
+    k_late = adj.k_settled + 10
+    q1, qd1, _, zmp, _ = rec.reference(k_late)
+    assert np.array_equal(q1, gait.q[k_late]) and np.array_equal(qd1, gait.qd[k_late])
+    assert zmp == pytest.approx(gait.zmp_nominal[k_late] + adj.du_m, abs=2e-3)
+    assert rec.settle_error_m() < 2e-3
+    rec.reset()
+    assert rec.reference(k) is None
+
+
+def test_the_foothold_stays_within_the_legs_reach(gait):
+    k, stance, st = mid_single_support(gait, 2)
+    limits = StepLimits(max_width_m=0.25)
+    rec = StepRecovery(gait, RecoveryParams(limits=limits))
+    side = -1.0 if stance == 'left' else 1.0
+    q, v = nominal_state(gait, k, (0.0, 0.8 * side, 0.0))
+    adj = rec.update(float(gait.t[k]), q, v, stance)
+    assert adj is not None
+    width = abs(fs.foot_y(rec.p, st.side) + adj.du_m[1] - fs.foot_y(rec.p, stance))
+    assert width == pytest.approx(limits.max_width_m, abs=1e-9)
+
+
+def test_no_step_close_to_touchdown_nor_in_double_support(gait):
+    _, stance, st = mid_single_support(gait, 2)
+    rec = StepRecovery(gait)
+    side = -1.0 if stance == 'left' else 1.0
+    for t in (st.touchdown_s - 0.5 * rec.params.lock_time_s, st.touchdown_s + 0.05):
+        k = int(round(t / rec.dt_s))
+        q, v = nominal_state(gait, k, (0.0, 0.5 * side, 0.0))
+        assert rec.update(float(gait.t[k]), q, v, stance) is None
+
+
+def test_the_tracking_core_follows_the_plan_and_starts_over_on_a_new_episode(gait):
+    k, stance, _ = mid_single_support(gait, 2)
+    ctl = TrackingController(gait, recovery=RecoveryParams())
+    side = -1.0 if stance == 'left' else 1.0
+    q, v = nominal_state(gait, k, (0.0, 0.3 * side, 0.0))
+    quat = gait.base_pose[k][3:]     # the trunk is upright like the pelvis in the nominal
+    contact = {stance: True, fs.OTHER[stance]: False}
+    out = ctl.torque(float(gait.t[k]), gait.q[k], v[6:], quat, contact)
+    assert np.all(np.isfinite(out.tau_nm))
+    # The base twist comes from the stance sole here, so the robot's lateral velocity is what
+    # the joints' rates imply: none. A nominal state moves no foot.
+    assert ctl.recovery.adjustments == []
+    ctl.recovery.update(float(gait.t[k]), q, v, stance)
+    assert len(ctl.recovery.adjustments) == 1
+    out = ctl.torque(float(gait.t[k + 1]), gait.q[k + 1], gait.qd[k + 1], quat, contact)
+    assert not np.array_equal(out.reference.q, gait.q[k + 1])
+    ctl.torque(0.0, gait.q[0], gait.qd[0], gait.base_pose[0][3:])    # the clock went back
+    assert ctl.recovery.adjustments == []
+
+
+@pytest.mark.slow
+def test_stepping_survives_a_sideways_push_that_tracking_alone_does_not():
+    sc = scenarios.build('walk', steps=5)
+    # Towards the swing foot's side in mid single support of step 3; tracking alone survives
+    # about 130 N there (bench/RESULTS.md).
+    push = trunk_push(220.0, 90.0, push_time_ns(sc.gait, 3))
+    without = run_trial(sc, pushes=[push])
+    with_steps = run_trial(sc, pushes=[push], recovery=RecoveryParams())
+    assert without.fell_at_s is not None
+    assert with_steps.fell_at_s is None
+    assert with_steps.base_position_m[-1][2] > 0.8
+
+
+@pytest.mark.slow
+def test_unpushed_walks_take_no_step_and_stay_bit_identical():
+    for slope in ((0.0, 0.0), (3.0, 2.0)):
+        sc = scenarios.build('walk', steps=5)
+        a = run_trial(sc, slope=slope)
+        b = run_trial(sc, slope=slope, recovery=RecoveryParams())
+        assert np.array_equal(a.zmp_error_m, b.zmp_error_m, equal_nan=True), slope
+        assert np.array_equal(a.joint_error_rad, b.joint_error_rad), slope
