@@ -1,7 +1,7 @@
 """Balance recovery by stepping (`gait.step_recovery`): decision, plan, and a push it survives."""
 
-import sys
 from pathlib import Path
+import sys
 
 from biped_control.gait import footsteps as fs
 from biped_control.gait import scenarios
@@ -142,3 +142,37 @@ def test_unpushed_walks_take_no_step_and_stay_bit_identical():
         b = run_trial(sc, slope=slope, recovery=RecoveryParams())
         assert np.array_equal(a.zmp_error_m, b.zmp_error_m, equal_nan=True), slope
         assert np.array_equal(a.joint_error_rad, b.joint_error_rad), slope
+
+
+def graph_walk_with_push(recovery: str, push):
+    """Walk 5 steps through the four-node graph in lockstep, pushed; return the sim node."""
+    from biped_control.nodes.mux_node import TorqueMuxNode
+    from biped_control.nodes.scenario_sim_node import ScenarioSimNode
+    from biped_control.nodes.tracking_node import TrackingNode
+    from biped_control.nodes.zmp_node import ZmpEstimatorNode
+    from biped_sim.ros import topics
+    from biped_sim.ros.harness import GraphHarness
+    from biped_sim.ros.messages import push_msg
+    from geometry_msgs.msg import WrenchStamped
+    params = {'scenario': 'walk', 'steps': 5, 'recovery': recovery}
+    with GraphHarness() as h:
+        for node in (ZmpEstimatorNode, TrackingNode, TorqueMuxNode):
+            h.add(node, params)
+        sim = h.add(ScenarioSimNode, params)
+        pub = h.helper('pusher').create_publisher(WrenchStamped, topics.PUSH, 10)
+        assert h.spin_until(lambda: pub.get_subscription_count() > 0, 60)
+        pub.publish(push_msg(push))
+        assert h.spin_until(lambda: sim.push_counts['pushes_accepted'] == 1, 10)
+        end_ns = int(6.0e9)
+        assert h.spin_until(lambda: sim.t_ns >= end_ns or sim.reported_fall, 600)
+        return sim.reported_fall, sim.physics.state().base_position_world_m
+
+
+@pytest.mark.integration
+def test_in_the_lockstep_graph_stepping_survives_the_push_that_topples_tracking():
+    gait = scenarios.build('walk', steps=5).gait
+    push = trunk_push(220.0, 90.0, push_time_ns(gait, 3))
+    fell_without, _ = graph_walk_with_push('none', push)
+    fell_with, base = graph_walk_with_push('stepping', push)
+    assert fell_without and not fell_with
+    assert base[2] > 0.8 and base[0] > 1.5        # upright, walked on

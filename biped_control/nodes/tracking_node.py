@@ -54,6 +54,7 @@ class TrackingNode(Node):
         # An event on change, latched: a late subscriber learns the current support at once.
         self.pub_support = make_publisher(self, String, topics.TRACKING_SUPPORT, latched)
         self.support = None
+        self.steps_reported = 0
         make_subscription(self, JointState, topics.JOINT_STATES,
                           lambda m: self._on('joints', m), 10)
         make_subscription(self, Imu, topics.IMU, lambda m: self._on('imu', m), 10)
@@ -128,6 +129,7 @@ class TrackingNode(Node):
             self.get_logger().error('the tracking law gave a non-finite torque: none sent',
                                     throttle_duration_sec=1.0)
             return
+        self._report_steps(t_s)
         header = js.header
         self.pub_torque.publish(JointState(header=header, name=list(JOINT_NAMES),
                                            effort=out.tau_nm.tolist()))
@@ -137,6 +139,20 @@ class TrackingNode(Node):
         if out.support != self.support:
             self.support = out.support
             self.pub_support.publish(String(data=out.support))
+
+    def _report_steps(self, t_s: float) -> None:
+        """Log each foothold the step recovery moves (`recovery: stepping`)."""
+        rec = self.controller.recovery
+        if rec is None:
+            return
+        if len(rec.adjustments) < self.steps_reported:     # a new episode started over
+            self.steps_reported = 0
+        for adj in rec.adjustments[self.steps_reported:]:
+            self.get_logger().info(
+                f'recovery: step {adj.step + 1} moved by ({adj.du_m[0]:+.3f}, '
+                f'{adj.du_m[1]:+.3f}) m at t = {t_s:.3f} s (capture point off by '
+                f'({adj.xi_error_m[0]:+.3f}, {adj.xi_error_m[1]:+.3f}) m)')
+        self.steps_reported = len(rec.adjustments)
 
 
 def main(args=None) -> int:

@@ -8,7 +8,7 @@ graph's. Used by the study, the tests and the benchmarks.
 """
 
 from dataclasses import dataclass, field
-from typing import Callable, Dict, Optional, Sequence
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from biped_control.dynamics.measured_zmp import zmp_xy_or_nan, ZmpEstimator
 from biped_control.gait.scenarios import Scenario
@@ -34,6 +34,8 @@ class TrialLog:
     fell_at_s: Optional[float]
     feedback_scaled: int = 0          # periods where the ZMP-feasible feedback scaled P1's PD
     mux_counters: Dict[str, int] = field(default_factory=dict)    # the mux's, as on /diagnostics
+    #: Footholds the step recovery moved: (step index, decision time [s], dx [m], dy [m]).
+    recovery_steps: List[Tuple[int, float, float, float]] = field(default_factory=list)
 
     def in_window(self, window) -> np.ndarray:
         """Return the mask of samples within [window[0], window[1]]."""
@@ -115,7 +117,11 @@ def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] 
             if s.fallen:
                 fell = scenario.t_start_s + sim.t_s
                 break
+        moved = [] if ctl.recovery is None else [
+            (a.step, float(scenario.gait.t[a.k0]), float(a.du_m[0]), float(a.du_m[1]))
+            for a in ctl.recovery.adjustments]
         return TrialLog(np.array(t_log), np.array(zmp_log), np.array(q_log),
-                        np.array(base_log), fell, ctl.feedback_scaled, dict(mux.counters))
+                        np.array(base_log), fell, ctl.feedback_scaled, dict(mux.counters),
+                        moved)
     finally:
         sim.close()

@@ -1,0 +1,78 @@
+"""The paper's held-out half-step set with and without balance recovery by stepping.
+
+    .venv/bin/python bench/heldout_stepping.py [--seeds 20] [--deviations 10,5] [--workers N]
+
+`paper_half_step` on the 3°/2° slope, seeds 0..N-1 (the experiment's held-out seeds), initial
+joint deviations up to each `--deviations` [deg], tracking alone (the case whose falls the issue
+counts), `recovery` none and stepping. Prints falls, trials that ended astray (a joint more
+than `cases.ASTRAY_DEG` off its reference at the end, no fall), the mean RMS ZMP error of the
+trials that did not fall and the footholds moved.
+"""
+
+import argparse
+from dataclasses import dataclass
+import time
+
+from biped_control.gait import scenarios
+from biped_control.gait.step_recovery import RecoveryParams
+from biped_control.study import cases
+from biped_control.study.parallel import default_workers, map_ordered
+from biped_control.study.trials import run_trial
+import numpy as np
+
+SLOPE_DEG = (3.0, 2.0)
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One held-out trial."""
+
+    seed: int
+    deviation_deg: float
+    recovery: str
+
+
+def run(trial: Trial):
+    """Return (fell, astray, RMS ZMP error x, y [m], footholds moved) of one trial."""
+    sc = scenarios.build('paper_half_step', seed=trial.seed,
+                         deviation_max_deg=trial.deviation_deg)
+    recovery = RecoveryParams() if trial.recovery == 'stepping' else None
+    log = run_trial(sc, slope=SLOPE_DEG, recovery=recovery)
+    mask = log.in_window(sc.window_s)
+    err = log.zmp_error_m[mask]
+    err = err[np.all(np.isfinite(err), axis=1)]
+    rms = np.sqrt(np.mean(err**2, axis=0)) if len(err) else np.full(2, np.nan)
+    end_error = float(np.max(np.abs(log.joint_error_rad[-1])))
+    astray = cases.ended_astray(log.fell_at_s, end_error)
+    return log.fell_at_s is not None, astray, rms, len({s[0] for s in log.recovery_steps})
+
+
+def main() -> None:
+    """Print the table."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--seeds', type=int, default=20)
+    ap.add_argument('--deviations', default='10,5')
+    ap.add_argument('--workers', type=int, default=default_workers())
+    args = ap.parse_args()
+    deviations = [float(d) for d in args.deviations.split(',')]
+    rows = [(d, r) for d in deviations for r in ('none', 'stepping')]
+    trials = [Trial(s, d, r) for d, r in rows for s in range(args.seeds)]
+    t0 = time.monotonic()
+    out = list(map_ordered(run, trials, args.workers))
+    print(f'paper_half_step, slope {SLOPE_DEG[0]:g}/{SLOPE_DEG[1]:g} deg, '
+          f'seeds 0-{args.seeds - 1}, tracking alone ({time.monotonic() - t0:.0f} s, '
+          f'{args.workers} workers):\n')
+    print('| deviation | recovery | falls | ended astray | RMS ZMP error x / y [cm] '
+          '(no fall) | trials with a moved foothold |')
+    print('| --- | --- | --- | --- | --- | --- |')
+    for i, (d, r) in enumerate(rows):
+        part = out[i * args.seeds:(i + 1) * args.seeds]
+        kept = np.array([o[2] for o in part if not o[0]]).reshape(-1, 2)
+        rms = np.nanmean(kept, axis=0) * 100 if len(kept) else np.full(2, np.nan)
+        print(f'| {d:g} deg | {r} | {sum(o[0] for o in part)} / {len(part)} | '
+              f'{sum(o[1] for o in part)} | {rms[0]:.2f} / {rms[1]:.2f} | '
+              f'{sum(o[3] > 0 for o in part)} |')
+
+
+if __name__ == '__main__':
+    main()
