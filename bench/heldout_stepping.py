@@ -1,6 +1,7 @@
 """The paper's held-out half-step set with and without balance recovery by stepping.
 
-    .venv/bin/python bench/heldout_stepping.py [--seeds 20] [--deviations 10,5] [--workers N]
+    .venv/bin/python bench/heldout_stepping.py [--seeds 20] [--deviations 10,5]
+        [--threshold-m 0.03] [--workers N]
 
 `paper_half_step` on the 3°/2° slope, seeds 0..N-1 (the experiment's held-out seeds), initial
 joint deviations up to each `--deviations` [deg], tracking alone (the case whose falls the issue
@@ -30,13 +31,15 @@ class Trial:
     seed: int
     deviation_deg: float
     recovery: str
+    threshold_m: float = RecoveryParams.step_threshold_m
 
 
 def run(trial: Trial):
     """Return (fell, astray, RMS ZMP error x, y [m], footholds moved) of one trial."""
     sc = scenarios.build('paper_half_step', seed=trial.seed,
                          deviation_max_deg=trial.deviation_deg)
-    recovery = RecoveryParams() if trial.recovery == 'stepping' else None
+    recovery = (RecoveryParams(step_threshold_m=trial.threshold_m)
+                if trial.recovery == 'stepping' else None)
     log = run_trial(sc, slope=SLOPE_DEG, recovery=recovery)
     mask = log.in_window(sc.window_s)
     err = log.zmp_error_m[mask]
@@ -52,11 +55,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--seeds', type=int, default=20)
     ap.add_argument('--deviations', default='10,5')
+    ap.add_argument('--threshold-m', type=float, default=RecoveryParams.step_threshold_m,
+                    help='recovery_step_threshold_m')
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
     deviations = [float(d) for d in args.deviations.split(',')]
     rows = [(d, r) for d in deviations for r in ('none', 'stepping')]
-    trials = [Trial(s, d, r) for d, r in rows for s in range(args.seeds)]
+    trials = [Trial(s, d, r, args.threshold_m) for d, r in rows for s in range(args.seeds)]
     t0 = time.monotonic()
     out = list(map_ordered(run, trials, args.workers))
     print(f'paper_half_step, slope {SLOPE_DEG[0]:g}/{SLOPE_DEG[1]:g} deg, '

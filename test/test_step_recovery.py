@@ -66,7 +66,7 @@ def test_a_lateral_velocity_moves_the_foot_by_the_capture_point_law(gait):
     q0, _, _, _, _ = rec.reference(k)
     assert np.max(np.abs(q0 - gait.q[k])) < 0.05
     k_td = int(round(st.touchdown_s / rec.dt_s))
-    tgt = rec._targets(k_td, st.touchdown_s, rec._com_offset(k_td))
+    tgt = rec.plan.targets(k_td, st.touchdown_s, rec.plan.com_offset(k_td))
     assert tgt.sole_pos_m[st.side][:2] == pytest.approx(
         [st.x_to_m, fs.foot_y(rec.p, st.side) + adj.du_m[1]], abs=1e-9)
     # Once settled, the joints are the nominal's and only the ZMP stays shifted.
@@ -74,7 +74,7 @@ def test_a_lateral_velocity_moves_the_foot_by_the_capture_point_law(gait):
     q1, qd1, _, zmp, _ = rec.reference(k_late)
     assert np.array_equal(q1, gait.q[k_late]) and np.array_equal(qd1, gait.qd[k_late])
     assert zmp == pytest.approx(gait.zmp_nominal[k_late] + adj.du_m, abs=2e-3)
-    assert rec.settle_error_m() < 2e-3
+    assert rec.plan.settle_error_m() < 2e-3
     rec.reset()
     assert rec.reference(k) is None
 
@@ -113,8 +113,12 @@ def test_the_tracking_core_follows_the_plan_and_starts_over_on_a_new_episode(gai
     # The base twist comes from the stance sole here, so the robot's lateral velocity is what
     # the joints' rates imply: none. A nominal state moves no foot.
     assert ctl.recovery.adjustments == []
-    ctl.recovery.update(float(gait.t[k]), q, v, stance)
+    for i in range(1, 30):       # the capture-point error is low-passed over a few periods
+        q, v = nominal_state(gait, k + i, (0.0, 0.3 * side, 0.0))
+        if ctl.recovery.update(float(gait.t[k + i]), q, v, stance):
+            break
     assert len(ctl.recovery.adjustments) == 1
+    k += i
     out = ctl.torque(float(gait.t[k + 1]), gait.q[k + 1], gait.qd[k + 1], quat, contact)
     assert not np.array_equal(out.reference.q, gait.q[k + 1])
     ctl.torque(0.0, gait.q[0], gait.qd[0], gait.base_pose[0][3:])    # the clock went back
@@ -122,11 +126,11 @@ def test_the_tracking_core_follows_the_plan_and_starts_over_on_a_new_episode(gai
 
 
 @pytest.mark.slow
-def test_stepping_survives_a_sideways_push_that_tracking_alone_does_not():
+def test_stepping_survives_a_push_that_tracking_alone_does_not():
     sc = scenarios.build('walk', steps=5)
-    # Towards the swing foot's side in mid single support of step 3; tracking alone survives
-    # about 130 N there (bench/RESULTS.md).
-    push = trunk_push(220.0, 90.0, push_time_ns(sc.gait, 3))
+    # Backwards in mid single support of step 3: tracking alone survives about 150 N there,
+    # with stepping about 650 N (bench/RESULTS.md).
+    push = trunk_push(300.0, 180.0, push_time_ns(sc.gait, 3))
     without = run_trial(sc, pushes=[push])
     with_steps = run_trial(sc, pushes=[push], recovery=RecoveryParams())
     assert without.fell_at_s is not None
@@ -136,10 +140,11 @@ def test_stepping_survives_a_sideways_push_that_tracking_alone_does_not():
 
 @pytest.mark.slow
 def test_unpushed_walks_take_no_step_and_stay_bit_identical():
-    for slope in ((0.0, 0.0), (3.0, 2.0)):
-        sc = scenarios.build('walk', steps=5)
+    for slope in ((0.0, 0.0), (3.0, 2.0)):      # the main job's 10-step walks
+        sc = scenarios.build('walk', steps=10)
         a = run_trial(sc, slope=slope)
         b = run_trial(sc, slope=slope, recovery=RecoveryParams())
+        assert b.recovery_steps == [] and b.fell_at_s is None, slope
         assert np.array_equal(a.zmp_error_m, b.zmp_error_m, equal_nan=True), slope
         assert np.array_equal(a.joint_error_rad, b.joint_error_rad), slope
 
@@ -171,8 +176,19 @@ def graph_walk_with_push(recovery: str, push):
 @pytest.mark.integration
 def test_in_the_lockstep_graph_stepping_survives_the_push_that_topples_tracking():
     gait = scenarios.build('walk', steps=5).gait
-    push = trunk_push(220.0, 90.0, push_time_ns(gait, 3))
+    push = trunk_push(300.0, 180.0, push_time_ns(gait, 3))
     fell_without, _ = graph_walk_with_push('none', push)
     fell_with, base = graph_walk_with_push('stepping', push)
     assert fell_without and not fell_with
-    assert base[2] > 0.8 and base[0] > 1.5        # upright, walked on
+    assert base[2] > 0.8 and base[0] > 1.2        # upright, walked on
+
+
+def test_a_step_the_legs_cannot_reach_is_refused_and_counted(gait):
+    k, stance, _ = mid_single_support(gait, 2)
+    rec = StepRecovery(gait, RecoveryParams(limits=StepLimits(max_width_m=1.5)))
+    side = -1.0 if stance == 'left' else 1.0
+    q, v = nominal_state(gait, k, (0.0, 3.0 * side, 0.0))
+    assert rec.update(float(gait.t[k]), q, v, stance) is None
+    assert rec.refused == 1 and rec.adjustments == []
+    # Refused, it is not tried again at once (each try checks the plan's reach by IK).
+    assert rec.update(float(gait.t[k + 1]), q, v, stance) is None and rec.refused == 1

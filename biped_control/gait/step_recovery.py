@@ -14,43 +14,32 @@ relative, world axes), and τ the time left to touchdown:
   touchdown over the stance sole's centre; Englsberger et al. 2015, Khadiv et al. 2016 with the
   timing kept), bounded by the legs' reach (`capture_point.clip_step`); every later foothold moves
   by the same Δu, so the walk goes on along a parallel line;
-- the CoM: the deviation of the plan's CoM from the nominal follows the cart-table preview servo
-  (`preview_control.track_zmp`, the nominal's own) from the measured deviation (Δc, Δċ) towards
-  the shifted ZMP reference, so the reference accepts the push's motion instead of the tracking
-  loop fighting it with the ankle;
-- the joints: whole-body IK (`whole_body_ik.py`, the nominal's own) of the shifted soles and CoM,
-  solved at each control period while a shift is under way. Once both feet and the CoM have
-  moved by the same Δu, the joints are the nominal's again (on level ground a translation does not
-  change them), and only the ZMP nominal stays shifted.
+- the plan (`shifted_plan.py`): the CoM deviation follows the preview servo from the measured
+  one, so the reference accepts the push's motion instead of the tracking loop fighting it with
+  the ankle; the joints come from whole-body IK while the shift is under way.
 
 Timing is the nominal's (the stance schedule stays that of the gait). Pure numpy + Pinocchio.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import List, Optional
 
 from biped_control.dynamics.robot_model import RobotModel
 from biped_control.gait import footsteps as fs
 from biped_control.gait.capture_point import clip_step, omega_rad_s, StepLimits
-from biped_control.gait.nominal import FIXED_JOINTS_RAD, left_load_fraction, NominalGait
-from biped_control.gait.preview_control import GRAVITY_M_S2, preview_gains, track_zmp
-from biped_control.gait.whole_body_ik import TaskTargets, WholeBodyIK
+from biped_control.gait.nominal import NominalGait
+from biped_control.gait.shifted_plan import Adjustment, REACH_CHECK_S, ShiftedPlan
 from biped_sim.model import description as desc
 import numpy as np
 import pinocchio as pin
 
 RECOVERY_MODES = ('none', 'stepping')
-#: How long after the step that follows the adjusted one the CoM deviation is planned [s]: the
-#: preview servo settles well within it (its tail is checked by `settle_error_m`).
-SETTLE_S = 1.5
 #: A foothold shift smaller than this is not made [m].
 MIN_SHIFT_M = 0.002
-#: The largest IK task residual of a plan that is followed.
-IK_TOLERANCE = 1e-6
-#: How often along a new plan its reach is checked before it is taken [s].
-REACH_CHECK_S = 0.05
 #: The lean (a slope's, a steady posture offset) is the CoM deviation low-passed over this [s].
 LEAN_TIME_S = 0.5
+#: The capture-point deviation is low-passed over this [s] (see `_observe_deviation`).
+XI_FILTER_S = 0.02
 
 
 @dataclass(frozen=True)
@@ -60,136 +49,51 @@ class RecoveryParams:
     step_threshold_m: float = 0.03     # least capture-point error the sole cannot absorb [m]
     sole_margin_m: float = 0.03        # the ZMP the ankle can still reach: half-sole less this
     lock_time_s: float = 0.12          # no adjustment this close to touchdown [s]
+    min_interval_s: float = 0.05       # between two adjustments [s]
     limits: StepLimits = StepLimits()
 
 
-@dataclass
-class Adjustment:
-    """One adjusted step and the plan's deviation it implies (arrays from sample `k0`)."""
-
-    step: int                          # index in the gait's steps
-    k0: int                            # sample of the decision
-    du_m: np.ndarray                   # (2,) foothold shift, world xy
-    com: np.ndarray                    # (H, 2, 3) CoM deviation (c, c', c'') per axis
-    k_settled: int                     # from here on the joints are the nominal's
-    com_final_m: np.ndarray            # (2,) the CoM deviation after the array: the shift
-    xi_error_m: np.ndarray = field(default_factory=lambda: np.zeros(2))   # Δξ at the decision
-
-
-def quintic_ramp(t: float, t0: float, t1: float):
-    """Return (s, ṡ, s̈) of the quintic 0 → 1 over [t0, t1] (flat at both ends)."""
-    if t <= t0:
-        return 0.0, 0.0, 0.0
-    if t >= t1:
-        return 1.0, 0.0, 0.0
-    d = t1 - t0
-    s = (t - t0) / d
-    return (s**3 * (10 - 15 * s + 6 * s**2), 30 * s**2 * (1 - s)**2 / d,
-            60 * s * (1 - s) * (1 - 2 * s) / d**2)
-
-
 class StepRecovery:
-    """Online step adjustment of a nominal gait (its plan's state is the list of adjustments)."""
+    """Decides step adjustments from the measured state; `plan` holds them."""
 
     def __init__(self, gait: NominalGait, params: RecoveryParams = RecoveryParams(),
                  rm: Optional[RobotModel] = None):
-        """Rebuild the gait's footstep plan, sole and CoM trajectories from its parameters.
-
-        Raises:
-            ValueError: if the gait carries no generation parameters.
-        """
-        if not gait.params:
-            raise ValueError('step recovery needs the gait parameters stored with the nominal')
-        self.gait, self.params = gait, params
-        self.p = fs.GaitParams(**gait.params)
-        self.steps = fs.plan_steps(self.p)
-        self.dt_s = float(gait.t[1] - gait.t[0])
-        self.soles = fs.sole_trajectories(gait.t, self.steps, self.p)
-        com = gait.com[:, :2]
-        com_v = np.gradient(com, self.dt_s, axis=0, edge_order=2)
-        self.com = (com, com_v, np.gradient(com_v, self.dt_s, axis=0, edge_order=2))
+        """Build the plan of `gait` (raises ValueError without its generation parameters)."""
+        self.plan = ShiftedPlan(gait, rm)
+        self.params = params
+        self.gait, self.p, self.dt_s = gait, self.plan.p, self.plan.dt_s
         self.omega = omega_rad_s(self.p.com_height_m)
-        self.gains = preview_gains(self.dt_s, self.p.com_height_m, self.p.preview_horizon_s)
-        self.rm = rm if rm is not None else RobotModel()
+        self.rm = self.plan.rm
         self.data = self.rm.new_data()
-        self.ik = WholeBodyIK(self.rm, FIXED_JOINTS_RAD)
         length, width = desc.sole_size_m()
         self.reach_m = np.array([length / 2, width / 2]) - params.sole_margin_m
-        self.adjustments: List[Adjustment] = []
         self.refused = 0                   # adjustments the legs could not reach
-        self.ik_failures = 0               # periods the plan's pose was out of reach
-        self._retry_after_s = -np.inf
-        self._lean = self._lean_t_s = None
-        self._q_ik = None
+        self.reset()
 
     def reset(self) -> None:
-        """Forget every adjustment (a new episode walks the nominal again)."""
-        self.adjustments = []
-        self._q_ik = None
+        """Forget every adjustment and observation (a new episode walks the nominal again)."""
+        self.plan.reset()
         self._retry_after_s = -np.inf
         self._lean = self._lean_t_s = None
+        self._dev = self._dev_t_s = None
 
-    def step_index(self, t_s: float) -> Optional[int]:
-        """Return the index of the step whose single support holds `t_s`, else None."""
-        for j, st in enumerate(self.steps):
-            if st.liftoff_s <= t_s < st.touchdown_s:
-                return j
-        return None
+    @property
+    def adjustments(self) -> List[Adjustment]:
+        """Return the adjustments made so far."""
+        return self.plan.adjustments
 
-    # The plan: the nominal plus the adjustments' deviations, all linear in them.
+    @property
+    def ik_failures(self) -> int:
+        """Return the periods whose planned pose the IK could not reach."""
+        return self.plan.ik_failures
 
-    def _com_offset(self, k: int) -> np.ndarray:
-        """Return the plan's CoM deviation (2, 3) at sample `k`: per axis (c, c', c'')."""
-        out = np.zeros((2, 3))
-        for a in self.adjustments:
-            if k >= a.k0:
-                i = k - a.k0
-                if i < a.com.shape[0]:
-                    out += a.com[i]
-                else:
-                    out[:, 0] += a.com_final_m
-        return out
+    def reference(self, k: int):
+        """Return the plan at sample `k` (`ShiftedPlan.reference`; None: the nominal's)."""
+        return self.plan.reference(k)
 
-    def _sole_offset(self, side: str, t_s: float) -> np.ndarray:
-        """Return a sole's shift (3, 2): (position, velocity, acceleration) in world xy."""
-        out = np.zeros((3, 2))
-        for a in self.adjustments:
-            st = self.steps[a.step]
-            if side == st.side:
-                t0, t1 = self.gait.t[a.k0], st.touchdown_s
-            elif a.step + 1 < len(self.steps):
-                nxt = self.steps[a.step + 1]
-                t0, t1 = nxt.liftoff_s, nxt.touchdown_s
-            else:
-                continue        # the last step: the other foot never moves again
-            out += np.outer(quintic_ramp(t_s, t0, t1), a.du_m)
-        return out
-
-    def _zmp_reference_offset(self, t_s: float) -> np.ndarray:
-        """Return the shift (2,) of the planned ZMP: onto the moved foot after its touchdown."""
-        out = np.zeros(2)
-        for a in self.adjustments:
-            st = self.steps[a.step]
-            weight = 1.0 if a.step + 1 < len(self.steps) else 0.5   # the last: between feet
-            out += weight * quintic_ramp(t_s, st.touchdown_s, st.end_s)[0] * a.du_m
-        return out
-
-    def shift_settled_m(self) -> np.ndarray:
-        """Return the total foothold shift of the adjustments made so far [m, world xy]."""
-        return sum((a.du_m for a in self.adjustments), np.zeros(2))
-
-    def settle_error_m(self) -> float:
-        """Return how far the planned CoM deviations end from their shift [m] (should be ~0)."""
-        return max((float(np.max(np.abs(a.com[-1, :, 0] - a.com_final_m)))
-                    for a in self.adjustments), default=0.0)
-
-    # Decision.
-
-    def _plan_state(self, k: int, stance: str):
-        """Return the plan's CoM relative to the stance sole, and its velocity (world xy)."""
-        off = self._com_offset(k)
-        sole = self.soles[stance][0][k, :2] + self._sole_offset(stance, self.gait.t[k])[0]
-        return self.com[0][k] + off[:, 0] - sole, self.com[1][k] + off[:, 1]
+    def active_at(self, t_s: float) -> bool:
+        """Return whether a shift is under way at `t_s` [s, the nominal's clock]."""
+        return self.plan.active_at(t_s)
 
     def _measured_state(self, q: np.ndarray, v: np.ndarray, stance: str):
         """Return the measured CoM relative to the stance sole, and its velocity (world xy)."""
@@ -209,6 +113,21 @@ class StepRecovery:
         self._lean_t_s = t_s
         return self._lean
 
+    def _observe_deviation(self, t_s: float, dc: np.ndarray, dcd: np.ndarray):
+        """Return the CoM deviation less the lean, and its rate, low-passed over XI_FILTER_S.
+
+        The rates of the stance-foot model spike for a few periods after an impact or a sudden
+        joint deviation; unfiltered, each spike moved the foot the other way.
+        """
+        now = np.stack([dc, dcd])
+        if self._dev is None or self._dev_t_s is None or not XI_FILTER_S > 0.0:
+            self._dev = now
+        else:
+            dt = min(max(t_s - self._dev_t_s, 0.0), XI_FILTER_S)
+            self._dev = self._dev + dt / (XI_FILTER_S + dt) * (now - self._dev)
+        self._dev_t_s = t_s
+        return self._dev[0].copy(), self._dev[1].copy()
+
     def update(self, t_s: float, q: np.ndarray, v: np.ndarray, stance: str,
                single: bool = True) -> Optional[Adjustment]:
         """Observe the measured state and decide on a step adjustment; return it if made.
@@ -222,28 +141,27 @@ class StepRecovery:
             single: whether the support is single (only then may a step move; the lean is
                 observed in every call).
         """
-        k = int(round((t_s - self.gait.t[0]) / self.dt_s))
+        k = self.plan.sample(t_s)
         rel_m, vel_m = self._measured_state(q, v, stance)
-        rel_p, vel_p = self._plan_state(k, stance)
-        dc, dcd = rel_m - rel_p, vel_m - vel_p
-        lean = self._observe_lean(t_s, dc)
-        j = self.step_index(t_s)
-        if not single or j is None or fs.OTHER[self.steps[j].side] != stance:
+        rel_p, vel_p = self.plan.plan_state(k, stance)
+        lean = self._observe_lean(t_s, rel_m - rel_p)
+        dc, dcd = self._observe_deviation(t_s, rel_m - rel_p - lean, vel_m - vel_p)
+        j = self.plan.step_index(t_s)
+        if not single or j is None or fs.OTHER[self.plan.steps[j].side] != stance:
             return None
-        tau = self.steps[j].touchdown_s - t_s
+        tau = self.plan.steps[j].touchdown_s - t_s
         if tau < self.params.lock_time_s or t_s < self._retry_after_s:
             return None
-        dxi = (dc - lean) + dcd / self.omega
+        dxi = dc + dcd / self.omega
         grow = np.exp(self.omega * tau)
         reach = np.maximum(self.reach_m - np.abs(lean), 0.0)
         need = np.abs(dxi) * grow - reach * (grow - 1.0)
         if not np.max(need) > self.params.step_threshold_m:
             return None
-        dc = dc - lean
-        st = self.steps[j]
-        stance_xy = self.soles[stance][0][k, :2] + self._sole_offset(stance, t_s)[0]
+        st = self.plan.steps[j]
+        stance_xy = self.plan.soles[stance][0][k, :2] + self.plan.sole_offset(stance, t_s)[0]
         planned = (np.array([st.x_to_m, fs.foot_y(self.p, st.side)])
-                   + self._sole_offset(st.side, st.touchdown_s)[0])
+                   + self.plan.sole_offset(st.side, st.touchdown_s)[0])
         side = 1.0 if stance == 'left' else -1.0
         # Only the axes the sole cannot absorb move the foot.
         target = clip_step(planned + np.where(need > 0.0, dxi * grow, 0.0), stance_xy, side,
@@ -253,103 +171,13 @@ class StepRecovery:
             return None        # the foot is at the legs' limit already
         # The CoM plan accepts the deviation less the lean (which the sole holds) on both axes.
         for scale in (1.0, 0.5):
-            adj = self._plan_adjustment(j, k, scale * du, dc, dcd)
+            adj = self.plan.new_adjustment(j, k, scale * du, dc, dcd)
             adj.xi_error_m = dxi
-            self.adjustments.append(adj)
-            if self._reachable(adj):
+            self.plan.adjustments.append(adj)
+            if self.plan.reachable(adj):
+                self._retry_after_s = t_s + self.params.min_interval_s
                 return adj
-            self.adjustments.pop()
+            self.plan.adjustments.pop()
         self.refused += 1
         self._retry_after_s = t_s + REACH_CHECK_S
         return None
-
-    def _reachable(self, adj: Adjustment) -> bool:
-        """Return whether the IK reaches the plan every REACH_CHECK_S until it settles."""
-        g = self.gait
-        stride = max(1, int(round(REACH_CHECK_S / self.dt_s)))
-        last = min(g.t.size, adj.k_settled)
-        q = None
-        for k in list(range(adj.k0, last, stride)) + [last - 1]:
-            com_off = self._com_offset(k)
-            if q is None:
-                base = g.base_pose[k].copy()
-                base[:2] += com_off[:, 0]
-                q = np.concatenate([base, g.q[k]])
-            q, res = self.ik.solve(q, self._targets(k, float(g.t[k]), com_off))
-            if not res < IK_TOLERANCE:
-                return False
-        return True
-
-    def _plan_adjustment(self, j: int, k0: int, du: np.ndarray, dc: np.ndarray,
-                         dcd: np.ndarray) -> Adjustment:
-        """Return the adjustment of step `j` by `du`, its CoM deviation planned from (dc, dcd)."""
-        t = self.gait.t
-        last = self.steps[min(j + 1, len(self.steps) - 1)]
-        k_end = min(t.size, int(round((last.end_s + SETTLE_S - t[0]) / self.dt_s)) + 1)
-        st = self.steps[j]
-        weight = 1.0 if j + 1 < len(self.steps) else 0.5
-        ramp = np.array([quintic_ramp(tk, st.touchdown_s, st.end_s)[0] for tk in t[k0:k_end]])
-        com = np.stack([track_zmp(self.gains, weight * du[i] * ramp,
-                                  np.array([dc[i], dcd[i], 0.0])) for i in range(2)], axis=1)
-        # After the last step the feet stay apart by du: the joints never return to the nominal.
-        settled = k_end if j + 1 < len(self.steps) else t.size + 1
-        return Adjustment(j, k0, du, com, settled, weight * du)
-
-    # The reference.
-
-    def active(self, k: int) -> bool:
-        """Return whether sample `k` needs the IK (a shift is under way)."""
-        return any(k < a.k_settled for a in self.adjustments)
-
-    def reference(self, k: int):
-        """Return the plan at sample `k`: (q, qd, qdd) of the 18 joints, ZMP [m], left share.
-
-        None while no adjustment was made (the nominal holds as it is).
-        """
-        if not self.adjustments:
-            return None
-        g = self.gait
-        t_s = float(g.t[k])
-        com_off = self._com_offset(k)
-        zmp = (g.zmp_nominal[k] + com_off[:, 0]
-               - self.p.com_height_m / GRAVITY_M_S2 * com_off[:, 2])
-        shifted = {s: self.soles[s][0][k, :2] + self._sole_offset(s, t_s)[0]
-                   for s in ('left', 'right')}
-        zmp_ref = g.zmp_reference[k] + self._zmp_reference_offset(t_s)
-        share = float(left_load_fraction(zmp_ref[None], shifted['left'][None],
-                                         shifted['right'][None])[0])
-        if not self.active(k):
-            self._q_ik = None
-            return g.q[k], g.qd[k], g.qdd[k], zmp, share
-        tgt = self._targets(k, t_s, com_off)
-        if self._q_ik is None:
-            base = g.base_pose[k].copy()
-            base[:2] += self._com_offset(k)[:, 0]
-            self._q_ik = np.concatenate([base, g.q[k]])
-        q, res = self.ik.solve(self._q_ik, tgt)
-        if not res < IK_TOLERANCE:
-            # Checked along the plan when it was made, so only between the checked samples:
-            # hold the last reachable pose.
-            self.ik_failures += 1
-            q_prev = self._q_ik
-            return q_prev[7:], np.zeros(desc.NUM_JOINTS), np.zeros(desc.NUM_JOINTS), zmp, share
-        self._q_ik = q
-        v = self.ik.velocity(q, tgt)
-        a = self.ik.acceleration(q, v, tgt)
-        return q[7:], v[6:], a[6:], zmp, share
-
-    def _targets(self, k: int, t_s: float, com_off: np.ndarray) -> TaskTargets:
-        """Return the IK targets of the plan at sample `k`."""
-        pos, vel, acc = {}, {}, {}
-        for s in ('left', 'right'):
-            off = self._sole_offset(s, t_s)
-            p0, v0, a0 = (self.soles[s][i][k].copy() for i in range(3))
-            p0[:2] += off[0]
-            v0[:2] += off[1]
-            a0[:2] += off[2]
-            pos[s], vel[s], acc[s] = p0, v0, a0
-        z = self.p.com_height_m
-        return TaskTargets(pos, vel, acc,
-                           np.r_[self.com[0][k] + com_off[:, 0], z],
-                           np.r_[self.com[1][k] + com_off[:, 1], 0.0],
-                           np.r_[self.com[2][k] + com_off[:, 2], 0.0])

@@ -216,6 +216,11 @@ class ZmpCompensator:
             t_s, q_rad, qd_rad_s, q_nominal_rad, qd_nominal_rad_s, trunk_quat_world_xyzw,
             contact, p1_nm))
 
+    def _recovering(self, t_s: float) -> bool:
+        """Return whether the tracking copy's step recovery has a shift under way at `t_s`."""
+        rec = getattr(self.controller, 'recovery', None)
+        return rec is not None and rec.active_at(t_s)
+
     def step(self, zmp_error_m: np.ndarray, normal_force_n: float, stance: str,
              tracking: TrackingInputs) -> CompensatorOutput:
         """Advance one control period: ZMP error (x, y) [m, world], total F_z [N], stance sole."""
@@ -225,6 +230,11 @@ class ZmpCompensator:
         if self._restart:
             self._restart_learner()
         zmp_error_m = np.asarray(zmp_error_m, float)
+        if self._recovering(tracking.t_s):
+            # A step recovery's plan moves the ZMP nominal faster than the posture loop
+            # answers (its shift peaks 0.75 s after a push, bench/push_response.py): it sees
+            # no error until the plan is the nominal's again (bench/RESULTS.md, pushes).
+            zmp_error_m = np.zeros(2)
         delta_m = delta_moment_nm(zmp_error_m, normal_force_n)
         if self._last_delta_m is None:
             rate = np.zeros(2)

@@ -55,6 +55,7 @@ class TrackingNode(Node):
         self.pub_support = make_publisher(self, String, topics.TRACKING_SUPPORT, latched)
         self.support = None
         self.steps_reported = 0
+        self.recovery_faults = 0
         make_subscription(self, JointState, topics.JOINT_STATES,
                           lambda m: self._on('joints', m), 10)
         make_subscription(self, Imu, topics.IMU, lambda m: self._on('imu', m), 10)
@@ -153,6 +154,12 @@ class TrackingNode(Node):
                 f'{adj.du_m[1]:+.3f}) m at t = {t_s:.3f} s (capture point off by '
                 f'({adj.xi_error_m[0]:+.3f}, {adj.xi_error_m[1]:+.3f}) m)')
         self.steps_reported = len(rec.adjustments)
+        if rec.refused + rec.ik_failures > self.recovery_faults:
+            self.recovery_faults = rec.refused + rec.ik_failures
+            self.get_logger().warning(
+                f"recovery: {rec.refused} step(s) out of the legs' reach refused, "
+                f'{rec.ik_failures} period(s) held the last reachable pose',
+                throttle_duration_sec=1.0)
 
 
 def main(args=None) -> int:

@@ -1,0 +1,250 @@
+"""The plan of a step recovery: the nominal gait plus the deviations of moved footholds.
+
+Each `Adjustment` moves one foothold by Δu (world xy) from a decision instant; its effect on the
+plan is linear, so adjustments add up:
+
+- soles: the moved foot ramps (quintic) from the decision to its touchdown, the other foot over
+  its next swing; every later foothold is shifted by Δu;
+- ZMP reference: onto the moved foot over the double support after the touchdown;
+- CoM: the cart-table preview servo's response (the nominal's own, `preview_control.track_zmp`)
+  from the measured deviation (Δc, Δċ) to the shifted ZMP reference;
+- joints: whole-body IK (`whole_body_ik.py`, the nominal's own) of the shifted soles and CoM,
+  one solve per control period while a shift is under way. Once both feet and the CoM have
+  moved by the same Δu the joints are the nominal's again (a translation on level ground does
+  not change them); the ZMP nominal stays shifted.
+
+Pure numpy + Pinocchio; `step_recovery.py` decides the adjustments.
+"""
+
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+from biped_control.dynamics.robot_model import RobotModel
+from biped_control.gait import footsteps as fs
+from biped_control.gait.nominal import FIXED_JOINTS_RAD, left_load_fraction, NominalGait
+from biped_control.gait.preview_control import GRAVITY_M_S2, preview_gains, track_zmp
+from biped_control.gait.whole_body_ik import TaskTargets, WholeBodyIK
+from biped_sim.model import description as desc
+import numpy as np
+
+#: How long after the step that follows the adjusted one the CoM deviation is planned [s]: the
+#: preview servo settles well within it (its tail is checked by `settle_error_m`).
+SETTLE_S = 1.5
+#: The largest IK task residual of a plan that is followed.
+IK_TOLERANCE = 1e-6
+#: How often along a new plan its reach is checked before it is taken [s].
+REACH_CHECK_S = 0.05
+
+
+@dataclass
+class Adjustment:
+    """One adjusted step and the plan's deviation it implies (arrays from sample `k0`)."""
+
+    step: int                          # index in the gait's steps
+    k0: int                            # sample of the decision
+    du_m: np.ndarray                   # (2,) foothold shift, world xy
+    com: np.ndarray                    # (H, 2, 3) CoM deviation (c, c', c'') per axis
+    k_settled: int                     # from here on the joints are the nominal's
+    com_final_m: np.ndarray            # (2,) the CoM deviation after the array: the shift
+    xi_error_m: np.ndarray = field(default_factory=lambda: np.zeros(2))   # Δξ at the decision
+
+
+def quintic_ramp(t: float, t0: float, t1: float):
+    """Return (s, ṡ, s̈) of the quintic 0 → 1 over [t0, t1] (flat at both ends)."""
+    if t <= t0:
+        return 0.0, 0.0, 0.0
+    if t >= t1:
+        return 1.0, 0.0, 0.0
+    d = t1 - t0
+    s = (t - t0) / d
+    return (s**3 * (10 - 15 * s + 6 * s**2), 30 * s**2 * (1 - s)**2 / d,
+            60 * s * (1 - s) * (1 - 2 * s) / d**2)
+
+
+class ShiftedPlan:
+    """The nominal gait and the adjustments made to it (model and IK data of its own)."""
+
+    def __init__(self, gait: NominalGait, rm: Optional[RobotModel] = None):
+        """Rebuild the gait's footstep plan, sole and CoM trajectories from its parameters.
+
+        Raises:
+            ValueError: if the gait carries no generation parameters.
+        """
+        if not gait.params:
+            raise ValueError('step recovery needs the gait parameters stored with the nominal')
+        self.gait = gait
+        self.p = fs.GaitParams(**gait.params)
+        self.steps = fs.plan_steps(self.p)
+        self.dt_s = float(gait.t[1] - gait.t[0])
+        self.soles = fs.sole_trajectories(gait.t, self.steps, self.p)
+        com = gait.com[:, :2]
+        com_v = np.gradient(com, self.dt_s, axis=0, edge_order=2)
+        self.com = (com, com_v, np.gradient(com_v, self.dt_s, axis=0, edge_order=2))
+        self.gains = preview_gains(self.dt_s, self.p.com_height_m, self.p.preview_horizon_s)
+        self.rm = rm if rm is not None else RobotModel()
+        self.ik = WholeBodyIK(self.rm, FIXED_JOINTS_RAD)
+        self.adjustments: List[Adjustment] = []
+        self.ik_failures = 0               # periods the plan's pose was out of reach
+        self._q_ik = None
+
+    def reset(self) -> None:
+        """Forget every adjustment (the nominal as it is)."""
+        self.adjustments = []
+        self._q_ik = None
+
+    def sample(self, t_s: float) -> int:
+        """Return the gait's sample index of time `t_s` [s]."""
+        return int(round((t_s - self.gait.t[0]) / self.dt_s))
+
+    def step_index(self, t_s: float) -> Optional[int]:
+        """Return the index of the step whose single support holds `t_s`, else None."""
+        for j, st in enumerate(self.steps):
+            if st.liftoff_s <= t_s < st.touchdown_s:
+                return j
+        return None
+
+    def com_offset(self, k: int) -> np.ndarray:
+        """Return the plan's CoM deviation (2, 3) at sample `k`: per axis (c, c', c'')."""
+        out = np.zeros((2, 3))
+        for a in self.adjustments:
+            if k >= a.k0:
+                i = k - a.k0
+                if i < a.com.shape[0]:
+                    out += a.com[i]
+                else:
+                    out[:, 0] += a.com_final_m
+        return out
+
+    def sole_offset(self, side: str, t_s: float) -> np.ndarray:
+        """Return a sole's shift (3, 2): (position, velocity, acceleration) in world xy."""
+        out = np.zeros((3, 2))
+        for a in self.adjustments:
+            st = self.steps[a.step]
+            if side == st.side:
+                t0, t1 = self.gait.t[a.k0], st.touchdown_s
+            elif a.step + 1 < len(self.steps):
+                nxt = self.steps[a.step + 1]
+                t0, t1 = nxt.liftoff_s, nxt.touchdown_s
+            else:
+                continue        # the last step: the other foot never moves again
+            out += np.outer(quintic_ramp(t_s, t0, t1), a.du_m)
+        return out
+
+    def zmp_reference_offset(self, t_s: float) -> np.ndarray:
+        """Return the shift (2,) of the planned ZMP: onto the moved foot after its touchdown."""
+        out = np.zeros(2)
+        for a in self.adjustments:
+            st = self.steps[a.step]
+            weight = 1.0 if a.step + 1 < len(self.steps) else 0.5   # the last: between feet
+            out += weight * quintic_ramp(t_s, st.touchdown_s, st.end_s)[0] * a.du_m
+        return out
+
+    def shift_settled_m(self) -> np.ndarray:
+        """Return the total foothold shift of the adjustments made so far [m, world xy]."""
+        return sum((a.du_m for a in self.adjustments), np.zeros(2))
+
+    def settle_error_m(self) -> float:
+        """Return how far the planned CoM deviations end from their shift [m] (should be ~0)."""
+        return max((float(np.max(np.abs(a.com[-1, :, 0] - a.com_final_m)))
+                    for a in self.adjustments), default=0.0)
+
+    def plan_state(self, k: int, stance: str):
+        """Return the plan's CoM relative to the stance sole, and its velocity (world xy)."""
+        off = self.com_offset(k)
+        sole = self.soles[stance][0][k, :2] + self.sole_offset(stance, self.gait.t[k])[0]
+        return self.com[0][k] + off[:, 0] - sole, self.com[1][k] + off[:, 1]
+
+    def reachable(self, adj: Adjustment) -> bool:
+        """Return whether the IK reaches the plan every REACH_CHECK_S until it settles."""
+        g = self.gait
+        stride = max(1, int(round(REACH_CHECK_S / self.dt_s)))
+        last = min(g.t.size, adj.k_settled)
+        q = None
+        for k in list(range(adj.k0, last, stride)) + [last - 1]:
+            com_off = self.com_offset(k)
+            if q is None:
+                base = g.base_pose[k].copy()
+                base[:2] += com_off[:, 0]
+                q = np.concatenate([base, g.q[k]])
+            q, res = self.ik.solve(q, self.targets(k, float(g.t[k]), com_off))
+            if not res < IK_TOLERANCE:
+                return False
+        return True
+
+    def new_adjustment(self, j: int, k0: int, du: np.ndarray, dc: np.ndarray,
+                       dcd: np.ndarray) -> Adjustment:
+        """Return the adjustment of step `j` by `du`, its CoM deviation planned from (dc, dcd)."""
+        t = self.gait.t
+        last = self.steps[min(j + 1, len(self.steps) - 1)]
+        k_end = min(t.size, int(round((last.end_s + SETTLE_S - t[0]) / self.dt_s)) + 1)
+        st = self.steps[j]
+        weight = 1.0 if j + 1 < len(self.steps) else 0.5
+        ramp = np.array([quintic_ramp(tk, st.touchdown_s, st.end_s)[0] for tk in t[k0:k_end]])
+        com = np.stack([track_zmp(self.gains, weight * du[i] * ramp,
+                                  np.array([dc[i], dcd[i], 0.0])) for i in range(2)], axis=1)
+        # After the last step the feet stay apart by du: the joints never return to the nominal.
+        settled = k_end if j + 1 < len(self.steps) else t.size + 1
+        return Adjustment(j, k0, du, com, settled, weight * du)
+
+    # The reference.
+
+    def active_at(self, t_s: float) -> bool:
+        """Return whether a shift is under way at time `t_s` on the nominal's clock."""
+        return self.active(self.sample(t_s))
+
+    def active(self, k: int) -> bool:
+        """Return whether sample `k` needs the IK (a shift is under way)."""
+        return any(k < a.k_settled for a in self.adjustments)
+
+    def reference(self, k: int):
+        """Return the plan at sample `k`: (q, qd, qdd) of the 18 joints, ZMP [m], left share.
+
+        None while no adjustment was made (the nominal holds as it is).
+        """
+        if not self.adjustments:
+            return None
+        g = self.gait
+        t_s = float(g.t[k])
+        com_off = self.com_offset(k)
+        zmp = (g.zmp_nominal[k] + com_off[:, 0]
+               - self.p.com_height_m / GRAVITY_M_S2 * com_off[:, 2])
+        shifted = {s: self.soles[s][0][k, :2] + self.sole_offset(s, t_s)[0]
+                   for s in ('left', 'right')}
+        zmp_ref = g.zmp_reference[k] + self.zmp_reference_offset(t_s)
+        share = float(left_load_fraction(zmp_ref[None], shifted['left'][None],
+                                         shifted['right'][None])[0])
+        if not self.active(k):
+            self._q_ik = None
+            return g.q[k], g.qd[k], g.qdd[k], zmp, share
+        tgt = self.targets(k, t_s, com_off)
+        if self._q_ik is None:
+            base = g.base_pose[k].copy()
+            base[:2] += self.com_offset(k)[:, 0]
+            self._q_ik = np.concatenate([base, g.q[k]])
+        q, res = self.ik.solve(self._q_ik, tgt)
+        if not res < IK_TOLERANCE:
+            # Checked along the plan when it was made, so only between the checked samples:
+            # hold the last reachable pose.
+            self.ik_failures += 1
+            q_prev = self._q_ik
+            return q_prev[7:], np.zeros(desc.NUM_JOINTS), np.zeros(desc.NUM_JOINTS), zmp, share
+        self._q_ik = q
+        v = self.ik.velocity(q, tgt)
+        a = self.ik.acceleration(q, v, tgt)
+        return q[7:], v[6:], a[6:], zmp, share
+
+    def targets(self, k: int, t_s: float, com_off: np.ndarray) -> TaskTargets:
+        """Return the IK targets of the plan at sample `k`."""
+        pos, vel, acc = {}, {}, {}
+        for s in ('left', 'right'):
+            off = self.sole_offset(s, t_s)
+            p0, v0, a0 = (self.soles[s][i][k].copy() for i in range(3))
+            p0[:2] += off[0]
+            v0[:2] += off[1]
+            a0[:2] += off[2]
+            pos[s], vel[s], acc[s] = p0, v0, a0
+        z = self.p.com_height_m
+        return TaskTargets(pos, vel, acc,
+                           np.r_[self.com[0][k] + com_off[:, 0], z],
+                           np.r_[self.com[1][k] + com_off[:, 1], 0.0],
+                           np.r_[self.com[2][k] + com_off[:, 2], 0.0])
