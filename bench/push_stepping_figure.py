@@ -1,6 +1,6 @@
 """Figure: one push, the footholds planned and taken, the capture point and the support polygon.
 
-    .venv/bin/python bench/push_stepping_figure.py [--force-n 220] [--direction-deg 90]
+    .venv/bin/python bench/push_stepping_figure.py [--force-n 200] [--direction-deg 90]
         [--out docs/report/push_stepping.png]
 
 A flat 5-step walk pushed on the trunk for 0.1 s in mid single support of step 3 (as
@@ -62,7 +62,7 @@ def sole_patch(ax, center, **kw):
 def main() -> None:
     """Run both trials and draw the figure."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--force-n', type=float, default=220.0)
+    ap.add_argument('--force-n', type=float, default=200.0)
     ap.add_argument('--direction-deg', type=float, default=90.0)
     ap.add_argument('--out', default='docs/report/push_stepping.png')
     args = ap.parse_args()
