@@ -35,7 +35,7 @@ def test_only_nodes_and_console_scripts_import_nodes_and_nothing_imports_a_conso
         for name, path in modules(package):
             role = name.split('.')[1] if name.count('.') > 1 else ''
             imported = imports_of(path)
-            cli = sorted(m for m in imported if '.cli' in m and m.startswith('biped_'))
+            cli = sorted(m for m in imported if 'cli' in m.split('.') and m.startswith('biped_'))
             assert not cli, f'{name} imports {cli}'
             if role not in ('nodes', 'cli'):
                 nodes = sorted(m for m in imported if m.startswith(('biped_sim.nodes',
