@@ -34,6 +34,10 @@ SETTLE_S = 1.5
 IK_TOLERANCE = 1e-6
 #: How often along a new plan its reach is checked before it is taken [s].
 REACH_CHECK_S = 0.05
+#: A foothold moved forward by d lowers the CoM by DIP_PER_M d (at most MAX_DIP_M) until the
+#: next step: the legs reach further.
+DIP_PER_M = 0.4
+MAX_DIP_M = 0.08
 
 
 @dataclass
@@ -243,8 +247,22 @@ class ShiftedPlan:
             v0[:2] += off[1]
             a0[:2] += off[2]
             pos[s], vel[s], acc[s] = p0, v0, a0
-        z = self.p.com_height_m
+        dz = self.com_dip(t_s)
         return TaskTargets(pos, vel, acc,
-                           np.r_[self.com[0][k] + com_off[:, 0], z],
-                           np.r_[self.com[1][k] + com_off[:, 1], 0.0],
-                           np.r_[self.com[2][k] + com_off[:, 2], 0.0])
+                           np.r_[self.com[0][k] + com_off[:, 0], self.p.com_height_m + dz[0]],
+                           np.r_[self.com[1][k] + com_off[:, 1], dz[1]],
+                           np.r_[self.com[2][k] + com_off[:, 2], dz[2]])
+
+    def com_dip(self, t_s: float) -> np.ndarray:
+        """Return the CoM height's change (z, z', z'') [m]: lower during a lengthened step."""
+        out = np.zeros(3)
+        for a in self.adjustments:
+            h = DIP_PER_M * max(float(a.du_m[0]), 0.0)
+            if h <= 0.0:
+                continue
+            st = self.steps[a.step]
+            out -= h * np.array(quintic_ramp(t_s, self.gait.t[a.k0], st.touchdown_s))
+            if a.step + 1 < len(self.steps):
+                nxt = self.steps[a.step + 1]
+                out += h * np.array(quintic_ramp(t_s, nxt.liftoff_s, nxt.touchdown_s))
+        return np.maximum(out, [-MAX_DIP_M, -np.inf, -np.inf]) if out[0] < -MAX_DIP_M else out
