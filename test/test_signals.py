@@ -42,6 +42,8 @@ def test_the_executable_exits_cleanly_on_a_signal(executable, sig, tmp_path):
 
 
 INTERRUPTED_NODE = """
+import os
+import signal
 import sys
 from biped_sim.ros.node_main import run_node
 from biped_sim.ros.pubsub import make_timer
@@ -55,7 +57,9 @@ class Interrupted(Node):
         make_timer(self, 0.05, self.tick)
 
     def tick(self):
-        raise KeyboardInterrupt     # what Python raises when Ctrl-C lands at a callback's start
+        os.kill(os.getpid(), signal.SIGINT)     # Ctrl-C while a callback runs
+        total = sum(range(100_000))             # Python code after it, as in any callback
+        print('callback completed', total, flush=True)
 
 
 sys.exit(run_node(Interrupted, 'interrupted'))
@@ -64,10 +68,12 @@ sys.exit(run_node(Interrupted, 'interrupted'))
 
 @pytest.mark.parametrize('executor', ['events', 'single_threaded'])
 def test_ctrl_c_inside_a_callback_ends_the_executable_quietly(executor):
-    # The race CI met: SIGINT reached Python inside a timer callback, and the EventsExecutor
-    # logged the KeyboardInterrupt as a fatal error (and, with no real signal, would spin on).
+    # The race CI met: SIGINT reached Python inside a timer callback; Python's KeyboardInterrupt
+    # escaped it (at its first line, before any try) and the EventsExecutor logged it as fatal.
     proc = subprocess.run([sys.executable, '-c', INTERRUPTED_NODE, executor],
                           capture_output=True, text=True, timeout=30)
     assert proc.returncode == 0, proc.stderr
-    for bad in ('Traceback', 'FATAL', 'Exception in'):
+    for bad in ('Traceback', 'FATAL', 'Exception in', 'KeyboardInterrupt'):
         assert bad not in proc.stderr + proc.stdout, proc.stderr
+    # No KeyboardInterrupt cut the callback short: rclpy's handler alone ended the spin.
+    assert 'callback completed' in proc.stdout, proc.stdout + proc.stderr

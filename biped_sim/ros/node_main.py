@@ -1,10 +1,10 @@
 """The one `main()` every node of the package shares: init, spin, shut down."""
 
+import signal
 import sys
 from typing import Callable
 
 from biped_sim.ros.param_specs import ParameterError
-from biped_sim.ros.pubsub import absorb_interrupts_in_callbacks, interrupted
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -13,12 +13,12 @@ from rclpy.node import Node
 def run_node(make_node: Callable[[], Node], name: str, args=None) -> int:
     """Spin the node `make_node()` until shutdown; a bad parameter exits with code 2.
 
-    The node's `executor` parameter (shared, config/biped.yaml) picks the executor. Ctrl-C
-    ends the spin wherever it lands, in the executor's wait or in a callback
-    (`pubsub.absorb_interrupts_in_callbacks`).
+    The node's `executor` parameter (shared, config/biped.yaml) picks the executor.
+    SIGINT/SIGTERM end it through rclpy's own handler (it shuts the context down); Python's
+    KeyboardInterrupt is kept out (`quiet_ctrl_c`).
     """
+    quiet_ctrl_c()
     rclpy.init(args=args)
-    absorb_interrupts_in_callbacks()
     node = None
     try:
         node = make_node()
@@ -43,6 +43,18 @@ def run_node(make_node: Callable[[], Node], name: str, args=None) -> int:
     return 0
 
 
+def quiet_ctrl_c() -> None:
+    """Make Python's own SIGINT handler a no-op (before rclpy.init, which chains to it).
+
+    rclpy's handler shuts the context down, which ends the spin. Python's default handler also
+    raises KeyboardInterrupt at the next line of Python, which may be the first line of a
+    callback inside rclpy's EventsExecutor: it logs that as a fatal error (seen in CI,
+    test_signals). A handler set by the caller is left alone.
+    """
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, lambda signum, frame: None)
+
+
 def info_at_exit(node: Node, text: str) -> None:
     """Log `text` as info, also once the context is shut down (then to stderr, not /rosout)."""
     if node.context.ok():
@@ -52,9 +64,9 @@ def info_at_exit(node: Node, text: str) -> None:
 
 
 def spin_until_shutdown(node: Node, executor) -> None:
-    """Spin `node` on `executor` until the context shuts down or a callback saw Ctrl-C."""
+    """Spin `node` on `executor` until the context shuts down."""
     executor.add_node(node)
-    while rclpy.ok() and not interrupted():
+    while rclpy.ok():
         executor.spin_once(timeout_sec=0.1)
 
 

@@ -9,13 +9,9 @@ the two unmatched in silence, is logged once per endpoint.
 
 Callbacks of subscriptions and timers are also guarded against shutdown: SIGINT/SIGTERM can
 invalidate the context while a callback runs, and its next publish then raises; that is an
-ordinary end, not an error. In an executable (`node_main.run_node`) a Ctrl-C that Python raises
-as KeyboardInterrupt at a callback's first line ends the spin as well: left to propagate, rclpy's
-EventsExecutor would catch it and log a fatal error while rclpy's own handler shuts the context
-down.
+ordinary end, not an error.
 """
 
-import threading
 from typing import Any, Callable, Optional
 
 from biped_sim.ros.topics import in_namespace
@@ -38,36 +34,11 @@ def make_publisher(node: Node, msg_type: Any, topic: str, qos: Any = 10):
         event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
 
 
-class _Interrupts:
-    """Whether callbacks absorb Ctrl-C (only in an executable), and whether one came."""
-
-    absorb = False
-    seen = threading.Event()
-
-
-def absorb_interrupts_in_callbacks() -> None:
-    """Make guarded callbacks turn KeyboardInterrupt into `interrupted()` (executables only).
-
-    In-process users keep Python's behaviour: the interrupt propagates out of their spin.
-    """
-    _Interrupts.absorb = True
-
-
-def interrupted() -> bool:
-    """Return True once a guarded callback has absorbed a KeyboardInterrupt."""
-    return _Interrupts.seen.is_set()
-
-
 def quiet_at_shutdown(node: Node, callback: Callable) -> Callable:
     """Return `callback` wrapped so that it ends silently once `node`'s context has shut down."""
     def guarded(*args):
         try:
             return callback(*args)
-        except KeyboardInterrupt:
-            if not _Interrupts.absorb:
-                raise
-            _Interrupts.seen.set()
-            return None
         except Exception:
             if node.context.ok():
                 raise
