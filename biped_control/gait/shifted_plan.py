@@ -7,7 +7,9 @@ plan is linear, so adjustments add up:
   its next swing; every later foothold is shifted by Δu;
 - ZMP reference: onto the moved foot over the double support after the touchdown;
 - CoM: the cart-table preview servo's response (the nominal's own, `preview_control.track_zmp`)
-  from the measured deviation (Δc, Δċ) to the shifted ZMP reference;
+  from the measured deviation (Δc, Δċ) to the shifted ZMP reference; a foothold moved forward
+  by d lowers the CoM by DIP_PER_M d (at most MAX_DIP_M) from the decision to its touchdown and
+  raises it again over the next swing, so that the legs reach the longer step;
 - joints: whole-body IK (`whole_body_ik.py`, the nominal's own) of the shifted soles and CoM,
   one solve per control period while a shift is under way. Once both feet and the CoM have
   moved by the same Δu the joints are the nominal's again (a translation on level ground does
@@ -265,4 +267,6 @@ class ShiftedPlan:
             if a.step + 1 < len(self.steps):
                 nxt = self.steps[a.step + 1]
                 out += h * np.array(quintic_ramp(t_s, nxt.liftoff_s, nxt.touchdown_s))
-        return np.maximum(out, [-MAX_DIP_M, -np.inf, -np.inf]) if out[0] < -MAX_DIP_M else out
+        if out[0] < -MAX_DIP_M:
+            return np.array([-MAX_DIP_M, 0.0, 0.0])      # held at the lowest
+        return out

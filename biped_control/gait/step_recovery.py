@@ -7,13 +7,16 @@ swing foot must land elsewhere. At each control period of a single support, with
 of the capture point from the plan's (the nominal and the adjustments so far), Δξ (stance-sole
 relative, world axes), and τ the time left to touchdown:
 
-- trigger: Δξ is beyond what the sole's ZMP can hold, d (half the sole less `sole_margin_m`),
-  on an axis, and by touchdown it will be beyond by (|Δξ| − d) e^{ωτ} > `step_threshold_m`
-  (a deviation within d, such as a slope's lean, the ankle holds: no step);
-- the step: the foothold moves by Δu = Δξ e^{ωτ} (the deviation the capture point reaches at
-  touchdown over the stance sole's centre; Englsberger et al. 2015, Khadiv et al. 2016 with the
-  timing kept), bounded by the legs' reach (`capture_point.clip_step`); every later foothold moves
-  by the same Δu, so the walk goes on along a parallel line;
+- lean: the CoM deviation low-passed over LEAN_TIME_S (a slope's, a steady posture offset) is
+  held by the sole: it is left out of Δξ and out of the sole's reach d (half the sole less
+  `sole_margin_m`); the rest and its rate are low-passed over XI_FILTER_S;
+- trigger: with the ZMP at the sole's reach the capture point would still be off by
+  |Δξ| e^{ωτ} − d (e^{ωτ} − 1) > `step_threshold_m` at touchdown, on an axis, more than
+  `lock_time_s` before it, and `min_interval_s` after the last adjustment;
+- the step: the foothold moves by Δu = Δξ e^{ωτ} on those axes (where the capture point will be
+  at touchdown over the stance sole's centre; Englsberger et al. 2015, Khadiv et al. 2016 with
+  the timing kept), bounded by the legs' reach (`capture_point.clip_step`); every later foothold
+  moves by the same Δu, so the walk goes on along a parallel line;
 - the plan (`shifted_plan.py`): the CoM deviation follows the preview servo from the measured
   one, so the reference accepts the push's motion instead of the tracking loop fighting it with
   the ankle; the joints come from whole-body IK while the shift is under way.
