@@ -5,9 +5,11 @@
 
 `paper_half_step` on the 3°/2° slope, seeds 0..N-1 (the experiment's held-out seeds), initial
 joint deviations up to each `--deviations` [deg], tracking alone (the case whose falls the issue
-counts), `recovery` none and stepping. Prints falls, trials that ended astray (a joint more
-than `cases.ASTRAY_DEG` off its reference at the end, no fall), the mean RMS ZMP error of the
-trials that did not fall and the footholds moved.
+counts), `recovery` none and stepping, run and measured as the experiment does (`cases.run`:
+the ZMP error against the nominal the tracking law published, a recovery's shifted one
+included). Prints falls, trials that ended astray (a joint more than `cases.ASTRAY_DEG` off its
+reference at the end, no fall), the mean RMS ZMP error of the trials that did not fall and the
+trials in which a foothold moved.
 """
 
 import argparse
@@ -18,7 +20,6 @@ from biped_control.gait import scenarios
 from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.study import cases
 from biped_control.study.parallel import default_workers, map_ordered
-from biped_control.study.trials import run_trial
 import numpy as np
 
 SLOPE_DEG = (3.0, 2.0)
@@ -35,19 +36,13 @@ class Trial:
 
 
 def run(trial: Trial):
-    """Return (fell, astray, RMS ZMP error x, y [m], footholds moved) of one trial."""
+    """Return (fell, astray, RMS ZMP error x, y [m], steps moved) of one trial (`cases.run`)."""
     sc = scenarios.build('paper_half_step', seed=trial.seed,
                          deviation_max_deg=trial.deviation_deg)
     recovery = (RecoveryParams(step_threshold_m=trial.threshold_m)
                 if trial.recovery == 'stepping' else None)
-    log = run_trial(sc, slope=SLOPE_DEG, recovery=recovery)
-    mask = log.in_window(sc.window_s)
-    err = log.zmp_error_m[mask]
-    err = err[np.all(np.isfinite(err), axis=1)]
-    rms = np.sqrt(np.mean(err**2, axis=0)) if len(err) else np.full(2, np.nan)
-    end_error = float(np.max(np.abs(log.joint_error_rad[-1])))
-    astray = cases.ended_astray(log.fell_at_s, end_error)
-    return log.fell_at_s is not None, astray, rms, len({s[0] for s in log.recovery_steps})
+    r = cases.run('tracking', sc, SLOPE_DEG, trial.seed, None, recovery=recovery)
+    return r.fell, r.astray, r.rms_zmp_m, len({s[0] for s in r.recovery_steps})
 
 
 def main() -> None:

@@ -19,6 +19,7 @@ from biped_control.gait import scenarios
 from biped_control.gait.capture_point import capture_point_m, omega_rad_s
 from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.study.trials import run_trial
+from biped_sim.physics.sole_wrench import CONTACT_THRESHOLD_N
 import matplotlib
 import numpy as np
 import pinocchio as pin
@@ -48,7 +49,8 @@ class Track:
         pin.updateFramePlacements(self.rm.model, self.data)
         self.t.append(s.t_s)
         self.xi.append(capture_point_m(self.data.com[0][:2], self.data.vcom[0][:2], self.omega))
-        loaded = {side: w.force_n[2] > 30.0 for side, w in s.sole_wrenches.items()}
+        loaded = {side: w.force_n[2] > CONTACT_THRESHOLD_N
+                  for side, w in s.sole_wrenches.items()}
         self.soles.append({side: self.data.oMf[self.rm.sole_frame[side]].translation[:2].copy()
                            for side in ('left', 'right') if loaded[side]})
 

@@ -10,25 +10,16 @@ from biped_control.gait.step_recovery import RecoveryParams, StepRecovery
 from biped_control.study.trials import run_trial
 from biped_control.tracking.computed_torque import TrackingController
 import numpy as np
-import pinocchio as pin
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'bench'))
 from push_recovery import push_time_ns, trunk_push  # noqa: E402, I100
+from step_recovery_cost import nominal_state  # noqa: E402, I100
 
 
 @pytest.fixture(scope='module')
 def gait():
     return scenarios.build('walk', steps=5).gait
-
-
-def nominal_state(gait, k, base_velocity_world=(0.0, 0.0, 0.0)):
-    """Return Pinocchio (q, v) of the nominal at sample k, the base moving as given plus."""
-    q = np.concatenate([gait.base_pose[k], gait.q[k]])
-    rot = pin.Quaternion(gait.base_pose[k][3:]).toRotationMatrix()
-    lin = gait.base_twist[k][:3] + np.asarray(base_velocity_world)
-    v = np.concatenate([rot.T @ lin, rot.T @ gait.base_twist[k][3:], gait.qd[k]])
-    return q, v
 
 
 def mid_single_support(gait, step):
@@ -181,6 +172,15 @@ def test_in_the_lockstep_graph_stepping_survives_the_push_that_topples_tracking(
     fell_with, base = graph_walk_with_push('stepping', push)
     assert fell_without and not fell_with
     assert base[2] > 0.8 and base[0] > 1.2        # upright, walked on
+
+
+def test_the_clock_past_the_gait_end_holds_the_plan_at_its_last_sample(gait):
+    # The tracking node keeps answering states after the nominal ends (held at rest).
+    rec = StepRecovery(gait)
+    q, v = nominal_state(gait, gait.t.size - 1)
+    for t in (gait.t[-1] + 0.002, gait.t[-1] + 5.0):
+        assert rec.update(float(t), q, v, 'left', single=False) is None
+    assert not rec.active_at(gait.t[-1] + 5.0) and rec.plan.sample(-1.0) == 0
 
 
 def test_a_step_the_legs_cannot_reach_is_refused_and_counted(gait):

@@ -99,8 +99,9 @@ class ShiftedPlan:
         self._q_ik = None
 
     def sample(self, t_s: float) -> int:
-        """Return the gait's sample index of time `t_s` [s]."""
-        return int(round((t_s - self.gait.t[0]) / self.dt_s))
+        """Return the gait's sample index of time `t_s` [s] (held at its ends, as the nominal)."""
+        k = int(round((t_s - self.gait.t[0]) / self.dt_s))
+        return min(max(k, 0), self.gait.t.size - 1)
 
     def step_index(self, t_s: float) -> Optional[int]:
         """Return the index of the step whose single support holds `t_s`, else None."""
@@ -145,10 +146,6 @@ class ShiftedPlan:
             out += weight * quintic_ramp(t_s, st.touchdown_s, st.end_s)[0] * a.du_m
         return out
 
-    def shift_settled_m(self) -> np.ndarray:
-        """Return the total foothold shift of the adjustments made so far [m, world xy]."""
-        return sum((a.du_m for a in self.adjustments), np.zeros(2))
-
     def settle_error_m(self) -> float:
         """Return how far the planned CoM deviations end from their shift [m] (should be ~0)."""
         return max((float(np.max(np.abs(a.com[-1, :, 0] - a.com_final_m)))
@@ -160,22 +157,31 @@ class ShiftedPlan:
         sole = self.soles[stance][0][k, :2] + self.sole_offset(stance, self.gait.t[k])[0]
         return self.com[0][k] + off[:, 0] - sole, self.com[1][k] + off[:, 1]
 
-    def reachable(self, adj: Adjustment) -> bool:
-        """Return whether the IK reaches the plan every REACH_CHECK_S until it settles."""
+    def take(self, adj: Adjustment) -> bool:
+        """Add `adj` to the plan if the IK reaches the plan every REACH_CHECK_S until it settles.
+
+        Returns:
+            Whether it was added.
+        """
+        self.adjustments.append(adj)
         g = self.gait
         stride = max(1, int(round(REACH_CHECK_S / self.dt_s)))
         last = min(g.t.size, adj.k_settled)
         q = None
         for k in list(range(adj.k0, last, stride)) + [last - 1]:
             com_off = self.com_offset(k)
-            if q is None:
-                base = g.base_pose[k].copy()
-                base[:2] += com_off[:, 0]
-                q = np.concatenate([base, g.q[k]])
-            q, res = self.ik.solve(q, self.targets(k, float(g.t[k]), com_off))
+            q, res = self.ik.solve(self._warm_start(k, com_off) if q is None else q,
+                                   self.targets(k, float(g.t[k]), com_off))
             if not res < IK_TOLERANCE:
+                self.adjustments.pop()
                 return False
         return True
+
+    def _warm_start(self, k: int, com_off: np.ndarray) -> np.ndarray:
+        """Return the nominal's configuration at sample `k`, its base moved with the CoM."""
+        base = self.gait.base_pose[k].copy()
+        base[:2] += com_off[:, 0]
+        return np.concatenate([base, self.gait.q[k]])
 
     def new_adjustment(self, j: int, k0: int, du: np.ndarray, dc: np.ndarray,
                        dcd: np.ndarray) -> Adjustment:
@@ -224,16 +230,14 @@ class ShiftedPlan:
             return g.q[k], g.qd[k], g.qdd[k], zmp, share
         tgt = self.targets(k, t_s, com_off)
         if self._q_ik is None:
-            base = g.base_pose[k].copy()
-            base[:2] += self.com_offset(k)[:, 0]
-            self._q_ik = np.concatenate([base, g.q[k]])
+            self._q_ik = self._warm_start(k, com_off)
         q, res = self.ik.solve(self._q_ik, tgt)
         if not res < IK_TOLERANCE:
             # Checked along the plan when it was made, so only between the checked samples:
             # hold the last reachable pose.
             self.ik_failures += 1
-            q_prev = self._q_ik
-            return q_prev[7:], np.zeros(desc.NUM_JOINTS), np.zeros(desc.NUM_JOINTS), zmp, share
+            return (self._q_ik[7:], np.zeros(desc.NUM_JOINTS), np.zeros(desc.NUM_JOINTS), zmp,
+                    share)
         self._q_ik = q
         v = self.ik.velocity(q, tgt)
         a = self.ik.acceleration(q, v, tgt)

@@ -41,7 +41,7 @@ RECOVERY_MODES = ('none', 'stepping')
 MIN_SHIFT_M = 0.002
 #: The lean (a slope's, a steady posture offset) is the CoM deviation low-passed over this [s].
 LEAN_TIME_S = 0.5
-#: The capture-point deviation is low-passed over this [s] (see `_observe_deviation`).
+#: The capture-point deviation and its rate are low-passed over this [s].
 XI_FILTER_S = 0.02
 
 
@@ -54,6 +54,30 @@ class RecoveryParams:
     lock_time_s: float = 0.12          # no adjustment this close to touchdown [s]
     min_interval_s: float = 0.05       # between two adjustments [s]
     limits: StepLimits = StepLimits()
+
+
+class LowPass:
+    """First-order low-pass of an array sampled at irregular times; the first value as it is."""
+
+    def __init__(self, time_constant_s: float):
+        """Filter over `time_constant_s` [s]."""
+        self.time_constant_s = time_constant_s
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the state."""
+        self.value = self._t_s = None
+
+    def __call__(self, t_s: float, x: np.ndarray) -> np.ndarray:
+        """Return the filtered value after the sample `x` at `t_s` [s] (a copy)."""
+        x = np.asarray(x, float)
+        if self.value is None or not self.time_constant_s > 0.0:
+            self.value = x.copy()
+        else:
+            dt = min(max(t_s - self._t_s, 0.0), self.time_constant_s)
+            self.value = self.value + dt / (self.time_constant_s + dt) * (x - self.value)
+        self._t_s = t_s
+        return self.value.copy()
 
 
 class StepRecovery:
@@ -71,14 +95,19 @@ class StepRecovery:
         length, width = desc.sole_size_m()
         self.reach_m = np.array([length / 2, width / 2]) - params.sole_margin_m
         self.refused = 0                   # adjustments the legs could not reach
+        # The lean the sole holds; the rest of the deviation and its rate: the rates of the
+        # stance-foot model alternate sign for a few periods after an impact or a sudden
+        # joint deviation, and unfiltered each period moved the foot the other way.
+        self._lean = LowPass(LEAN_TIME_S)
+        self._deviation = LowPass(XI_FILTER_S)
         self.reset()
 
     def reset(self) -> None:
         """Forget every adjustment and observation (a new episode walks the nominal again)."""
         self.plan.reset()
         self._retry_after_s = -np.inf
-        self._lean = self._lean_t_s = None
-        self._dev = self._dev_t_s = None
+        self._lean.reset()
+        self._deviation.reset()
 
     @property
     def adjustments(self) -> List[Adjustment]:
@@ -106,31 +135,6 @@ class StepRecovery:
         sole = data.oMf[self.rm.sole_frame[stance]].translation
         return data.com[0][:2] - sole[:2], data.vcom[0][:2].copy()
 
-    def _observe_lean(self, t_s: float, dc: np.ndarray) -> np.ndarray:
-        """Return the lean: the CoM deviation low-passed over LEAN_TIME_S (first: as it is)."""
-        if self._lean is None or self._lean_t_s is None:
-            self._lean = dc.copy()
-        else:
-            dt = min(max(t_s - self._lean_t_s, 0.0), LEAN_TIME_S)
-            self._lean += dt / (LEAN_TIME_S + dt) * (dc - self._lean)
-        self._lean_t_s = t_s
-        return self._lean
-
-    def _observe_deviation(self, t_s: float, dc: np.ndarray, dcd: np.ndarray):
-        """Return the CoM deviation less the lean, and its rate, low-passed over XI_FILTER_S.
-
-        The rates of the stance-foot model spike for a few periods after an impact or a sudden
-        joint deviation; unfiltered, each spike moved the foot the other way.
-        """
-        now = np.stack([dc, dcd])
-        if self._dev is None or self._dev_t_s is None or not XI_FILTER_S > 0.0:
-            self._dev = now
-        else:
-            dt = min(max(t_s - self._dev_t_s, 0.0), XI_FILTER_S)
-            self._dev = self._dev + dt / (XI_FILTER_S + dt) * (now - self._dev)
-        self._dev_t_s = t_s
-        return self._dev[0].copy(), self._dev[1].copy()
-
     def update(self, t_s: float, q: np.ndarray, v: np.ndarray, stance: str,
                single: bool = True) -> Optional[Adjustment]:
         """Observe the measured state and decide on a step adjustment; return it if made.
@@ -147,8 +151,8 @@ class StepRecovery:
         k = self.plan.sample(t_s)
         rel_m, vel_m = self._measured_state(q, v, stance)
         rel_p, vel_p = self.plan.plan_state(k, stance)
-        lean = self._observe_lean(t_s, rel_m - rel_p)
-        dc, dcd = self._observe_deviation(t_s, rel_m - rel_p - lean, vel_m - vel_p)
+        lean = self._lean(t_s, rel_m - rel_p)
+        dc, dcd = self._deviation(t_s, np.stack([rel_m - rel_p - lean, vel_m - vel_p]))
         j = self.plan.step_index(t_s)
         if not single or j is None or fs.OTHER[self.plan.steps[j].side] != stance:
             return None
@@ -176,11 +180,9 @@ class StepRecovery:
         for scale in (1.0, 0.5):
             adj = self.plan.new_adjustment(j, k, scale * du, dc, dcd)
             adj.xi_error_m = dxi
-            self.plan.adjustments.append(adj)
-            if self.plan.reachable(adj):
+            if self.plan.take(adj):
                 self._retry_after_s = t_s + self.params.min_interval_s
                 return adj
-            self.plan.adjustments.pop()
         self.refused += 1
         self._retry_after_s = t_s + REACH_CHECK_S
         return None

@@ -50,6 +50,8 @@ class TrialResult:
     recorder: Recorder
     end_joint_error_rad: float = float('nan')   # largest |q0 - q| of any joint, window's end
     min_margin_m: float = float('nan')   # the ZMP's least stability margin over the window
+    #: Footholds a step recovery moved (`trials.TrialLog.recovery_steps`).
+    recovery_steps: Tuple[Tuple[int, float, float, float], ...] = ()
 
     @property
     def fell(self) -> bool:
@@ -108,7 +110,9 @@ def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
     rec = Recorder(hook, bag)
     rec.add_pushes(pushes)
     log = run_trial(sc, slope=tuple(slope), compensator=rec, pushes=pushes, recovery=recovery)
-    return measure(case, seed, sc, rec, log.fell_at_s)
+    result = measure(case, seed, sc, rec, log.fell_at_s)
+    result.recovery_steps = tuple(log.recovery_steps)
+    return result
 
 
 def measure(case: str, seed: int, sc: scenarios.Scenario, rec: Recorder,

@@ -28,6 +28,8 @@ class TrialLog:
     """Per control period: nominal time, ZMP error (x, y) [m], max joint error [rad], etc."""
 
     t_s: np.ndarray
+    #: (K, 2) against the gait's nominal (`cases.run` records the nominal the tracking law
+    #: used, a step recovery's shifted one included).
     zmp_error_m: np.ndarray
     joint_error_rad: np.ndarray       # (K, 18) q0 - q
     base_position_m: np.ndarray       # (K, 3)
