@@ -4,7 +4,7 @@ from concurrent.futures import ThreadPoolExecutor
 import math
 
 from biped_control.study import parallel
-from biped_control.study.experiment import run_job, TrialJob
+from biped_control.study.jobs import run_job, TrialJob
 from biped_control.study.report import from_bag
 import numpy as np
 import pytest

@@ -12,22 +12,19 @@
    summary.md and summary.json.
 """
 
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 import json
 from pathlib import Path
-import shutil
 import time
 from typing import Callable, Dict, List, Optional, Tuple
 
-from biped_control.gait import scenarios
 from biped_control.garic import compensator as comp
 from biped_control.study import cases as study
 from biped_control.study import parallel
 from biped_control.study import report
-from biped_control.study import training
+from biped_control.study.jobs import (run_job, share_walk_ins, SharedWalkInJob, TrainJob,
+                                      TrialJob, VideoJob)
 from biped_control.study.summary import markdown
-from biped_sim.model.description import compensation_joints
-from biped_sim.ros.bag import BagWriter
 import numpy as np
 
 
@@ -90,85 +87,6 @@ def labels() -> List[Tuple[str, str, str]]:
         (f'{case}_{mode}', case, mode) for mode in MODES for case in study.CASES[1:]]
 
 
-@dataclass
-class TrialJob:
-    """One recorded trial of the experiment, as a worker process gets it (picklable)."""
-
-    out: Path
-    label: str
-    case: str
-    mode: str
-    name: str
-    scenario: str
-    build: Dict[str, float]           # `scenarios.build` keywords besides the name
-    slope: Tuple[float, float]
-    seed: int
-    weights: Optional[Path]
-
-    @property
-    def bag(self) -> Path:
-        """Return where the trial's bag goes."""
-        return self.out / 'bags' / f'{self.name}_{self.label}'
-
-    def run(self) -> study.TrialResult:
-        """Run the trial, record its bag; return its metrics (without the in-memory record)."""
-        sc = scenarios.build(self.scenario, **self.build)
-        if self.bag.exists():
-            shutil.rmtree(self.bag)
-        joints = compensation_joints(study.window_stance(sc))
-        custom = {'case': self.label, 'run': self.name, 'seed': self.seed,
-                  'scenario': sc.name, 'compensation': self.mode or 'none',
-                  'compensation_joints': ','.join(joints), 'window_start_s': sc.window_s[0],
-                  'window_end_s': sc.window_s[1],
-                  'slope_deg': f'{self.slope[0]},{self.slope[1]}'}
-        with BagWriter(self.bag, custom) as bag:
-            rules = study.load_rules(compensation=self.mode) if self.mode else {}
-            compensator = study.make_compensator(self.case, rules, self.seed, self.weights,
-                                                 compensation=self.mode or 'posture')
-            res = study.run(self.case, sc, self.slope, self.seed, compensator, bag)
-        return replace(res, recorder=None)
-
-
-@dataclass
-class TrainJob:
-    """The training of one compensation mode (its trials run in order: GARIC learns online)."""
-
-    out: Path
-    settings: Settings
-    mode: str
-
-    def run(self) -> Tuple[Path, str]:
-        """Train, or reuse the previous run's weights; return (path, what was done)."""
-        path = self.out / f'garic_weights_{self.mode}.npz'
-        if path.is_file() and not self.settings.retrain:
-            return path, f'reused the weights of a previous run ({path}; --retrain to train anew)'
-        s = self.settings
-        rows = training.train(s.train_trials, path, self.out / f'training_{self.mode}',
-                              fresh=True, deviation_max_deg=s.train_deviation_max_deg,
-                              slope=s.slope_deg, progress=lambda _msg: None,
-                              compensation=self.mode)
-        return path, f'trained {len(rows)} trials into {path}'
-
-
-@dataclass
-class VideoJob:
-    """The GIF of the slope walk."""
-
-    path: Path
-    slope: Tuple[float, float]
-    steps: int
-
-    def run(self) -> Path:
-        """Render it; return its path."""
-        from biped_control.study.video import render_walk
-        return render_walk(self.path, self.slope, self.steps)
-
-
-def run_job(job):
-    """Run a job in whichever process gets it (`parallel.map_ordered` pickles it)."""
-    return job.run()
-
-
 class Experiment:
     """Runs the study into a report directory."""
 
@@ -193,18 +111,23 @@ class Experiment:
         """Train, or reuse the previous run's weights of a mode; return (path, what was done)."""
         return TrainJob(self.out, self.s, mode).run()
 
-    def jobs(self, label: str, case: str, mode: str, weights: Dict[str, Path]
-             ) -> List[TrialJob]:
-        """Return a case's trials: the held-out half-steps, the slope-only one, the walks."""
+    def jobs(self, label: str, case: str, mode: str, weights: Dict[str, Path]) -> List[object]:
+        """Return a case's jobs: the held-out and the slope-only half-steps, the walks.
+
+        The half-steps share their walk-in (`SharedWalkInJob`).
+        """
         s = self.s
         slope = tuple(s.slope_deg)
         on_slope = {'slope_sagittal_deg': slope[0], 'slope_frontal_deg': slope[1]}
         w = weights.get(mode)
-        jobs = [TrialJob(self.out, label, case, mode, f'half_step_seed{seed}', 'paper_half_step',
-                         {'seed': seed, 'deviation_max_deg': s.deviation_max_deg, **on_slope},
-                         slope, seed, w) for seed in range(s.eval_seeds)]
-        jobs.append(TrialJob(self.out, label, case, mode, 'half_step_no_deviation',
-                             'paper_half_step', on_slope, slope, 0, w))
+        half_steps = [TrialJob(self.out, label, case, mode, f'half_step_seed{seed}',
+                               'paper_half_step', {'seed': seed,
+                                                   'deviation_max_deg': s.deviation_max_deg,
+                                                   **on_slope}, slope, seed, w)
+                      for seed in range(s.eval_seeds)]
+        half_steps.append(TrialJob(self.out, label, case, mode, 'half_step_no_deviation',
+                                   'paper_half_step', on_slope, slope, 0, w))
+        jobs: List[object] = list(share_walk_ins(half_steps))
         for walk_name, walk_slope in WALKS.items():
             walk_slope = slope if walk_slope is None else tuple(walk_slope)
             jobs.append(TrialJob(self.out, label, case, mode, f'walk_{walk_name}', 'walk',
@@ -234,13 +157,18 @@ class Experiment:
         held: Dict[str, List[study.TrialResult]] = {}
         t_eval = time.monotonic()
         for n, ((label, _, _), label_jobs) in enumerate(zip(runs, per_label)):
-            res = [next(results) for _ in label_jobs]
-            self.bags += [j.bag for j in label_jobs]
+            trials, res = [], []
+            for job in label_jobs:
+                done = next(results)
+                shared = isinstance(job, SharedWalkInJob)
+                trials += job.trials if shared else [job]
+                res += done if shared else [done]
+            self.bags += [t.bag for t in trials]
             held[label] = res[:s.eval_seeds]
             cases[label] = aggregate(held[label])
             extra.setdefault('half_step_no_deviation', {})[label] = aggregate(
                 [res[s.eval_seeds]])
-            for job, walk in zip(label_jobs[s.eval_seeds + 1:], res[s.eval_seeds + 1:]):
+            for job, walk in zip(trials[s.eval_seeds + 1:], res[s.eval_seeds + 1:]):
                 walk_name = job.name[len('walk_'):]
                 cases[label][f'walk_distance_{walk_name}_m'] = walk.distance_m
                 extra.setdefault(job.name, {})[label] = {

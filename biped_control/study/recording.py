@@ -9,7 +9,7 @@ and, with a compensator, /garic/torque and /garic/reinforcement. Figures drawn f
 and from the memory are the same series (`biped_control.study.report` reads both).
 """
 
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple, Union
 
 from biped_control.dynamics.measured_zmp import zmp_xy_or_nan
 from biped_control.dynamics.support_polygon import zmp_margin_m
@@ -31,10 +31,28 @@ RECORDED_TOPICS: Dict[str, str] = {name: topics.GRAPH_TOPIC_TYPES[name] for name
     topics.GROUND_TRUTH_ODOM, topics.GARIC_TORQUE, topics.GARIC_REINFORCEMENT)}
 
 
+class MessageBuffer:
+    """A bag in memory: what a shared walk-in recorded, for each trial's bag (`continue_into`)."""
+
+    def __init__(self):
+        """Start empty."""
+        self.topics: Dict[str, str] = {}
+        self.messages: List[Tuple[str, int, bytes]] = []
+
+    def add_topic(self, name: str, kind: str) -> None:
+        """Declare a topic, as `BagWriter.add_topic`."""
+        self.topics[name] = kind
+
+    def write(self, name: str, t_ns: int, data: bytes) -> None:
+        """Keep a serialized message, as `BagWriter.write`."""
+        self.messages.append((name, t_ns, data))
+
+
 class Recorder:
     """Records every control period of a trial (and adds P2 if it has a compensator hook)."""
 
-    def __init__(self, hook: Optional[CompensatorHook] = None, bag: Optional[BagWriter] = None):
+    def __init__(self, hook: Optional[CompensatorHook] = None,
+                 bag: Union[BagWriter, MessageBuffer, None] = None):
         """Record into memory, and into `bag` if given (its topics are declared here)."""
         self.hook = hook
         self.bag = bag
@@ -48,6 +66,16 @@ class Recorder:
         self.q_error_rad: List[np.ndarray] = []
         self.base_m: List[np.ndarray] = []
         self.margin_m: List[float] = []       # the ZMP's stability margin (NaN: no ZMP)
+
+    def continue_into(self, bag: BagWriter) -> None:
+        """Write what the `MessageBuffer` this recorded into holds to `bag`, then record there."""
+        if not isinstance(self.bag, MessageBuffer):
+            raise ValueError('only a recorder into a MessageBuffer continues into a bag')
+        for name, kind in self.bag.topics.items():
+            bag.add_topic(name, kind)
+        for message in self.bag.messages:
+            bag.write(*message)
+        self.bag = bag
 
     def add_pushes(self, pushes: Sequence[Push]) -> None:
         """Record the trial's pushes as the messages /biped_sim/push would carry."""

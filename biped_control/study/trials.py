@@ -7,10 +7,12 @@ trial. test/test_equivalence.py holds its torques and ZMP equal, period by perio
 graph's. Used by the study, the tests and the benchmarks.
 """
 
+import copy
 from dataclasses import dataclass, field
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from biped_control.dynamics.measured_zmp import zmp_xy_or_nan, ZmpEstimator
+from biped_control.gait import nominal
 from biped_control.gait.scenarios import Scenario
 from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.tracking.computed_torque import reference_at, TrackingController, TrackingGains
@@ -45,85 +47,187 @@ class TrialLog:
 
 
 def run_trial(scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] = None,
-              gains: TrackingGains = TrackingGains(),
-              contact_threshold_n: float = CONTACT_THRESHOLD_N,
-              extra_torque: Optional[Callable] = None,
-              observer: Optional[Callable[[BipedPhysics], None]] = None,
-              zmp_margin_m: Optional[float] = 0.01,
-              landing_clearance_m: Optional[float] = 0.01,
-              zmp_feasible_method: str = 'project',
-              double_support_share: str = 'feasible',
-              compensator: Optional[Callable] = None,
-              pushes: Sequence[Push] = (),
-              recovery: Optional[RecoveryParams] = None) -> TrialLog:
+              **options) -> TrialLog:
     """Run `scenario` as the lockstep graph does: ZMP, P1, P2 and their sum for every state.
 
-    Per control period the state goes through the nodes' own steps in the graph's order: the
-    ZMP estimator's (`measured_zmp.ZmpEstimator`), the tracking law's (P1), the compensator's
-    (`compensator(t, state, out, zmp)`, if given: P2 by joint name, as /garic/torque) and the
-    mux's (`torque_mux.TorqueMux`: checks, sum, clip); the sum drives the simulation core.
-    `extra_torque(t, state, out)`, if given, returns an (18,) torque added to P1 before the mux
-    (a disturbance or a delay model of a study; the graph has none). `observer(sim)`, if given,
-    is called after every control period (e.g. to render frames).
-    `zmp_margin_m` is the tracking's ZMP-feasible feedback margin (None: eq. 2 as it is),
-    `landing_clearance_m` its late-touchdown rule (None: a planned double support is shared),
-    `zmp_feasible_method` how the feedback is limited ('project' or 'scale'),
-    `double_support_share` how double support shares the reaction ('feasible' or 'nominal'; the
-    compensator's copy of the tracking core uses the defaults). `pushes` act on the robot as
-    the simulator node's /biped_sim/push does (their times are sim time since the trial's
-    start, as /clock's in the node's first episode). `recovery` turns on balance recovery by
-    stepping (`gait.step_recovery`) in the tracking law.
+    `options` are `TrialLoop`'s (gains, limits, compensator, pushes, recovery, ...).
     """
-    ctl = TrackingController(scenario.gait, gains, zmp_margin_m, landing_clearance_m,
-                             zmp_feasible_method, double_support_share, recovery)
-    zmp_core = ZmpEstimator(contact_threshold_n)
-    mux = TorqueMux()
-    sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1]))
+    loop = TrialLoop(scenario, slope, duration_s, **options)
     try:
-        sim.reset(scenario.initial, t_s=0.0)
-        end = scenario.window_s[1] if duration_s is None else scenario.t_start_s + duration_s
-        periods = int(round((end - scenario.t_start_s) / sim.config.control_period_s))
-        t_log, zmp_log, q_log, base_log, fell = [], [], [], [], None
-        deviation = DeviationSchedule(scenario.for_simulator())
-        push_schedule = PushSchedule(pushes)
-        period_ns = sim.config.control_period_ns
-        s = sim.state()
-        zmp = zmp_core.estimate_state(s)
-        for k in range(periods):
-            t = scenario.t_start_s + sim.t_s
-            if deviation.apply_if_due(sim, sim.t_s) is not None:
-                s = sim.state()
-                zmp = zmp_core.estimate_state(s)
-            contact = {side: w.force_n[2] > contact_threshold_n
-                       for side, w in s.sole_wrenches.items()}
-            out = ctl.torque(t, s.q_rad, s.qd_rad_s, s.trunk_quat_world_xyzw, contact)
-            p1 = out.tau_nm if extra_torque is None else out.tau_nm + extra_torque(t, s, out)
-            if compensator is not None:
-                p2 = compensator(t, s, out, zmp)
-                try:
-                    mux.add_p2(k, list(p2), list(p2.values()))
-                except MuxInputError:
-                    pass         # refused and counted, as the mux node does: P1 alone
-            t_log.append(t)
-            q_log.append(out.reference.q - s.q_rad)
-            sim.set_external_wrenches(push_schedule.wrenches_at(k * period_ns))
-            sim.step(mux.combine(k, JOINT_NAMES, p1))
-            if observer is not None:
-                observer(sim)
-            s = sim.state()
-            zmp = zmp_core.estimate_state(s)
-            zmp_log.append(zmp_xy_or_nan(zmp)
-                           - reference_at(scenario.gait, t + sim.config.control_period_s
-                                          ).zmp_nominal_m)
-            base_log.append(s.base_position_world_m)
-            if s.fallen:
-                fell = scenario.t_start_s + sim.t_s
-                break
-        moved = [] if ctl.recovery is None else [
-            (a.step, float(scenario.gait.t[a.k0]), float(a.du_m[0]), float(a.du_m[1]))
-            for a in ctl.recovery.adjustments]
-        return TrialLog(np.array(t_log), np.array(zmp_log), np.array(q_log),
-                        np.array(base_log), fell, ctl.feedback_scaled, dict(mux.counters),
-                        moved)
+        return loop.run()
     finally:
-        sim.close()
+        loop.close()
+
+
+class TrialLoop:
+    """One trial, period by period: the loop of `run_trial`, which can be saved and resumed.
+
+    A saved loop (`save`) resumes (`resume`) with another scenario that differs only in its
+    deviation: the trials of the held-out set walk the same 2.5 s before their deviation, so
+    they share it (`cases.run_seeds`); a resumed trial is the fresh one, bit for bit.
+    """
+
+    def __init__(self, scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] = None,
+                 gains: TrackingGains = TrackingGains(),
+                 contact_threshold_n: float = CONTACT_THRESHOLD_N,
+                 extra_torque: Optional[Callable] = None,
+                 observer: Optional[Callable[[BipedPhysics], None]] = None,
+                 zmp_margin_m: Optional[float] = 0.01,
+                 landing_clearance_m: Optional[float] = 0.01,
+                 zmp_feasible_method: str = 'project',
+                 double_support_share: str = 'feasible',
+                 compensator: Optional[Callable] = None,
+                 pushes: Sequence[Push] = (),
+                 recovery: Optional[RecoveryParams] = None):
+        """Build the controllers' steps and the simulation core; the robot at its start.
+
+        Per control period the state goes through the nodes' own steps in the graph's order:
+        the ZMP estimator's (`measured_zmp.ZmpEstimator`), the tracking law's (P1), the
+        compensator's (`compensator(t, state, out, zmp)`, if given: P2 by joint name, as
+        /garic/torque) and the mux's (`torque_mux.TorqueMux`: checks, sum, clip); the sum
+        drives the simulation core. `extra_torque(t, state, out)`, if given, returns an (18,)
+        torque added to P1 before the mux (a disturbance or a delay model of a study; the graph
+        has none). `observer(sim)`, if given, is called after every control period (e.g. to
+        render frames). `zmp_margin_m` is the tracking's ZMP-feasible feedback margin (None:
+        eq. 2 as it is), `landing_clearance_m` its late-touchdown rule (None: a planned double
+        support is shared), `zmp_feasible_method` how the feedback is limited ('project' or
+        'scale'), `double_support_share` how double support shares the reaction ('feasible' or
+        'nominal'; the compensator's copy of the tracking core uses the defaults). `pushes` act
+        on the robot as the simulator node's /biped_sim/push does (their times are sim time
+        since the trial's start, as /clock's in the node's first episode). `recovery` turns on
+        balance recovery by stepping (`gait.step_recovery`) in the tracking law.
+        """
+        self.scenario = scenario
+        self.contact_threshold_n = contact_threshold_n
+        self.extra_torque, self.observer, self.compensator = extra_torque, observer, compensator
+        self.ctl = TrackingController(scenario.gait, gains, zmp_margin_m, landing_clearance_m,
+                                      zmp_feasible_method, double_support_share, recovery)
+        self.zmp_core = ZmpEstimator(contact_threshold_n)
+        self.mux = TorqueMux()
+        self.sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0],
+                                          slope_frontal_deg=slope[1]))
+        self.sim.reset(scenario.initial, t_s=0.0)
+        end = scenario.window_s[1] if duration_s is None else scenario.t_start_s + duration_s
+        self.periods = int(round((end - scenario.t_start_s) / self.sim.config.control_period_s))
+        self.k = 0
+        self.t_log: List[float] = []
+        self.zmp_log: List[np.ndarray] = []
+        self.q_log: List[np.ndarray] = []
+        self.base_log: List[np.ndarray] = []
+        self.fell_at_s: Optional[float] = None
+        self.deviation = DeviationSchedule(scenario.for_simulator())
+        self.push_schedule = PushSchedule(pushes)
+        self.state = self.sim.state()
+        self.zmp = self.zmp_core.estimate_state(self.state)
+
+    @property
+    def done(self) -> bool:
+        """Return True once the robot fell or the trial's periods are stepped."""
+        return self.fell_at_s is not None or self.k >= self.periods
+
+    @property
+    def deviation_due(self) -> bool:
+        """Return True when the next period starts by applying the scheduled deviation."""
+        return self.deviation.is_due(self.sim.t_s)
+
+    def step(self) -> None:
+        """Run one control period (as the lockstep graph does for one state)."""
+        sc, sim, k = self.scenario, self.sim, self.k
+        t = sc.t_start_s + sim.t_s
+        if self.deviation.apply_if_due(sim, sim.t_s) is not None:
+            self.state = sim.state()
+            self.zmp = self.zmp_core.estimate_state(self.state)
+        s = self.state
+        contact = {side: w.force_n[2] > self.contact_threshold_n
+                   for side, w in s.sole_wrenches.items()}
+        out = self.ctl.torque(t, s.q_rad, s.qd_rad_s, s.trunk_quat_world_xyzw, contact)
+        p1 = out.tau_nm if self.extra_torque is None else out.tau_nm + self.extra_torque(t, s, out)
+        if self.compensator is not None:
+            p2 = self.compensator(t, s, out, self.zmp)
+            try:
+                self.mux.add_p2(k, list(p2), list(p2.values()))
+            except MuxInputError:
+                pass         # refused and counted, as the mux node does: P1 alone
+        self.t_log.append(t)
+        self.q_log.append(out.reference.q - s.q_rad)
+        sim.set_external_wrenches(self.push_schedule.wrenches_at(k * sim.config.control_period_ns))
+        sim.step(self.mux.combine(k, JOINT_NAMES, p1))
+        if self.observer is not None:
+            self.observer(sim)
+        self.state = s = sim.state()
+        self.zmp = self.zmp_core.estimate_state(s)
+        self.zmp_log.append(zmp_xy_or_nan(self.zmp) - reference_at(
+            sc.gait, t + sim.config.control_period_s).zmp_nominal_m)
+        self.base_log.append(s.base_position_world_m)
+        self.k += 1
+        if s.fallen:
+            self.fell_at_s = sc.t_start_s + sim.t_s
+
+    def run(self) -> TrialLog:
+        """Step to the trial's end (or a fall); return its log."""
+        while not self.done:
+            self.step()
+        return self.log()
+
+    def log(self) -> TrialLog:
+        """Return what the trial logged so far."""
+        recovery = self.ctl.recovery
+        moved = [] if recovery is None else [
+            (a.step, float(self.scenario.gait.t[a.k0]), float(a.du_m[0]), float(a.du_m[1]))
+            for a in recovery.adjustments]
+        return TrialLog(np.array(self.t_log), np.array(self.zmp_log), np.array(self.q_log),
+                        np.array(self.base_log), self.fell_at_s, self.ctl.feedback_scaled,
+                        dict(self.mux.counters), moved)
+
+    def save(self) -> 'SavedTrial':
+        """Return this trial as it stands, to resume from (the simulation core stays shared)."""
+        return SavedTrial(self.sim, self.sim.save(), copy.deepcopy(
+            {k: v for k, v in vars(self).items() if k != 'sim'}, self._shared_memo()))
+
+    @classmethod
+    def resume(cls, saved: 'SavedTrial', scenario: Scenario) -> 'TrialLoop':
+        """Return the saved trial continued as a trial of `scenario` (its deviation pending).
+
+        `scenario` must be the saved one's but for its deviation, and the deviation not yet
+        applied. The simulation core is put back to the saved state: the loops resumed from
+        one `SavedTrial` run one after the other, not side by side.
+        """
+        own = saved.own
+        if not own['deviation'].pending:
+            raise ValueError('a trial resumes only from before its deviation')
+        sc = own['scenario']
+        if (scenario.t_start_s, scenario.window_s, scenario.perturb_at_s) != (
+                sc.t_start_s, sc.window_s, sc.perturb_at_s) or not same_gait(
+                scenario.gait, sc.gait):
+            raise ValueError('a saved trial resumes only with the same scenario but for the '
+                             'deviation')
+        loop = cls.__new__(cls)
+        vars(loop).update(copy.deepcopy(own, loop._shared_memo(own)))
+        loop.scenario = scenario
+        loop.deviation = DeviationSchedule(scenario.for_simulator())
+        loop.sim = saved.sim
+        loop.sim.restore(saved.physics)
+        return loop
+
+    def _shared_memo(self, own: Optional[dict] = None) -> dict:
+        """Return a deepcopy memo that shares the (read-only) nominal gait, not a copy of it."""
+        gait = (own or vars(self))['scenario'].gait
+        return {id(gait): gait}
+
+    def close(self) -> None:
+        """Close the simulation core."""
+        self.sim.close()
+
+
+def same_gait(a, b) -> bool:
+    """Return True if two nominal gaits are the same samples (the same object or equal)."""
+    return a is b or all(np.array_equal(getattr(a, k), getattr(b, k)) for k in nominal.FIELDS)
+
+
+@dataclass
+class SavedTrial:
+    """A `TrialLoop` saved: its simulation core and that core's state, and the rest copied."""
+
+    sim: BipedPhysics
+    physics: object
+    own: dict

@@ -6,10 +6,11 @@ z up); the ground plane passes through the world origin.
 """
 
 from contextlib import contextmanager
+import copy
 from dataclasses import dataclass
 import os
 import sys
-from typing import Dict, Iterator, Optional
+from typing import Dict, Iterator, Optional, Tuple
 
 from biped_sim.model import description as desc
 from biped_sim.model.transforms import (pose_matrix, quat_from_rotation, rotation_from_quat,
@@ -178,6 +179,21 @@ class BipedPhysics:
         self._trunk_acc = np.zeros(3)
         self._wrench_sum = {s: self._sole_wrench_now(s) for s in self.sole_links}
         self._n_wrench = 1
+
+    def save(self) -> Tuple[int, dict]:
+        """Return the world's state now: Bullet's (kept in the client) and this object's own.
+
+        `restore` puts it back; stepping on from it is bit for bit what stepping on from here
+        is (Bullet's saveState keeps the contact points it warm-starts from).
+        """
+        own = copy.deepcopy({k: v for k, v in vars(self).items() if k != 'client'})
+        return self.client.saveState(), own
+
+    def restore(self, saved: Tuple[int, dict]) -> None:
+        """Put the world back to a state `save` returned (of this object)."""
+        state_id, own = saved
+        self.client.restoreState(stateId=state_id)
+        vars(self).update(copy.deepcopy(own))
 
     def perturb_joints(self, dq_rad: np.ndarray, keep_sole: Optional[str] = None) -> np.ndarray:
         """Displace the joints by `dq_rad` now (`perturbation.perturb_joints`)."""

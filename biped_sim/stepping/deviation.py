@@ -34,13 +34,15 @@ class DeviationSchedule:
         Args:
             t_episode_s: the state's sim time since the episode started [s].
         """
-        if not self.pending:
-            return False
-        sc = self.scenario
-        if sc.t_start_s + t_episode_s < sc.perturb_at_s - TIME_TOL_S:
+        if not self.is_due(t_episode_s):
             return False
         self.pending = False
         return True
+
+    def is_due(self, t_episode_s: float) -> bool:
+        """Return whether the deviation is due at `t_episode_s` (as `due`, but it stays so)."""
+        sc = self.scenario
+        return self.pending and sc.t_start_s + t_episode_s >= sc.perturb_at_s - TIME_TOL_S
 
     def apply_if_due(self, physics, t_episode_s: float) -> Optional[np.ndarray]:
         """Displace `physics`' joints if the deviation is due; return what was applied [rad].
