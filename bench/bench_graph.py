@@ -26,7 +26,7 @@ from biped_control.nodes.scenario_sim_node import ScenarioSimNode
 from biped_control.nodes.tracking_node import TrackingNode
 from biped_control.nodes.zmp_node import ZmpEstimatorNode
 from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
-from biped_sim.physics.plant import SimConfig
+from biped_sim.physics.sim_config import SimConfig
 from biped_sim.ros import topics
 from biped_sim.ros.harness import GraphHarness, keep_dds_local, stop_processes
 from diagnostic_msgs.msg import DiagnosticArray

@@ -10,7 +10,8 @@ import time
 
 from biped_control.nodes.scenario_sim_node import ScenarioSimNode
 from biped_sim.physics.pd_hold import pd_hold_torque
-from biped_sim.physics.plant import BipedPhysics, SimConfig, standing_initial_state
+from biped_sim.physics.plant import BipedPhysics, standing_initial_state
+from biped_sim.physics.sim_config import SimConfig
 from biped_sim.ros.harness import GraphHarness, PDHoldNode
 
 

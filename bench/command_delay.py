@@ -14,7 +14,7 @@ from typing import Optional, Sequence
 
 from biped_control.gait import scenarios
 from biped_control.study.trials import run_trial
-from biped_control.tracking.computed_torque import TrackingGains
+from biped_control.tracking.gains import TrackingGains
 import numpy as np
 
 # Shares of commands applied 0, 1 and 2 periods old, bench_graph.py realtime/events (session 4).

@@ -20,7 +20,7 @@ import argparse
 from biped_control.dynamics import robot_model as dyn
 from biped_control.garic import compensator
 from biped_control.study.experiment import Settings
-from biped_control.tracking.computed_torque import TrackingGains
+from biped_control.tracking.gains import TrackingGains
 from biped_sim.model.description import JOINT_NAMES, standing_pose
 from biped_sim.physics.sole_wrench import foot_cop_m
 import numpy as np

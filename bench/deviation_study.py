@@ -15,9 +15,11 @@ from typing import Optional
 
 from biped_control.gait.scenarios import build
 from biped_control.study.trials import run_trial
-from biped_control.tracking.computed_torque import TrackingController, TrackingGains
+from biped_control.tracking.computed_torque import TrackingController
+from biped_control.tracking.gains import TrackingGains
 from biped_sim.model.description import JOINT_NAMES
-from biped_sim.physics.plant import BipedPhysics, InitialState, SimConfig
+from biped_sim.physics.plant import BipedPhysics, InitialState
+from biped_sim.physics.sim_config import SimConfig
 import numpy as np
 
 

@@ -24,8 +24,8 @@ from biped_control.gait import scenarios
 from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.study import cases
 from biped_control.study.parallel import default_workers, map_ordered
-from biped_sim.physics.plant import SimConfig
 from biped_sim.physics.push import Push
+from biped_sim.physics.sim_config import SimConfig
 import numpy as np
 
 DIRECTIONS_DEG = tuple(range(0, 360, 45))

@@ -20,7 +20,7 @@ import argparse
 
 from biped_control.dynamics import robot_model as dyn
 from biped_control.gait import scenarios
-from biped_control.tracking.computed_torque import reference_at
+from biped_control.tracking.reference import reference_at
 from biped_sim.model.description import sole_size_m
 import numpy as np
 from scipy.optimize import linprog

@@ -3,7 +3,8 @@
 from pathlib import Path
 
 from biped_control.garic import cartpole
-from biped_control.garic.learner import AEN, ASN, Garic, Rates, RuleBase, softmin, triangular
+from biped_control.garic.asn import ASN, RuleBase, softmin, triangular
+from biped_control.garic.learner import AEN, Garic, Rates
 import numpy as np
 import pytest
 import yaml

@@ -4,7 +4,8 @@ import xml.etree.ElementTree as ET
 
 from biped_sim.model import description as desc
 from biped_sim.model.urdf_generator import generate
-from biped_sim.physics.plant import BipedPhysics, SimConfig
+from biped_sim.physics.plant import BipedPhysics
+from biped_sim.physics.sim_config import SimConfig
 import numpy as np
 import pinocchio as pin
 import pybullet

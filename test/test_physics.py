@@ -3,8 +3,9 @@
 from biped_sim.model import description as desc
 from biped_sim.model.transforms import rotation_from_quat
 from biped_sim.physics.pd_hold import pd_hold_torque
-from biped_sim.physics.plant import (BipedPhysics, GRAVITY_M_S2, InitialState, SimConfig,
+from biped_sim.physics.plant import (BipedPhysics, GRAVITY_M_S2, InitialState,
                                      standing_initial_state)
+from biped_sim.physics.sim_config import SimConfig
 from biped_sim.physics.sole_wrench import measured_zmp_world_m
 import numpy as np
 import pytest

@@ -4,8 +4,9 @@ from biped_control.gait import scenarios
 from biped_control.nodes.scenario_sim_node import ScenarioSimNode
 from biped_control.study import cases
 from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
-from biped_sim.physics.plant import BipedPhysics, SimConfig
+from biped_sim.physics.plant import BipedPhysics
 from biped_sim.physics.push import make_push, Push, PushRejected, PushSchedule
+from biped_sim.physics.sim_config import SimConfig
 from biped_sim.ros import topics
 from biped_sim.ros.bag import BagWriter, read_bag
 from biped_sim.ros.harness import GraphHarness, PDHoldNode, TopicLog

@@ -2,7 +2,8 @@
 
 from biped_control.gait import footsteps as fs
 from biped_control.gait import scenarios
-from biped_sim.physics.plant import BipedPhysics, InitialState, SimConfig
+from biped_sim.physics.plant import BipedPhysics, InitialState
+from biped_sim.physics.sim_config import SimConfig
 import numpy as np
 import pytest
 

@@ -3,10 +3,14 @@
 import dataclasses
 
 from biped_control.gait import scenarios
+from biped_control.garic import compensator as comp
 from biped_control.study import cases
+from biped_control.study.garic_trials import column
 from biped_control.study.jobs import share_walk_ins, TrialJob
+from biped_control.study.shared_walk_in import run_seeds, SharedWalkIn
 from biped_control.study.trials import TrialLoop
-from biped_sim.physics.plant import BipedPhysics, SimConfig
+from biped_sim.physics.plant import BipedPhysics
+from biped_sim.physics.sim_config import SimConfig
 from biped_sim.ros.bag import BagWriter, deserialize
 import numpy as np
 import pytest
@@ -36,8 +40,9 @@ def test_the_world_restored_steps_on_as_it_did():
                 sim.set_external_wrenches({'trunk': ([0.0, 50.0 * (k < 5), 0.0], [0.0] * 3)})
                 sim.step(tau * 0.5)
                 s = sim.state()
-                states.append(np.concatenate([s.q_rad, s.qd_rad_s, s.trunk_specific_force_trunk_m_s2,
-                                              s.sole_wrenches['left'].force_n, [sim.t_s]]))
+                states.append(np.concatenate([
+                    s.q_rad, s.qd_rad_s, s.trunk_specific_force_trunk_m_s2,
+                    s.sole_wrenches['left'].force_n, [sim.t_s]]))
             runs.append(np.array(states))
         assert np.array_equal(runs[0], runs[1])
         assert sim.t_s == pytest.approx(0.1)
@@ -65,7 +70,7 @@ def test_a_trial_resumes_only_from_before_its_deviation_and_with_its_own_scenari
 def test_learning_compensators_do_not_share_a_walk_in():
     comp = cases.make_compensator('fuzzy', cases.load_rules(), 0, learning=True)
     with pytest.raises(ValueError, match='learning off'):
-        cases.run_seeds('fuzzy', [half_step(1)], SLOPE, [1], comp)
+        run_seeds('fuzzy', [half_step(1)], SLOPE, [1], comp)
 
 
 def test_walk_ins_are_shared_by_at_most_so_many_trials(tmp_path):
@@ -90,7 +95,7 @@ def test_shared_walk_in_trials_and_their_bags_equal_fresh_trials(tmp_path):
     bags = [BagWriter(tmp_path / f'shared{n}', {'run': str(n)}) for n in range(len(scs))]
     for bag in bags:
         bag.__enter__()
-    shared = cases.run_seeds('fuzzy', scs, SLOPE, seeds, cases.make_compensator(
+    shared = run_seeds('fuzzy', scs, SLOPE, seeds, cases.make_compensator(
         'fuzzy', rules, 0), bags)
     for bag in bags:
         bag.__exit__(None, None, None)
@@ -118,3 +123,28 @@ def plain(value):
     if isinstance(value, (list, tuple)):
         return tuple(plain(v) for v in value)
     return value
+
+
+@pytest.mark.slow
+def test_a_training_trial_learns_from_its_deviation_on():
+    config = cases.load_rules()
+    learner = comp.from_config(config, seed=1000, learning=True)
+    initial = {k: v.copy() for k, v in vars(learner.garic.aen).items()}
+    scs = [half_step(1001), half_step(1002)]
+    with SharedWalkIn('garic', scs[0], SLOPE, comp.from_config(config, seed=1000,
+                                                               learning=False)) as walk_in:
+        results = [walk_in.trial(sc, 1001 + k, learner=learner.garic)
+                   for k, sc in enumerate(scs)]
+        walker = walk_in.saved.own['compensator'].hook.compensator.garic
+        assert all(np.array_equal(getattr(walker.aen, k), v) for k, v in initial.items())
+    # The critic learns at the first failure (its output weights start at zero, so r_hat is 0
+    # until then).
+    assert any(not np.array_equal(getattr(learner.garic.aen, k), v) for k, v in initial.items())
+    logs = [r.learning for r in results]
+    t = column(logs[0], 't_s')
+    before = t < scs[0].window_s[0] - 1e-9
+    # The walk-in is shared and learns nothing; each trial starts learning at its deviation,
+    # with r_hat = 0 (a new trial).
+    assert before.any() and np.array_equal(logs[0][before], logs[1][:before.sum()])
+    assert column(logs[0], 'internal_reinforcement')[before.sum()] == 0.0
+    assert not np.array_equal(logs[0][~before][:50], logs[1][before.sum():][:50])

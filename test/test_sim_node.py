@@ -439,7 +439,8 @@ def test_the_tf_messages_compose_to_the_simulators_sole_poses():
     from biped_sim.model.description import urdf_path as path
     from biped_sim.model.frames import KinematicTree
     from biped_sim.model.transforms import pose_matrix
-    from biped_sim.physics.plant import BipedPhysics, SimConfig, standing_initial_state
+    from biped_sim.physics.plant import BipedPhysics, standing_initial_state
+    from biped_sim.physics.sim_config import SimConfig
     from biped_sim.ros.tf_broadcast import state_transforms, static_transforms
     tree = KinematicTree(path().read_text(encoding='utf-8'))
     sim = BipedPhysics(SimConfig(slope_sagittal_deg=3.0))

@@ -2,7 +2,9 @@
 
 from biped_control.gait.scenarios import build
 from biped_control.study.trials import run_trial
-from biped_control.tracking.computed_torque import reference_at, TrackingController, TrackingGains
+from biped_control.tracking.computed_torque import TrackingController
+from biped_control.tracking.gains import TrackingGains
+from biped_control.tracking.reference import reference_at
 import numpy as np
 import pytest
 

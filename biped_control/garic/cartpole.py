@@ -10,7 +10,8 @@ A positive force pushes the cart to +x and turns the pole towards -theta.
 from dataclasses import dataclass
 from typing import List, Optional
 
-from biped_control.garic.learner import Garic, Rates, RuleBase
+from biped_control.garic.asn import RuleBase
+from biped_control.garic.learner import Garic, Rates
 import numpy as np
 
 G, M_CART, M_POLE, HALF_LENGTH, TAU, F_MAX = 9.8, 1.0, 0.1, 0.5, 0.02, 10.0

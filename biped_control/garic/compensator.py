@@ -28,7 +28,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Dict, Optional, Tuple
 
-from biped_control.garic.learner import Garic, Rates, RuleBase
+from biped_control.garic.asn import RuleBase
+from biped_control.garic.learner import Garic, Rates
 from biped_control.garic.posture import (hold_torque_nm, PostureCompensation, PostureOffset,
                                          PostureParams)
 from biped_control.tracking.computed_torque import TrackingController

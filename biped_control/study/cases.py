@@ -10,15 +10,15 @@ deviation; for ``walk`` the whole walk), up to a fall.
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import List, Optional, Sequence, Tuple
+from typing import Optional, Sequence, Tuple
 
 from biped_control.gait import scenarios
 from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.garic import compensator as comp
 from biped_control.garic import weights as garic_weights
 from biped_control.study.garic_trials import CompensatorHook, LOG_COLUMNS
-from biped_control.study.recording import MessageBuffer, Recorder
-from biped_control.study.trials import run_trial, TrialLoop
+from biped_control.study.recording import Recorder
+from biped_control.study.trials import run_trial
 from biped_sim.model.description import compensation_joints, config_path, JOINT_NAMES
 from biped_sim.physics.push import Push
 from biped_sim.ros.bag import BagWriter
@@ -113,45 +113,6 @@ def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
     result = measure(case, seed, sc, rec, log.fell_at_s)
     result.recovery_steps = tuple(log.recovery_steps)
     return result
-
-
-def run_seeds(case: str, scs: Sequence[scenarios.Scenario], slope: Sequence[float],
-              seeds: Sequence[int], compensator: Optional[comp.ZmpCompensator],
-              bags: Optional[Sequence[BagWriter]] = None,
-              recovery: Optional[RecoveryParams] = None) -> List[TrialResult]:
-    """Run trials that differ only in their deviation, sharing the walk before it.
-
-    Each result (and bag) is `run`'s for that scenario, bit for bit, with the same compensator
-    (its learning off: every trial starts from the state the walk-in left). `seeds` label the
-    results. The held-out set's half-steps walk 2.5 s before their deviation and 0.75 s after.
-    """
-    if compensator is not None and compensator.garic.learning:
-        raise ValueError('trials share a walk-in only with learning off')
-    bags = list(bags) if bags is not None else [None] * len(scs)
-    if not len(scs) == len(seeds) == len(bags):
-        raise ValueError('one seed and one bag (or none) per scenario')
-    hook = (None if compensator is None
-            else CompensatorHook.for_trial(compensator, scs[0].gait, recovery))
-    loop = TrialLoop(scs[0], slope=tuple(slope), compensator=Recorder(
-        hook, MessageBuffer() if any(b is not None for b in bags) else None),
-        recovery=recovery)
-    try:
-        while not (loop.deviation_due or loop.done):
-            loop.step()
-        if not loop.deviation_due:
-            raise RuntimeError(f'the walk-in of {scs[0].name} ended before its deviation')
-        saved = loop.save()
-        results = []
-        for sc, seed, bag in zip(scs, seeds, bags):
-            trial = TrialLoop.resume(saved, sc)
-            if bag is not None:
-                trial.compensator.continue_into(bag)
-            log = trial.run()
-            results.append(measure(case, seed, sc, trial.compensator, log.fell_at_s))
-            results[-1].recovery_steps = tuple(log.recovery_steps)
-        return results
-    finally:
-        loop.close()
 
 
 def measure(case: str, seed: int, sc: scenarios.Scenario, rec: Recorder,

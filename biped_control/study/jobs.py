@@ -1,8 +1,8 @@
 """The main job's units of work, as a worker process gets them (picklable, `run_job`).
 
 A `TrialJob` is one recorded trial; a `SharedWalkInJob` runs trials that differ only in their
-deviation from one walk-in (`cases.run_seeds`); a `TrainJob` trains one compensation mode; a
-`VideoJob` renders the GIF. Any pool with an order-keeping `map` runs them
+deviation from one walk-in (`shared_walk_in.run_seeds`); a `TrainJob` trains one compensation
+mode; a `VideoJob` renders the GIF. Any pool with an order-keeping `map` runs them
 (`parallel.map_ordered`).
 """
 
@@ -15,6 +15,7 @@ from biped_control.gait import scenarios
 from biped_control.garic import compensator as comp
 from biped_control.study import cases as study
 from biped_control.study import training
+from biped_control.study.shared_walk_in import run_seeds
 from biped_sim.model.description import compensation_joints
 from biped_sim.ros.bag import BagWriter
 
@@ -77,7 +78,7 @@ class TrialJob:
 class SharedWalkInJob:
     """Trials of one case that differ only in their deviation, run from one walk-in.
 
-    `cases.run_seeds`: each trial and its bag as `TrialJob.run` gives them, bit for bit.
+    `shared_walk_in.run_seeds`: each trial and its bag as `TrialJob.run` gives them, bit for bit.
     """
 
     trials: List[TrialJob]
@@ -90,8 +91,8 @@ class SharedWalkInJob:
         try:
             for bag in bags:
                 bag.__enter__()
-            res = study.run_seeds(first.case, [sc for sc, _ in built], first.slope,
-                                  [t.seed for t in self.trials], first.compensator(), bags)
+            res = run_seeds(first.case, [sc for sc, _ in built], first.slope,
+                            [t.seed for t in self.trials], first.compensator(), bags)
         finally:
             for bag in bags:
                 bag.__exit__(None, None, None)

@@ -22,7 +22,8 @@ from typing import Optional
 
 from biped_control.dynamics.measured_zmp import zmp_xy_or_nan, ZmpEstimator
 from biped_control.gait.nominal import NominalGait
-from biped_sim.physics.plant import BipedPhysics, InitialState, SimConfig
+from biped_sim.physics.plant import BipedPhysics, InitialState
+from biped_sim.physics.sim_config import SimConfig
 import numpy as np
 
 PLAYBACK_SERVO_GAIN = 0.05          # Bullet's positionGain, per physics step

@@ -1,10 +1,13 @@
 """GARIC training on repeated in-process trials: the learning curve, resumable (`biped_train`).
 
 Each trial is a scenario (default `paper_half_step`) on the slope, with initial deviations of
-seed B + k, run by `trials.run_trial`; the simulator is rebuilt between trials, the learner
-keeps its weights. After every trial the weights are saved (atomically) and a row is appended to
-DIR/learning_curve.csv; a rerun continues from both unless `fresh`. DIR/learning_curve.png plots
-the curve.
+seed B + k; the learner keeps its weights from trial to trial. A trial of a scenario with a
+deviation is its half-step: the walk before the deviation is walked once, by the initial rule
+base with learning off, and every trial resumes from there with the learner in charge
+(`shared_walk_in.SharedWalkIn`); a scenario without one (`walk`) is run whole
+(`trials.run_trial`). After every trial the weights are saved (atomically) and a row is appended
+to DIR/learning_curve.csv; a rerun continues from both unless `fresh`. DIR/learning_curve.png
+plots the curve.
 """
 
 import csv
@@ -17,6 +20,7 @@ from biped_control.garic import compensator as comp
 from biped_control.garic import weights as garic_weights
 from biped_control.study import cases as study
 from biped_control.study.garic_trials import column
+from biped_control.study.shared_walk_in import SharedWalkIn
 import numpy as np
 
 CURVE_COLUMNS = ('trial', 'seed', 'rms_zmp_x_m', 'rms_zmp_y_m', 'max_zmp_m', 'fell_at_s',
@@ -77,32 +81,51 @@ def train(trials: int, weights: Path, out: Path, fresh: bool = False,
     if fresh and curve.exists():
         curve.unlink()
     start = len(rows)
-    for k in range(start, start + trials):
-        t0 = time.monotonic()
-        seed = seed_base + k
-        sc = scenarios.build(scenario, seed=seed, deviation_max_deg=deviation_max_deg,
-                             slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
-        res = study.train_trial(learner, sc, slope, seed)
-        r_hat = (column(res.learning, 'internal_reinforcement') if len(res.learning)
-                 else np.zeros(1))
-        row = {'trial': k, 'seed': seed, 'rms_zmp_x_m': res.rms_zmp_m[0],
-               'rms_zmp_y_m': res.rms_zmp_m[1], 'max_zmp_m': res.max_zmp_m,
-               'fell_at_s': '' if res.fell_at_s is None else res.fell_at_s,
-               'mean_internal_reinforcement': float(np.mean(r_hat)),
-               'failures': int(column(res.learning, 'failure').sum())}
-        garic_weights.save(learner.garic, weights)
-        new_file = not curve.is_file()
-        with open(curve, 'a', newline='', encoding='utf-8') as f:
-            w = csv.DictWriter(f, CURVE_COLUMNS)
-            if new_file:
-                w.writeheader()
-            w.writerow(row)
-        rows.append({c: str(row[c]) for c in CURVE_COLUMNS})
-        progress(f'trial {k + 1}/{start + trials}: RMS ZMP error x '
-                 f'{100 * res.rms_zmp_m[0]:.2f} cm, y {100 * res.rms_zmp_m[1]:.2f} cm, '
-                 f"{'fell at %.2f s' % res.fell_at_s if res.fell else 'no fall'}, "
-                 f'mean r_hat {row["mean_internal_reinforcement"]:+.4f} '
-                 f'({time.monotonic() - t0:.1f} s)')
+    builds = [scenarios.build(scenario, seed=seed_base + k, deviation_max_deg=deviation_max_deg,
+                              slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
+              for k in range(start, start + trials)]
+    walk_in = None
+    if builds and builds[0].perturb_at_s is not None:
+        walk_in = SharedWalkIn('garic', builds[0], slope, comp.from_config(
+            config, params, seed=seed_base, learning=False))
+    try:
+        for k, sc in zip(range(start, start + trials), builds):
+            t0 = time.monotonic()
+            res = (study.train_trial(learner, sc, slope, seed_base + k) if walk_in is None
+                   else walk_in.trial(sc, seed_base + k, learner=learner.garic))
+            rows.append(record(res, k, sc, weights, curve, learner))
+            progress(f'trial {k + 1}/{start + trials}: RMS ZMP error x '
+                     f'{100 * res.rms_zmp_m[0]:.2f} cm, y {100 * res.rms_zmp_m[1]:.2f} cm, '
+                     f"{'fell at %.2f s' % res.fell_at_s if res.fell else 'no fall'}, "
+                     f'mean r_hat {float(rows[-1]["mean_internal_reinforcement"]):+.4f} '
+                     f'({time.monotonic() - t0:.1f} s)')
+    finally:
+        if walk_in is not None:
+            walk_in.close()
     if rows:
         plot_curve(rows, out / 'learning_curve.png')
     return rows
+
+
+def record(res: study.TrialResult, k: int, sc: scenarios.Scenario, weights: Path, curve: Path,
+           learner: comp.ZmpCompensator) -> dict:
+    """Save the weights after trial `k`, append its row to the curve; return the row.
+
+    The mean internal reinforcement and the failures are those of the trial's window (a
+    half-step: from the deviation on, where the learner learns).
+    """
+    log = res.learning[column(res.learning, 't_s') >= sc.window_s[0] - 1e-9]
+    r_hat = column(log, 'internal_reinforcement') if len(log) else np.zeros(1)
+    row = {'trial': k, 'seed': res.seed, 'rms_zmp_x_m': res.rms_zmp_m[0],
+           'rms_zmp_y_m': res.rms_zmp_m[1], 'max_zmp_m': res.max_zmp_m,
+           'fell_at_s': '' if res.fell_at_s is None else res.fell_at_s,
+           'mean_internal_reinforcement': float(np.mean(r_hat)),
+           'failures': int(column(log, 'failure').sum())}
+    garic_weights.save(learner.garic, weights)
+    new_file = not curve.is_file()
+    with open(curve, 'a', newline='', encoding='utf-8') as f:
+        w = csv.DictWriter(f, CURVE_COLUMNS)
+        if new_file:
+            w.writeheader()
+        w.writerow(row)
+    return {c: str(row[c]) for c in CURVE_COLUMNS}

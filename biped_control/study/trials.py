@@ -15,11 +15,14 @@ from biped_control.dynamics.measured_zmp import zmp_xy_or_nan, ZmpEstimator
 from biped_control.gait import nominal
 from biped_control.gait.scenarios import Scenario
 from biped_control.gait.step_recovery import RecoveryParams
-from biped_control.tracking.computed_torque import reference_at, TrackingController, TrackingGains
+from biped_control.tracking.computed_torque import TrackingController
+from biped_control.tracking.gains import TrackingGains
+from biped_control.tracking.reference import reference_at
 from biped_control.tracking.torque_mux import MuxInputError, TorqueMux
 from biped_sim.model.description import JOINT_NAMES
-from biped_sim.physics.plant import BipedPhysics, SimConfig
+from biped_sim.physics.plant import BipedPhysics
 from biped_sim.physics.push import Push, PushSchedule
+from biped_sim.physics.sim_config import SimConfig
 from biped_sim.physics.sole_wrench import CONTACT_THRESHOLD_N
 from biped_sim.stepping.deviation import DeviationSchedule
 import numpy as np
@@ -64,7 +67,7 @@ class TrialLoop:
 
     A saved loop (`save`) resumes (`resume`) with another scenario that differs only in its
     deviation: the trials of the held-out set walk the same 2.5 s before their deviation, so
-    they share it (`cases.run_seeds`); a resumed trial is the fresh one, bit for bit.
+    they share it (`shared_walk_in`); a resumed trial is the fresh one, bit for bit.
     """
 
     def __init__(self, scenario: Scenario, slope=(0.0, 0.0), duration_s: Optional[float] = None,

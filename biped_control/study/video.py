@@ -11,7 +11,7 @@ from biped_control.gait import scenarios
 from biped_control.study import cases as study
 from biped_control.study.garic_trials import CompensatorHook
 from biped_control.study.trials import run_trial
-from biped_sim.physics.plant import SimConfig
+from biped_sim.physics.sim_config import SimConfig
 import numpy as np
 import pybullet
 

@@ -42,6 +42,8 @@ from biped_control.dynamics.zmp_feasible import cop_inside, feasible_correction,
 from biped_control.gait import footsteps as fs
 from biped_control.gait.nominal import NominalGait
 from biped_control.gait.step_recovery import RecoveryParams, StepRecovery
+from biped_control.tracking.gains import TrackingGains
+from biped_control.tracking.reference import Reference, reference_at
 from biped_sim.model import description as desc
 from biped_sim.model.transforms import quat_from_rotation
 import numpy as np
@@ -55,49 +57,6 @@ ZMP_FEASIBLE_METHODS = ('project', 'scale')
 DOUBLE_SUPPORT_SHARES = ('feasible', 'nominal')
 
 
-@dataclass(frozen=True)
-class TrackingGains:
-    """Diagonal Kp = wn^2, Kv = 2 zeta wn, the same for every joint (decoupled second order).
-
-    `double_support_natural_frequency_rad_s` (None: the same wn) applies while both soles carry
-    the body (with the scaled feedback the closed chain tolerated less loop delay).
-    """
-
-    natural_frequency_rad_s: float = 20.0
-    damping_ratio: float = 1.0
-    double_support_natural_frequency_rad_s: Optional[float] = None
-
-    @property
-    def kp(self) -> float:
-        """Position gain [1/s^2] (single support)."""
-        return self.natural_frequency_rad_s ** 2
-
-    @property
-    def kv(self) -> float:
-        """Velocity gain [1/s] (single support)."""
-        return 2.0 * self.damping_ratio * self.natural_frequency_rad_s
-
-    def for_support(self, support: str) -> Tuple[float, float]:
-        """Return (Kp [1/s^2], Kv [1/s]) for `support` ('left', 'right', 'double', 'none')."""
-        wn = self.double_support_natural_frequency_rad_s
-        if support != 'double' or wn is None:
-            return self.kp, self.kv
-        return wn ** 2, 2.0 * self.damping_ratio * wn
-
-
-@dataclass
-class Reference:
-    """The nominal at one instant."""
-
-    index: int
-    q: np.ndarray
-    qd: np.ndarray
-    qdd: np.ndarray
-    stance_code: int
-    left_share: float
-    zmp_nominal_m: np.ndarray
-
-
 @dataclass
 class TrackingOutput:
     """Torques and what they were computed with."""
@@ -105,17 +64,6 @@ class TrackingOutput:
     tau_nm: np.ndarray
     support: str                 # 'left', 'right', 'double' or 'none'
     reference: Reference
-
-
-def reference_at(gait: NominalGait, t_s: float) -> Reference:
-    """Return the nominal sample at time `t_s` (held at rest after the gait's end)."""
-    dt = gait.t[1] - gait.t[0]
-    k = int(np.clip(round((t_s - gait.t[0]) / dt), 0, gait.t.size - 1))
-    after_end = t_s > gait.t[-1] + 1e-9
-    zero = np.zeros(desc.NUM_JOINTS)
-    return Reference(k, gait.q[k], zero if after_end else gait.qd[k],
-                     zero if after_end else gait.qdd[k], int(gait.stance[k]),
-                     float(gait.left_load_fraction[k]), gait.zmp_nominal[k])
 
 
 class TrackingController:

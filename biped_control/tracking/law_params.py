@@ -10,8 +10,8 @@ from typing import Any, Dict, Optional
 from biped_control.gait.nominal import NominalGait
 from biped_control.gait.step_recovery import RECOVERY_MODES, RecoveryParams
 from biped_control.tracking.computed_torque import (DOUBLE_SUPPORT_SHARES, TrackingController,
-                                                    TrackingGains)
-from biped_control.tracking.computed_torque import ZMP_FEASIBLE_METHODS
+                                                    ZMP_FEASIBLE_METHODS)
+from biped_control.tracking.gains import TrackingGains
 from biped_sim.ros.param_specs import ParamSpec
 
 TRACKING_LAW_PARAMS = (

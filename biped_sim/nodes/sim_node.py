@@ -10,8 +10,9 @@ import time
 from typing import Callable, Optional
 
 from biped_sim.model.description import urdf_path
+from biped_sim.physics.bullet_client import quiet_client
 from biped_sim.physics.initial_state import SimScenario
-from biped_sim.physics.plant import BipedPhysics, quiet_client
+from biped_sim.physics.plant import BipedPhysics
 from biped_sim.physics.push import make_push, PushRejected, PushSchedule
 from biped_sim.ros import messages as rm
 from biped_sim.ros import topics

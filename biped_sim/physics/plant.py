@@ -5,21 +5,19 @@ client, so several simulations can live in one process. World frame: REP 103 (x 
 z up); the ground plane passes through the world origin.
 """
 
-from contextlib import contextmanager
 import copy
-from dataclasses import dataclass
-import os
-import sys
-from typing import Dict, Iterator, Optional, Tuple
+from typing import Dict, Optional, Tuple
 
 from biped_sim.model import description as desc
 from biped_sim.model.transforms import (pose_matrix, quat_from_rotation, rotation_from_quat,
                                         slope_rotation)
+from biped_sim.physics.bullet_client import quiet_client
 from biped_sim.physics.contact_model import configure_contacts
 from biped_sim.physics.initial_state import InitialState, standing_initial_state
 from biped_sim.physics.perturbation import perturb_joints
 from biped_sim.physics.push import apply_pushes, Wrench
 from biped_sim.physics.robot_state import RobotState, SoleWrench
+from biped_sim.physics.sim_config import SimConfig
 from biped_sim.physics.sole_wrench import contact_wrench_in_sole
 import numpy as np
 import pybullet
@@ -30,57 +28,6 @@ GRAVITY_M_S2 = 9.81
 #: position and of the velocity error the constraint removes per step.
 HOLD_POSITION_GAIN = 0.2
 HOLD_VELOCITY_GAIN = 1.0
-
-
-@contextmanager
-def _stdout_silenced() -> Iterator[None]:
-    """Send the C library's stdout to /dev/null meanwhile (Python's own output is flushed)."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    try:
-        with open(os.devnull, 'wb') as null:
-            os.dup2(null.fileno(), 1)
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-
-
-def quiet_client(mode: int) -> BulletClient:
-    """Return a new PyBullet client without the banner it prints on every connect.
-
-    PyBullet's C code prints `argv[0]=` (and, with the GUI, its build info) to stdout on each
-    connection: one line per trial in the main job's log.
-    """
-    with _stdout_silenced():
-        return BulletClient(mode)
-
-
-@dataclass(frozen=True)
-class SimConfig:
-    """Physical settings of the simulation (validated by the node's parameter specs)."""
-
-    physics_dt_s: float = 0.001
-    control_period_s: float = 0.002
-    slope_sagittal_deg: float = 0.0   # ground rises along +x
-    slope_frontal_deg: float = 0.0    # ground rises along +y
-    friction: float = 1.0             # Coulomb coefficient, feet and ground
-    fall_height_m: float = 0.55       # pelvis closer to the ground plane than this: fallen
-    fall_tilt_deg: float = 45.0       # trunk tilted further from the plane normal: fallen
-    settle_steps: int = 20            # physics steps that let a static start load its soles
-    solver_iterations: int = 50       # Bullet's constraint-solver iterations (its default: 50)
-    sole_stiffness_n_m: float = 0.0   # per sole contact point; 0: Bullet's rigid contact
-    sole_damping_n_s_m: float = 0.0   # per sole contact point, with a stiffness
-
-    @property
-    def substeps(self) -> int:
-        """Physics steps per control period."""
-        return max(1, int(round(self.control_period_s / self.physics_dt_s)))
-
-    @property
-    def control_period_ns(self) -> int:
-        """The control period as stepped (a whole number of physics steps) [ns of sim time]."""
-        return int(round(self.substeps * self.physics_dt_s * 1e9))
 
 
 class BipedPhysics:

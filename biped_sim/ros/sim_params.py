@@ -9,7 +9,8 @@ from typing import Optional, Tuple
 
 from biped_sim.model.description import NUM_JOINTS, standing_pose
 from biped_sim.physics.initial_state import SimScenario
-from biped_sim.physics.plant import InitialState, SimConfig, standing_initial_state
+from biped_sim.physics.plant import InitialState, standing_initial_state
+from biped_sim.physics.sim_config import SimConfig
 from biped_sim.ros.param_specs import ParameterError, ParamSpec, SHARED_PARAMS
 import numpy as np
 
