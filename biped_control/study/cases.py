@@ -10,7 +10,7 @@ deviation; for ``walk`` the whole walk), up to a fall.
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional, Sequence, Tuple
+from typing import Callable, Optional, Sequence, Tuple
 
 from biped_control.gait import scenarios
 from biped_control.gait.step_recovery import RecoveryParams
@@ -99,17 +99,20 @@ def window_stance(sc: scenarios.Scenario) -> str:
 
 def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
         compensator: Optional[comp.ZmpCompensator], bag: Optional[BagWriter] = None,
-        pushes: Sequence[Push] = (), recovery: Optional[RecoveryParams] = None) -> TrialResult:
+        pushes: Sequence[Push] = (), recovery: Optional[RecoveryParams] = None,
+        observer: Optional[Callable] = None) -> TrialResult:
     """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it.
 
     `pushes` (sim time since the trial's start) act as /biped_sim/push does on the graph;
-    `recovery` turns on balance recovery by stepping (the graph's `recovery: stepping`).
+    `recovery` turns on balance recovery by stepping (the graph's `recovery: stepping`);
+    `observer(sim)` is called after every period (`video.FrameGrabber`).
     """
     hook = (None if compensator is None
             else CompensatorHook.for_trial(compensator, sc.gait, recovery))
     rec = Recorder(hook, bag)
     rec.add_pushes(pushes)
-    log = run_trial(sc, slope=tuple(slope), compensator=rec, pushes=pushes, recovery=recovery)
+    log = run_trial(sc, slope=tuple(slope), compensator=rec, pushes=pushes, recovery=recovery,
+                    observer=observer)
     result = measure(case, seed, sc, rec, log.fell_at_s)
     result.recovery_steps = tuple(log.recovery_steps)
     return result

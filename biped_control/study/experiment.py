@@ -22,8 +22,7 @@ from biped_control.garic import compensator as comp
 from biped_control.study import cases as study
 from biped_control.study import parallel
 from biped_control.study import report
-from biped_control.study.jobs import (run_job, share_walk_ins, SharedWalkInJob, TrainJob,
-                                      TrialJob, VideoJob)
+from biped_control.study.jobs import run_job, share_walk_ins, SharedWalkInJob, TrainJob, TrialJob
 from biped_control.study.summary import markdown
 import numpy as np
 
@@ -81,6 +80,10 @@ WALKS = {'flat': (0.0, 0.0), 'slope': None, 'frontal_5deg': (0.0, 5.0),
          'sagittal_5deg': (5.0, 0.0)}
 
 
+#: The walk the GIF shows: (case label, walk).
+VIDEO_OF = ('fuzzy_posture', 'slope')
+
+
 def labels() -> List[Tuple[str, str, str]]:
     """Return (label, case, mode) of every run: tracking once, the compensated cases per mode."""
     return [('tracking', 'tracking', '')] + [
@@ -94,7 +97,8 @@ class Experiment:
                  workers: int = 1, video: Optional[Path] = None, executor=None):
         """Write everything under `out` (created), with `workers` processes.
 
-        `video`, if given, is where the GIF of the slope walk goes (rendered among the trials).
+        `video`, if given, is where the GIF of the slope walk goes (`VIDEO_OF`'s walk, rendered
+        as it runs).
         `executor`, if given, runs the jobs instead of a pool of `workers`: anything with an
         order-keeping `map(fn, jobs)` (a `concurrent.futures` executor, a multiprocessing or
         cluster pool) whose processes see the same `out`.
@@ -130,9 +134,10 @@ class Experiment:
         jobs: List[object] = list(share_walk_ins(half_steps))
         for walk_name, walk_slope in WALKS.items():
             walk_slope = slope if walk_slope is None else tuple(walk_slope)
+            video = self.video if (label, walk_name) == VIDEO_OF else None
             jobs.append(TrialJob(self.out, label, case, mode, f'walk_{walk_name}', 'walk',
                                  {'steps': s.walk_steps, 'slope_sagittal_deg': walk_slope[0],
-                                  'slope_frontal_deg': walk_slope[1]}, walk_slope, 0, w))
+                                  'slope_frontal_deg': walk_slope[1]}, walk_slope, 0, w, video))
         return jobs
 
     def execute(self) -> Outcome:
@@ -149,8 +154,6 @@ class Experiment:
         runs = labels()
         per_label = [self.jobs(label, case, mode, weights) for label, case, mode in runs]
         jobs = [j for js in per_label for j in js]
-        if self.video is not None:
-            jobs.append(VideoJob(self.video, tuple(s.slope_deg), s.walk_steps))
         results = parallel.map_ordered(run_job, jobs, self.workers, self.executor)
         cases: Dict[str, dict] = {}
         extra: Dict[str, dict] = {}
@@ -181,7 +184,7 @@ class Experiment:
                           f'and {len(WALKS)} walks done ({elapsed:.0f} s, about {eta:.0f} s '
                           'to go)')
         if self.video is not None:
-            self.progress(f'video: {next(results)}')
+            self.progress(f'video: {self.video}')
         # A paired comparison: the held-out seeds on which no case fell.
         common = [k for k in range(s.eval_seeds) if not any(held[c][k].fell for c in held)]
         extra['held_out_seeds_no_case_fell'] = {

@@ -2,8 +2,7 @@
 
 A `TrialJob` is one recorded trial; a `SharedWalkInJob` runs trials that differ only in their
 deviation from one walk-in (`shared_walk_in.run_seeds`); a `TrainJob` trains one compensation
-mode; a `VideoJob` renders the GIF. Any pool with an order-keeping `map` runs them
-(`parallel.map_ordered`).
+mode. Any pool with an order-keeping `map` runs them (`parallel.map_ordered`).
 """
 
 from dataclasses import dataclass, replace
@@ -17,6 +16,7 @@ from biped_control.study import cases as study
 from biped_control.study import training
 from biped_control.study.shared_walk_in import run_seeds
 from biped_sim.model.description import compensation_joints
+from biped_sim.physics.sim_config import SimConfig
 from biped_sim.ros.bag import BagWriter
 
 #: The seed of every evaluated compensator (`TrialJob.compensator`).
@@ -37,6 +37,8 @@ class TrialJob:
     slope: Tuple[float, float]
     seed: int
     weights: Optional[Path]
+    #: Where this trial's GIF goes, if it is the one the main job renders (`video.FrameGrabber`).
+    video: Optional[Path] = None
 
     @property
     def bag(self) -> Path:
@@ -69,8 +71,15 @@ class TrialJob:
     def run(self) -> study.TrialResult:
         """Run the trial, record its bag; return its metrics (without the in-memory record)."""
         sc, custom = self.scenario_and_metadata()
+        grabber = None
+        if self.video is not None:
+            from biped_control.study.video import FrameGrabber
+            grabber = FrameGrabber()
         with BagWriter(self.bag, custom) as bag:
-            res = study.run(self.case, sc, self.slope, self.seed, self.compensator(), bag)
+            res = study.run(self.case, sc, self.slope, self.seed, self.compensator(), bag,
+                            observer=grabber)
+        if grabber is not None:
+            grabber.save_gif(self.video, grabber.fps(SimConfig().control_period_s))
         return replace(res, recorder=None)
 
 
@@ -129,20 +138,6 @@ class TrainJob:
                               slope=s.slope_deg, progress=lambda _msg: None,
                               compensation=self.mode)
         return path, f'trained {len(rows)} trials into {path}'
-
-
-@dataclass
-class VideoJob:
-    """The GIF of the slope walk."""
-
-    path: Path
-    slope: Tuple[float, float]
-    steps: int
-
-    def run(self) -> Path:
-        """Render it; return its path."""
-        from biped_control.study.video import render_walk
-        return render_walk(self.path, self.slope, self.steps)
 
 
 def run_job(job):

@@ -1,7 +1,8 @@
 """A headless rendering of a walk: PyBullet's TinyRenderer (no display, no GPU) to a GIF.
 
 `render_walk` runs the `walk` scenario in-process (tracking + the fuzzy compensator by default)
-and grabs a frame every `every` control periods from a camera that follows the pelvis.
+and grabs a frame every `every` control periods from a camera that follows the pelvis; the main
+job's GIF is its `fuzzy_posture` slope walk with a `FrameGrabber` (`jobs.TrialJob.video`).
 """
 
 from pathlib import Path
@@ -42,6 +43,10 @@ class FrameGrabber:
         self.frames.append(np.reshape(np.asarray(rgba, np.uint8),
                                       (self.height, self.width, 4))[:, :, :3])
 
+    def fps(self, control_period_s: float) -> float:
+        """Return the frame rate of the sim time the frames show [1/s]."""
+        return 1.0 / (self.every * control_period_s)
+
     def save_gif(self, path: Path, fps: float) -> Path:
         """Write the frames as an animated GIF (Pillow) and return its path."""
         from PIL import Image
@@ -64,4 +69,4 @@ def render_walk(path: Path, slope_deg: Sequence[float] = (3.0, 2.0), steps: int 
     grabber = FrameGrabber(every=every)
     run_trial(sc, slope=tuple(slope_deg), observer=grabber,
               compensator=CompensatorHook.for_trial(comp, sc.gait) if comp else None)
-    return grabber.save_gif(Path(path), 1.0 / (every * SimConfig().control_period_s))
+    return grabber.save_gif(Path(path), grabber.fps(SimConfig().control_period_s))
