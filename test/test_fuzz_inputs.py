@@ -234,6 +234,26 @@ def test_the_zmp_estimator_takes_any_state():
                                         'left': wrench, 'right': wrench}), '/zmp')
 
 
+def test_a_zmp_that_overflows_is_not_published():
+    # Found by the fuzzing above: a finite base height of 5.8e306 m made /zmp's z infinite.
+    with GraphHarness() as h:
+        node = h.add(ZmpEstimatorNode)
+        sent = capture(node)
+        for height in (0.9, 5.799010112459083e+306):
+            t_ns = len(sent.total) * PERIOD_NS
+            odom = Odometry()
+            odom.pose.pose.position.z, odom.pose.pose.orientation.w = height, 1.0
+            left, right = WrenchStamped(), WrenchStamped()
+            left.wrench.force.z = 31.0
+            node._on('joints', stamp(JointState(name=list(JOINT_NAMES),
+                                                position=[0.0] * 18), t_ns))
+            node._on('odom', stamp(odom, t_ns))
+            node._on('left', stamp(left, t_ns))
+            node._on('right', stamp(right, t_ns))
+            check(sent)
+        assert sent.total.get('/zmp') == 1 and node.counters['malformed'] == 1
+
+
 def test_the_tracking_controller_takes_any_state():
     def join_afresh(node):
         node.last_stamp_ns, node.idle_episode_ns = None, None

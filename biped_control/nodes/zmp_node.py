@@ -7,8 +7,8 @@ kinematics) and, for the world frame only, the base pose of /ground_truth/odom (
 would use its kinematic odometry there). A sole counts above the shared `contact_threshold_n`.
 No loaded sole: nothing
 is published for that instant, and /diagnostics counts it. A non-finite joint angle, odometry
-pose or sole wrench publishes nothing either (counted as malformed): the node never publishes a
-non-finite ZMP. A negative normal force and a CoP outside its sole are counted (the ZMP is still
+pose or sole wrench publishes nothing either (counted as malformed), nor do finite inputs whose
+ZMP overflows: the node never publishes a non-finite ZMP. A negative normal force and a CoP outside its sole are counted (the ZMP is still
 published: a CoP just past the edge happens while a foot tips).
 """
 
@@ -91,6 +91,13 @@ class ZmpEstimatorNode(Node):
         if est.zmp_m is None:
             self.counters['no_contact'] += 1
             self.get_logger().warning('no sole loaded: no ZMP', throttle_duration_sec=1.0)
+            return
+        if not (np.all(np.isfinite(est.zmp_m)) and np.all(np.isfinite(est.zmp_stance_m))):
+            # Finite but absurd inputs (a base 1e306 m up) overflow in the kinematics.
+            self.counters['malformed'] += 1
+            self.get_logger().error('implausible /joint_states, /ground_truth/odom or sole '
+                                    'wrench (the ZMP comes out non-finite): no ZMP',
+                                    throttle_duration_sec=1.0)
             return
         self.pub_zmp.publish(rm.point_msg(js.header.stamp, est.zmp_m))
         self.pub_stance.publish(rm.point_msg(js.header.stamp, est.zmp_stance_m,
