@@ -1,8 +1,9 @@
-"""Trials that share their walk-in are the fresh trials, bit for bit (`cases.run_seeds`)."""
+"""Trials that share their walk-in are the fresh trials, bit for bit (`shared_walk_in`)."""
 
 import dataclasses
 
 from biped_control.gait import scenarios
+from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.garic import compensator as comp
 from biped_control.study import cases
 from biped_control.study.garic_trials import column
@@ -106,6 +107,27 @@ def test_shared_walk_in_trials_and_their_bags_equal_fresh_trials(tmp_path):
             assert np.array_equal(getattr(a, field), getattr(b, field), equal_nan=True), field
         assert a.min_margin_m == b.min_margin_m
         assert raw_messages(tmp_path / f'fresh{n}') == raw_messages(tmp_path / f'shared{n}')
+
+
+@pytest.mark.slow
+def test_a_fall_in_the_walk_in_and_a_step_recovery_are_each_trials_own():
+    # Tracking alone falls on 5 deg frontal ground before the half-step's deviation (2.5 s).
+    steep = (0.0, 5.0)
+    scs = [scenarios.build('paper_half_step', seed=k, deviation_max_deg=10.0,
+                           slope_frontal_deg=steep[1]) for k in (1, 2)]
+    fresh = [cases.run('tracking', sc, steep, k, None) for k, sc in zip((1, 2), scs)]
+    shared = run_seeds('tracking', scs, steep, [1, 2], None)
+    assert fresh[0].fell_at_s < scs[0].window_s[0]
+    assert [r.fell_at_s for r in shared] == [r.fell_at_s for r in fresh]
+    for a, b in zip(fresh, shared):
+        assert np.array_equal(a.recorder.zmp_m, b.recorder.zmp_m, equal_nan=True)
+    # With balance recovery by stepping, whose plan the walk-in's copy carries on.
+    stepping = RecoveryParams()
+    sc = half_step(3)
+    a = cases.run('tracking', sc, SLOPE, 3, None, recovery=stepping)
+    b, = run_seeds('tracking', [sc], SLOPE, [3], None, recovery=stepping)
+    assert a.recovery_steps and a.recovery_steps == b.recovery_steps
+    assert np.array_equal(a.zmp_error_m, b.zmp_error_m, equal_nan=True)
 
 
 def raw_messages(path):

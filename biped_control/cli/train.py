@@ -5,11 +5,11 @@ Usage: ``biped_train [--trials N] [--weights FILE] [--out DIR] [--fresh] [--scen
 [--compensation posture|additive] [--reinforcement failure|continuous]``.
 Each trial is a `paper_half_step` (default) on the 3/2 deg slope, with initial deviations
 uniform in +/- D deg (default 10, the paper's) drawn from seed B + k (held-out evaluation seeds
-start at 0; B defaults to 1000), run in-process in lockstep: a trial is the half-step from the
-deviation on, resumed from one shared walk-in (`biped_control.study.training`); the learner
-keeps its weights. After every trial the weights are saved (atomically) and a row is appended
-to DIR/learning_curve.csv; a rerun continues from both unless --fresh. DIR/learning_curve.png
-plots the curve.
+start at 0; B defaults to 1000), run in-process in lockstep: a `paper_half_step` trial is the
+half-step from the deviation on, resumed from one shared walk-in, a `walk` the whole walk
+(`biped_control.study.training`); the learner keeps its weights. After every trial the weights
+are saved (atomically) and a row is appended to DIR/learning_curve.csv; a rerun continues from
+both unless --fresh. DIR/learning_curve.png plots the curve.
 """
 
 import argparse

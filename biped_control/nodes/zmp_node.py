@@ -8,8 +8,9 @@ would use its kinematic odometry there). A sole counts above the shared `contact
 No loaded sole: nothing
 is published for that instant, and /diagnostics counts it. A non-finite joint angle, odometry
 pose or sole wrench publishes nothing either (counted as malformed), nor do finite inputs whose
-ZMP overflows: the node never publishes a non-finite ZMP. A negative normal force and a CoP outside its sole are counted (the ZMP is still
-published: a CoP just past the edge happens while a foot tips).
+ZMP overflows: the node never publishes a non-finite ZMP. A negative normal force and a CoP
+outside its sole are counted (the ZMP is still published: a CoP just past the edge happens
+while a foot tips).
 """
 
 import sys

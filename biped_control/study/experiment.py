@@ -154,6 +154,8 @@ class Experiment:
         runs = labels()
         per_label = [self.jobs(label, case, mode, weights) for label, case, mode in runs]
         jobs = [j for js in per_label for j in js]
+        if self.video is not None and not any(getattr(j, 'video', None) for j in jobs):
+            raise ValueError(f'no walk {VIDEO_OF} to render the video from')
         results = parallel.map_ordered(run_job, jobs, self.workers, self.executor)
         cases: Dict[str, dict] = {}
         extra: Dict[str, dict] = {}

@@ -5,6 +5,7 @@ deviation from one walk-in (`shared_walk_in.run_seeds`); a `TrainJob` trains one
 mode. Any pool with an order-keeping `map` runs them (`parallel.map_ordered`).
 """
 
+from contextlib import ExitStack
 from dataclasses import dataclass, replace
 from pathlib import Path
 import shutil
@@ -69,7 +70,7 @@ class TrialJob:
                                       compensation=self.mode or 'posture')
 
     def run(self) -> study.TrialResult:
-        """Run the trial, record its bag; return its metrics (without the in-memory record)."""
+        """Run the trial, record its bag (and its GIF, with `video`); return its metrics."""
         sc, custom = self.scenario_and_metadata()
         grabber = None
         if self.video is not None:
@@ -94,17 +95,14 @@ class SharedWalkInJob:
 
     def run(self) -> List[study.TrialResult]:
         """Run the trials, record their bags; return their metrics."""
-        built = [t.scenario_and_metadata() for t in self.trials]
         first = self.trials[0]
-        bags = [BagWriter(t.bag, custom) for t, (_, custom) in zip(self.trials, built)]
-        try:
-            for bag in bags:
-                bag.__enter__()
+        compensator = first.compensator()        # before any bag exists: a bad weights file
+        built = [t.scenario_and_metadata() for t in self.trials]
+        with ExitStack() as stack:
+            bags = [stack.enter_context(BagWriter(t.bag, custom))
+                    for t, (_, custom) in zip(self.trials, built)]
             res = run_seeds(first.case, [sc for sc, _ in built], first.slope,
-                            [t.seed for t in self.trials], first.compensator(), bags)
-        finally:
-            for bag in bags:
-                bag.__exit__(None, None, None)
+                            [t.seed for t in self.trials], compensator, bags)
         return [replace(r, recorder=None) for r in res]
 
 

@@ -48,10 +48,9 @@ class SharedWalkIn:
         self.loop = TrialLoop(scenario, slope=tuple(slope), recovery=recovery,
                               compensator=Recorder(hook, MessageBuffer() if bags else None))
         try:
+            # A fall before the deviation ends every trial there, as it would end each fresh.
             while not (self.loop.deviation_due or self.loop.done):
                 self.loop.step()
-            if not self.loop.deviation_due:
-                raise RuntimeError(f'the walk-in of {scenario.name} ended before its deviation')
             self.saved = self.loop.save()
         except BaseException:
             self.loop.close()

@@ -8,7 +8,8 @@ graph's. Used by the study, the tests and the benchmarks.
 """
 
 import copy
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
+import json
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from biped_control.dynamics.measured_zmp import zmp_xy_or_nan, ZmpEstimator
@@ -109,19 +110,24 @@ class TrialLoop:
         self.mux = TorqueMux()
         self.sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0],
                                           slope_frontal_deg=slope[1]))
-        self.sim.reset(scenario.initial, t_s=0.0)
-        end = scenario.window_s[1] if duration_s is None else scenario.t_start_s + duration_s
-        self.periods = int(round((end - scenario.t_start_s) / self.sim.config.control_period_s))
-        self.k = 0
-        self.t_log: List[float] = []
-        self.zmp_log: List[np.ndarray] = []
-        self.q_log: List[np.ndarray] = []
-        self.base_log: List[np.ndarray] = []
-        self.fell_at_s: Optional[float] = None
-        self.deviation = DeviationSchedule(scenario.for_simulator())
-        self.push_schedule = PushSchedule(pushes)
-        self.state = self.sim.state()
-        self.zmp = self.zmp_core.estimate_state(self.state)
+        try:
+            self.sim.reset(scenario.initial, t_s=0.0)
+            end = scenario.window_s[1] if duration_s is None else scenario.t_start_s + duration_s
+            self.periods = int(round((end - scenario.t_start_s)
+                                     / self.sim.config.control_period_s))
+            self.k = 0
+            self.t_log: List[float] = []
+            self.zmp_log: List[np.ndarray] = []
+            self.q_log: List[np.ndarray] = []
+            self.base_log: List[np.ndarray] = []
+            self.fell_at_s: Optional[float] = None
+            self.deviation = DeviationSchedule(scenario.for_simulator())
+            self.push_schedule = PushSchedule(pushes)
+            self.state = self.sim.state()
+            self.zmp = self.zmp_core.estimate_state(self.state)
+        except BaseException:
+            self.sim.close()
+            raise
 
     @property
     def done(self) -> bool:
@@ -183,7 +189,12 @@ class TrialLoop:
                         dict(self.mux.counters), moved)
 
     def save(self) -> 'SavedTrial':
-        """Return this trial as it stands, to resume from (the simulation core stays shared)."""
+        """Return this trial as it stands, to resume from (the simulation core stays shared).
+
+        Everything but the simulation core is deep-copied, the compensator, `observer` and
+        `extra_torque` included: a resumed trial calls copies of them, so an observer that
+        collects (frames, say) collects into its copy (`resumed.observer`).
+        """
         return SavedTrial(self.sim, self.sim.save(), copy.deepcopy(
             {k: v for k, v in vars(self).items() if k != 'sim'}, self._shared_memo()))
 
@@ -192,16 +203,19 @@ class TrialLoop:
         """Return the saved trial continued as a trial of `scenario` (its deviation pending).
 
         `scenario` must be the saved one's but for its deviation, and the deviation not yet
-        applied. The simulation core is put back to the saved state: the loops resumed from
-        one `SavedTrial` run one after the other, not side by side.
+        applied (or the saved trial over before it: a fall in the walk-in is every trial's).
+        The simulation core is put back to the saved state: the loops resumed from one
+        `SavedTrial` run one after the other, not side by side, and only the `TrialLoop` that
+        was saved closes it.
         """
         own = saved.own
-        if not own['deviation'].pending:
+        over = own['fell_at_s'] is not None or own['k'] >= own['periods']
+        if not (own['deviation'].pending or over):
             raise ValueError('a trial resumes only from before its deviation')
         sc = own['scenario']
         if (scenario.t_start_s, scenario.window_s, scenario.perturb_at_s) != (
                 sc.t_start_s, sc.window_s, sc.perturb_at_s) or not same_gait(
-                scenario.gait, sc.gait):
+                scenario.gait, sc.gait) or not same_start(scenario.initial, sc.initial):
             raise ValueError('a saved trial resumes only with the same scenario but for the '
                              'deviation')
         loop = cls.__new__(cls)
@@ -224,7 +238,15 @@ class TrialLoop:
 
 def same_gait(a, b) -> bool:
     """Return True if two nominal gaits are the same samples (the same object or equal)."""
-    return a is b or all(np.array_equal(getattr(a, k), getattr(b, k)) for k in nominal.FIELDS)
+    def plain(params):                   # a generated gait's tuples are a loaded one's lists
+        return json.dumps(params or {}, sort_keys=True, default=float)
+    return a is b or (plain(a.params) == plain(b.params) and all(
+        np.array_equal(getattr(a, k), getattr(b, k)) for k in nominal.FIELDS))
+
+
+def same_start(a, b) -> bool:
+    """Return True if two initial states (`InitialState`) are equal, field by field."""
+    return all(np.array_equal(getattr(a, f.name), getattr(b, f.name)) for f in fields(a))
 
 
 @dataclass
