@@ -88,6 +88,7 @@ def test_a_push_is_refused_on_a_link_the_robot_does_not_have():
         sim.close()
 
 
+@pytest.mark.slow
 def test_the_study_pushes_as_scheduled_and_a_strong_sideways_push_topples_tracking():
     sc = scenarios.build('walk', steps=4)
     quiet = cases.run('tracking', sc, (0.0, 0.0), 0, None)
@@ -145,6 +146,7 @@ def test_a_push_through_the_topic_acts_from_its_stamp_identically_run_after_run(
     assert not np.array_equal(first[common[-1]], quiet[common[-1]])
 
 
+@pytest.mark.slow
 def test_a_study_trial_records_its_pushes_in_the_bag(tmp_path):
     sc = scenarios.build('walk', steps=1)
     push = Push('trunk', (30.0, 0.0, 0.0), (0.0, 0.0, 0.0), 500 * MS, 100 * MS)
