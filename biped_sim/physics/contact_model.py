@@ -1,7 +1,14 @@
-"""Friction, damping and contact compliance of the robot's links and the ground, in Bullet."""
+"""Friction, damping and contact compliance of the robot's links and the ground, in Bullet.
+
+Also the reading of a sole's contact points as the wrench a force/torque sensor would measure
+(`sole_wrench_from_contacts`).
+"""
 
 from typing import Sequence
 
+from biped_sim.model.transforms import rotation_from_quat
+from biped_sim.physics.sole_wrench import contact_wrench_in_sole
+import numpy as np
 from pybullet_utils.bullet_client import BulletClient
 
 
@@ -23,3 +30,23 @@ def configure_contacts(client: BulletClient, robot_id: int, ground_id: int,
         for link in foot_links:
             client.changeDynamics(robot_id, link, contactStiffness=config.sole_stiffness_n_m,
                                   contactDamping=config.sole_damping_n_s_m)
+
+
+def sole_wrench_from_contacts(client: BulletClient, robot_id: int, ground_id: int,
+                              foot_link: int, sole_link: int) -> np.ndarray:
+    """Return the ground's wrench on a foot now, (force, torque) in its sole frame (6,).
+
+    Summed over Bullet's contact points of the foot with the ground; zero without contact.
+    """
+    contacts = client.getContactPoints(robot_id, ground_id, foot_link, -1)
+    if not contacts:
+        return np.zeros(6)
+    # contactNormalOnB points from the ground (B) to the foot (A); the friction directions
+    # with their forces give the ground's tangential force on A.
+    pts = np.array([cp[6] for cp in contacts])
+    dirs = np.array([(cp[7], cp[11], cp[13]) for cp in contacts])      # (N, 3, 3)
+    mags = np.array([(cp[9], cp[10], cp[12]) for cp in contacts])     # (N, 3)
+    forces = np.einsum('nk,nkj->nj', mags, dirs)
+    pos, quat = client.getLinkState(robot_id, sole_link, computeForwardKinematics=1)[4:6]
+    force, torque = contact_wrench_in_sole(pts, forces, np.array(pos), rotation_from_quat(quat))
+    return np.concatenate([force, torque])

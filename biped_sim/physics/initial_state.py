@@ -7,7 +7,7 @@ simulator never imports the controllers.
 """
 
 from dataclasses import dataclass, field
-from typing import Optional, Sequence
+from typing import Dict, Optional, Sequence
 
 from biped_sim.model import description as desc
 import numpy as np
@@ -28,6 +28,29 @@ class InitialState:
     anchor_xy_m: Sequence[float] = (0.0, 0.0)
     yaw_rad: float = 0.0
     base_twist_world: np.ndarray = field(default_factory=lambda: np.zeros(6))  # v [m/s], w [rad/s]
+
+
+def base_pose_world(initial: InitialState, sole_in_base: Dict[str, np.ndarray],
+                    ground_rotation: np.ndarray) -> np.ndarray:
+    """Return the base pose in world (4 x 4) that puts `initial`'s anchor sole on the ground.
+
+    Args:
+        initial: the start (its `anchor`, `anchor_xy_m` and `yaw_rad`).
+        sole_in_base: side -> the sole's pose in the base frame (4 x 4) at `initial.q_rad`.
+        ground_rotation: the ground plane's axes in world (3 x 3; z its normal).
+    """
+    if initial.anchor == 'mid':
+        anchor_in_base = sole_in_base['left'].copy()
+        anchor_in_base[:3, 3] = 0.5 * (sole_in_base['left'][:3, 3]
+                                       + sole_in_base['right'][:3, 3])
+    else:
+        anchor_in_base = sole_in_base[initial.anchor]
+    cy, sy = np.cos(initial.yaw_rad), np.sin(initial.yaw_rad)
+    anchor_in_world = np.eye(4)
+    anchor_in_world[:3, :3] = ground_rotation @ np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    anchor_in_world[:3, 3] = ground_rotation @ np.array(
+        [initial.anchor_xy_m[0], initial.anchor_xy_m[1], 0.0])
+    return anchor_in_world @ np.linalg.inv(anchor_in_base)
 
 
 def standing_initial_state(slope_sagittal_deg: float) -> InitialState:

@@ -12,13 +12,13 @@ from biped_sim.model import description as desc
 from biped_sim.model.transforms import (pose_matrix, quat_from_rotation, rotation_from_quat,
                                         slope_rotation)
 from biped_sim.physics.bullet_client import quiet_client
-from biped_sim.physics.contact_model import configure_contacts
-from biped_sim.physics.initial_state import InitialState, standing_initial_state
+from biped_sim.physics.contact_model import configure_contacts, sole_wrench_from_contacts
+from biped_sim.physics.initial_state import (base_pose_world, InitialState,
+                                             standing_initial_state)
 from biped_sim.physics.perturbation import perturb_joints
 from biped_sim.physics.push import apply_pushes, Wrench
 from biped_sim.physics.robot_state import RobotState, SoleWrench
 from biped_sim.physics.sim_config import SimConfig
-from biped_sim.physics.sole_wrench import contact_wrench_in_sole
 import numpy as np
 import pybullet
 from pybullet_utils.bullet_client import BulletClient
@@ -94,19 +94,7 @@ class BipedPhysics:
             c.resetJointState(r, j, qj, 0.0)
         sole_in_base = {s: pose_matrix(*c.getLinkState(r, i, computeForwardKinematics=1)[4:6])
                         for s, i in self.sole_links.items()}
-        if initial.anchor == 'mid':
-            anchor_in_base = sole_in_base['left'].copy()
-            anchor_in_base[:3, 3] = 0.5 * (sole_in_base['left'][:3, 3]
-                                           + sole_in_base['right'][:3, 3])
-        else:
-            anchor_in_base = sole_in_base[initial.anchor]
-        cy, sy = np.cos(initial.yaw_rad), np.sin(initial.yaw_rad)
-        anchor_in_world = np.eye(4)
-        anchor_in_world[:3, :3] = self.ground_rotation @ np.array(
-            [[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-        anchor_in_world[:3, 3] = self.ground_rotation @ np.array(
-            [initial.anchor_xy_m[0], initial.anchor_xy_m[1], 0.0])
-        base_in_world = anchor_in_world @ np.linalg.inv(anchor_in_base)
+        base_in_world = base_pose_world(initial, sole_in_base, self.ground_rotation)
         c.resetBasePositionAndOrientation(r, base_in_world[:3, 3],
                                           quat_from_rotation(base_in_world[:3, :3]))
         twist = np.asarray(initial.base_twist_world, dtype=float)
@@ -259,20 +247,8 @@ class BipedPhysics:
         return np.array(st[6])
 
     def _sole_wrench_now(self, side: str) -> np.ndarray:
-        c, r = self.client, self.robot_id
-        contacts = c.getContactPoints(r, self.ground_id, self.foot_links[side], -1)
-        if not contacts:
-            return np.zeros(6)
-        # contactNormalOnB points from the ground (B) to the foot (A); the friction directions
-        # with their forces give the ground's tangential force on A.
-        pts = np.array([cp[6] for cp in contacts])
-        dirs = np.array([(cp[7], cp[11], cp[13]) for cp in contacts])      # (N, 3, 3)
-        mags = np.array([(cp[9], cp[10], cp[12]) for cp in contacts])     # (N, 3)
-        forces = np.einsum('nk,nkj->nj', mags, dirs)
-        pos, quat = c.getLinkState(r, self.sole_links[side], computeForwardKinematics=1)[4:6]
-        force, torque = contact_wrench_in_sole(pts, forces, np.array(pos),
-                                               rotation_from_quat(quat))
-        return np.concatenate([force, torque])
+        return sole_wrench_from_contacts(self.client, self.robot_id, self.ground_id,
+                                         self.foot_links[side], self.sole_links[side])
 
     def _fall_detected(self) -> bool:
         c, r = self.client, self.robot_id
