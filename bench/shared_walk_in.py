@@ -11,11 +11,10 @@ import time
 
 from biped_control.gait import scenarios
 from biped_control.study import cases
+from biped_control.study.experiment import Settings
 from biped_control.study.jobs import EVAL_COMPENSATOR_SEED
 from biped_control.study.shared_walk_in import run_seeds
 import numpy as np
-
-SLOPE = (3.0, 2.0)
 
 
 def main() -> None:
@@ -24,8 +23,10 @@ def main() -> None:
     ap.add_argument('--case', default='fuzzy', choices=('tracking', 'fuzzy'))
     ap.add_argument('--seeds', type=int, default=20)
     args = ap.parse_args()
-    scs = [scenarios.build('paper_half_step', seed=k, deviation_max_deg=10.0,
-                           slope_sagittal_deg=SLOPE[0], slope_frontal_deg=SLOPE[1])
+    study = Settings()                   # the main job's held-out set
+    slope = tuple(study.slope_deg)
+    scs = [scenarios.build('paper_half_step', seed=k, deviation_max_deg=study.deviation_max_deg,
+                           slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
            for k in range(args.seeds)]
     rules = cases.load_rules()
 
@@ -33,17 +34,16 @@ def main() -> None:
         return cases.make_compensator(args.case, rules, EVAL_COMPENSATOR_SEED)
 
     t0 = time.perf_counter()
-    fresh = [cases.run(args.case, sc, SLOPE, k, compensator()) for k, sc in enumerate(scs)]
+    fresh = [cases.run(args.case, sc, slope, k, compensator()) for k, sc in enumerate(scs)]
     t1 = time.perf_counter()
-    shared = run_seeds(args.case, scs, SLOPE, list(range(args.seeds)), compensator())
+    shared = run_seeds(args.case, scs, slope, list(range(args.seeds)), compensator())
     t2 = time.perf_counter()
     same = all(np.array_equal(a.zmp_error_m, b.zmp_error_m, equal_nan=True)
                and np.array_equal(a.learning, b.learning, equal_nan=True)
                and a.fell_at_s == b.fell_at_s for a, b in zip(fresh, shared))
-    sim_fresh = sum(r.t_s[-1] if len(r.t_s) else 0.0 for r in fresh)
     print(f'{args.case}, {args.seeds} held-out half-steps: fresh {t1 - t0:.1f} s, shared walk-in '
           f'{t2 - t1:.1f} s ({(t1 - t0) / (t2 - t1):.2f}x); bit for bit the same: {same}; '
-          f'falls {sum(r.fell for r in shared)}; window ends at {sim_fresh / args.seeds:.2f} s')
+          f'falls {sum(r.fell for r in shared)}')
 
 
 if __name__ == '__main__':
