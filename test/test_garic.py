@@ -214,3 +214,46 @@ def test_a_critic_that_starts_at_zero_does_not_move_the_actor_before_a_failure()
         agent.step(x, x, 0.0)
     assert agent.r_hat == 0.0
     assert np.array_equal(agent.asn.out_labels, before)
+
+
+def test_a_decision_period_holds_the_perturbation_and_learns_once_per_period():
+    rates = Rates(decision_steps=5, critic_output_init=0.1)
+    agent = Garic(RuleBase.from_dict(CONFIG), 4, rates, seed=3, learning=True)
+    rng = np.random.default_rng(0)
+    xs = rng.uniform(-0.05, 0.05, (11, 4))
+    noise, critic = [], []
+    for k, x in enumerate(xs):
+        if k == 10:      # R of periods 6..10 averaged; the critic's weights of step 5
+            expected = -0.5 / 5 + 0.9 * agent.aen.value(x)[0] - agent.prev['v']
+        f_applied = agent.step(x, x, -0.5 if k == 7 else 0.0)
+        noise.append(f_applied - agent.asn.forward(x))
+        critic.append(agent.aen.b.copy())
+    # Steps 0, 5 and 10 decide: a fresh perturbation each, held over the periods between.
+    assert np.allclose(noise[1:5], noise[0]) and np.allclose(noise[6:10], noise[5])
+    assert not np.isclose(noise[5], noise[0]) and not np.isclose(noise[10], noise[5])
+    # The critic learns at decisions only, from the mean R of the periods since the last.
+    changed = [k for k in range(1, 11) if not np.array_equal(critic[k], critic[k - 1])]
+    assert changed == [5, 10]
+    assert agent.r_hat == pytest.approx(expected, abs=1e-12)
+
+
+def test_a_failure_ends_a_decision_period_at_once_and_one_period_is_the_per_step_learner():
+    rates = Rates(decision_steps=50)
+    agent = Garic(RuleBase.from_dict(CONFIG), 4, rates, seed=3, learning=True)
+    x = np.full(4, 0.02)
+    agent.step(x, x, 0.0)
+    v0 = agent.prev['v']
+    b_before = agent.aen.b.copy()
+    agent.step(x, x, 0.0)
+    assert np.array_equal(agent.aen.b, b_before)          # held: nothing learned
+    assert agent.step(x, x, -1.0, failed=True) == 0.0
+    assert agent.r_hat == pytest.approx((0.0 - 1.0) / 2 - v0)
+    assert not np.array_equal(agent.aen.b, b_before)
+    per_step = [Garic(RuleBase.from_dict(CONFIG), 4, r, seed=3, learning=True)
+                for r in (Rates(), Rates(decision_steps=1))]
+    for k in range(30):
+        xk = np.full(4, 0.01 * np.sin(k))
+        a, b = (g.step(xk, xk, -float(k % 7 == 0)) for g in per_step)
+        assert a == b
+    with pytest.raises(ValueError, match='decision_steps'):
+        Rates(decision_steps=0)

@@ -162,7 +162,12 @@ class ASN:
         units of the inputs and are much larger than the consequents' (in those of the action).
         """
         g_in, g_out = self.gradients(trace)
-        self.labels += antecedent_factor * step * np.concatenate(g_in)
+        self.learn_gradients(np.concatenate(g_in), g_out, step, antecedent_factor)
+
+    def learn_gradients(self, g_labels: np.ndarray, g_out: np.ndarray, step: float,
+                        antecedent_factor: float = 1.0) -> None:
+        """Move the labels by `step` x given gradients (flat input labels, output labels)."""
+        self.labels += antecedent_factor * step * g_labels
         np.maximum(self.labels[:, 1:], 1e-3, out=self.labels[:, 1:])     # spreads stay positive
         self.out_labels += step * g_out
         np.maximum(self.out_labels[:, 1:], 1e-3, out=self.out_labels[:, 1:])

@@ -108,12 +108,18 @@ class Rates:
     #: stochastic actor of Barto, Sutton & Anderson's ASE (a better than expected r_hat after an
     #: exploration s moves the action towards it).
     actor_gradient: str = 'garic'
+    #: Control periods per learning step: the SAM's perturbation is held, and R averaged, over
+    #: them, and the AEN and ASN learn once at their end (1: every period, Berenji & Khedkar's).
+    decision_steps: int = 1
 
     def __post_init__(self):
-        """Reject an unknown actor gradient."""
+        """Reject an unknown actor gradient or a decision period below one period."""
         if self.actor_gradient not in ACTOR_GRADIENTS:
             raise ValueError(f'actor_gradient must be one of {ACTOR_GRADIENTS}, '
                              f'not {self.actor_gradient!r}')
+        if int(self.decision_steps) != self.decision_steps or self.decision_steps < 1:
+            raise ValueError(f'decision_steps must be a whole number >= 1, '
+                             f'not {self.decision_steps!r}')
 
 
 class Garic:
@@ -148,6 +154,36 @@ class Garic:
         self.prev: Optional[Dict] = None
         self.r_hat = 0.0
         self.v = 0.0
+        self._held = 0            # periods since the last learning step
+        self._r_sum = 0.0         # their reinforcement
+        self._grad_sums = None    # their dF/dp per ASN (labels, output labels)
+
+    def _hold(self, actors, reinforcement: float):
+        """Act between two learning steps: the ASN on the state, the last perturbation held."""
+        self._held += 1
+        self._r_sum += reinforcement
+        traces = [asn.trace(x) for asn, x in zip(self.asns, actors)]
+        f = np.array([t.f for t in traces])
+        if self.learning:
+            for sums, asn, tr in zip(self._grad_sums, self.asns, traces):
+                g_in, g_out = asn.gradients(tr)
+                sums[0] += np.concatenate(g_in)
+                sums[1] += g_out
+        f_applied = f + self.prev['sigma'] * self.prev['s']
+        return float(f_applied[0]) if self.scalar else f_applied
+
+    def _learn_actors(self, step: np.ndarray) -> None:
+        """Move each ASN by its step times dF/dp, averaged over the periods the step held."""
+        prev, rates = self.prev, self.rates
+        for k, asn in enumerate(self.asns):
+            if self._held == 0:
+                asn.learn(prev['traces'][k], step[k], rates.eta_antecedent_factor)
+                continue
+            g_in, g_out = asn.gradients(prev['traces'][k])
+            n = self._held + 1
+            asn.learn_gradients((np.concatenate(g_in) + self._grad_sums[k][0]) / n,
+                                (g_out + self._grad_sums[k][1]) / n, step[k],
+                                rates.eta_antecedent_factor)
 
     def step(self, x_critic: np.ndarray, x_actor, reinforcement: float, failed: bool = False):
         """Return the applied action(s) for the current state, after learning from the last step.
@@ -161,16 +197,20 @@ class Garic:
         r = self.rates
         prev = self.prev
         actors = [x_actor] if self.scalar else list(x_actor)
+        if prev is not None and not failed and self._held + 1 < r.decision_steps:
+            return self._hold(actors, reinforcement)
         if prev is not None:
+            # R of the transitions since the last learning step, averaged over them.
+            reinforcement = (self._r_sum + reinforcement) / (self._held + 1)
             v_old_new, _ = self.aen.value(x_critic)         # weights of t on inputs of t+1
             self.r_hat = (reinforcement - prev['v'] if failed
                           else reinforcement + r.gamma * v_old_new - prev['v'])
             if self.learning:
                 self.aen.learn(self.r_hat, prev['x'], prev['y'], r.beta, r.beta_h)
-                for k, asn in enumerate(self.asns):
-                    sign = (prev['dv_df_sign'][k] if r.actor_gradient == 'garic' else 1.0)
-                    asn.learn(prev['traces'][k], r.eta * self.r_hat * prev['s'][k] * sign,
-                              r.eta_antecedent_factor)
+                sign = (prev['dv_df_sign'] if r.actor_gradient == 'garic'
+                        else np.ones(len(self.asns)))
+                self._learn_actors(r.eta * self.r_hat * prev['s'] * sign)
+        self._held, self._r_sum = 0, 0.0
         if failed:
             self.prev = None
             return 0.0 if self.scalar else np.zeros(len(self.asns))
@@ -185,5 +225,9 @@ class Garic:
             moved = np.abs(df) > 1e-12
             dv_df_sign[moved] = np.sign((v - prev['v']) / df[moved])
         self.prev = {'x': np.asarray(x_critic, float).copy(), 'y': y, 'v': v, 'f': f, 's': s,
+                     'sigma': self.sam.sigma_scale * float(np.exp(-self.r_hat)),
                      'dv_df_sign': dv_df_sign, 'traces': traces}
+        if self.learning and r.decision_steps > 1:
+            self._grad_sums = [[np.zeros_like(asn.labels), np.zeros_like(asn.out_labels)]
+                               for asn in self.asns]
         return float(f_applied[0]) if self.scalar else f_applied
