@@ -1,16 +1,14 @@
 """Does training change the posture compensator? Fuzzy (untrained) against trained GARIC.
 
     .venv/bin/python bench/posture_learning.py [--trials 20] [--rules FILE]
-        [--reinforcement failure|continuous] [--rate NAME=VALUE ...] [--relabel]
-        [--seeds 20] [--out DIR]
+        [--reinforcement failure|continuous] [--rate NAME=VALUE ...] [--seeds 20] [--out DIR]
 
 Trains `biped_train`'s way (paper_half_step on the 3/2 deg slope, |dq| <= 10 deg, seeds from
 1000, each half-step resumed from one walk-in) into DIR (default: a temporary folder), then
 runs the rule base untrained and the trained weights (learning off) on the 10-step slope walk
 and the held-out seeds 0..N-1 of the paper's set (shared walk-ins, as the main job), and
 prints a Markdown table. `--rate` overrides one of the file's rates (`learner.Rates`, e.g.
-`decision_steps=50`); `--relabel` lists every label set of the file sorted by name, the same
-controller but for the order in which its sums run.
+`decision_steps=50`).
 """
 
 import argparse
@@ -44,7 +42,7 @@ def evaluate(c, seeds: int):
 
 
 def rules_file(args, out: Path) -> Path:
-    """Write the rule base to train (the file's, with --rate and --relabel) into `out`."""
+    """Write the rule base to train (the file's, with --rate) into `out`."""
     config = copy.deepcopy(study.load_rules(args.rules, 'posture'))
     rates = config.setdefault('rates', {})
     for item in args.rate:
@@ -53,11 +51,6 @@ def rules_file(args, out: Path) -> Path:
             raise SystemExit(f'--rate {item!r}: unknown rate')
         default = getattr(Rates(), name)
         rates[name] = value if isinstance(default, str) else type(default)(value)
-    if args.relabel:
-        for labels in [v['labels'] for v in config['inputs']] + [config['outputs']]:
-            items = sorted(labels.items())
-            labels.clear()
-            labels.update(items)
     path = out / 'rules.yaml'
     path.write_text(yaml.safe_dump(config, sort_keys=False), encoding='utf-8')
     return path
@@ -70,7 +63,6 @@ def main() -> None:
     ap.add_argument('--rules', type=Path, default=None)
     ap.add_argument('--reinforcement', choices=comp.REINFORCEMENTS, default='failure')
     ap.add_argument('--rate', action='append', default=[], metavar='NAME=VALUE')
-    ap.add_argument('--relabel', action='store_true')
     ap.add_argument('--seeds', type=int, default=20)
     ap.add_argument('--out', type=Path, default=None)
     args = ap.parse_args()

@@ -1,11 +1,13 @@
 """The biped's GARIC compensator core and its weights file, without ROS."""
 
+import copy
 from dataclasses import replace
 from pathlib import Path
 
 from biped_control.dynamics import robot_model as dyn
 from biped_control.garic import compensator as comp
 from biped_control.garic import weights as garic_weights
+from biped_control.study.cases import load_rules as study_rules
 from biped_sim.model.description import COMPENSATION_JOINTS, JOINT_NAMES, standing_pose
 import numpy as np
 import pytest
@@ -169,3 +171,27 @@ def test_crafted_weights_files_raise_a_clear_error_and_orphans_are_swept(tmp_pat
     (tmp_path / 'good.npzabc.tmp').write_bytes(b'half')       # a killed writer's leftover
     garic_weights.save(agent, good)
     assert not list(tmp_path.glob('*.tmp'))
+
+
+def test_weights_of_a_rule_base_with_its_labels_in_another_order_are_refused(tmp_path):
+    posture = study_rules()
+    trained = comp.from_config(posture)
+    path = tmp_path / 'w.npz'
+    garic_weights.save(trained.garic, path)
+    # The same rule base, its labels listed by name: another order of the label arrays.
+    relisted = copy.deepcopy(posture)
+    for labels in [v['labels'] for v in relisted['inputs']] + [relisted['outputs']]:
+        items = sorted(labels.items())
+        labels.clear()
+        labels.update(items)
+    other = comp.from_config(relisted)
+    before = other.garic.asns[0].labels.copy()
+    with pytest.raises(garic_weights.WeightsError, match='another order'):
+        garic_weights.load(other.garic, path)
+    assert np.array_equal(other.garic.asns[0].labels, before)
+    garic_weights.load(comp.from_config(posture).garic, path)      # its own file loads
+    # A format-1 file (no rule tables) still loads, unchecked.
+    with np.load(path) as f:
+        old = {k: f[k] for k in f.files if not k.endswith('_rules')}
+    np.savez(tmp_path / 'v1.npz', **{**old, 'format': np.array([1])})
+    garic_weights.load(comp.from_config(posture).garic, tmp_path / 'v1.npz')
