@@ -6,6 +6,7 @@ from biped_control.cli.train import main as train_main
 from biped_control.gait import scenarios
 from biped_control.garic import weights as garic_weights
 from biped_control.study import cases as study
+from biped_control.study import training
 from biped_control.study.garic_trials import LOG_COLUMNS
 import numpy as np
 import pytest
@@ -62,10 +63,30 @@ def test_biped_train_writes_weights_and_a_curve_and_resumes(tmp_path, capsys):
 def test_biped_train_refuses_a_curve_without_its_weights(tmp_path, capsys):
     out = tmp_path / 'train'
     out.mkdir()
-    (out / 'learning_curve.csv').write_text('trial,seed\n0,1000\n', encoding='utf-8')
+    header = ','.join(training.CURVE_COLUMNS)
+    (out / 'learning_curve.csv').write_text(
+        f'{header}\n0,1000,deviation_on,0.1,0.05,0.3,,0.0,0\n', encoding='utf-8')
     assert train_main(['--trials', '1', '--weights', str(tmp_path / 'none.npz'),
                        '--out', str(out)]) == 2
-    assert '--fresh' in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert 'no weights file' in err and '--fresh' in err
     (tmp_path / 'bad.npz').write_bytes(b'garbage')
     with pytest.raises(garic_weights.WeightsError):
         study.make_compensator('garic', study.load_rules(), 0, tmp_path / 'bad.npz')
+
+
+def test_biped_train_will_not_continue_a_curve_of_other_trials_or_a_corrupt_one(tmp_path, capsys):
+    out = tmp_path / 'train'
+    out.mkdir()
+    curve = out / 'learning_curve.csv'
+    header = ','.join(training.CURVE_COLUMNS)
+    args = ['--trials', '1', '--weights', str(tmp_path / 'w.npz'), '--out', str(out)]
+    for text, says in (
+            (f'{header}\n0,1000,whole,0.1,0.05,0.3,,0.0,0\n', "span ['whole']"),
+            ('trial,seed\n0,1000\n', 'not a learning curve'),
+            (f'{header}\n0,1000,deviation_on,lots,0.05,0.3,,0.0,0\n', 'not a number')):
+        curve.write_text(text, encoding='utf-8')
+        assert train_main(args) == 2
+        err = capsys.readouterr().err
+        assert says in err and '--fresh' in err, err
+        assert curve.read_text(encoding='utf-8') == text           # left as it was

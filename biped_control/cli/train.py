@@ -20,7 +20,7 @@ from typing import List, Optional
 from biped_control.gait import scenarios
 from biped_control.garic import compensator as comp
 from biped_control.garic import weights as garic_weights
-from biped_control.study.training import train
+from biped_control.study.training import CurveError, train
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -47,7 +47,7 @@ def main(argv: Optional[List[str]] = None) -> int:
               args.deviation_max_deg, tuple(args.slope), args.seed_base, args.rules,
               params=comp.CompensatorParams(compensation=args.compensation,
                                             reinforcement=args.reinforcement))
-    except garic_weights.WeightsError as err:
+    except (garic_weights.WeightsError, CurveError) as err:
         print(f'biped_train: {err}', file=sys.stderr)
         return 2
     print(f'weights: {args.weights}; learning curve: {args.out / "learning_curve.csv"}')

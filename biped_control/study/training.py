@@ -23,16 +23,45 @@ from biped_control.study.garic_trials import column
 from biped_control.study.shared_walk_in import SharedWalkIn
 import numpy as np
 
-CURVE_COLUMNS = ('trial', 'seed', 'rms_zmp_x_m', 'rms_zmp_y_m', 'max_zmp_m', 'fell_at_s',
-                 'mean_internal_reinforcement', 'failures')
+#: `span`: what a trial's row covers, 'deviation_on' (a half-step, resumed from the shared
+#: walk-in at its deviation) or 'whole' (the trial from its start).
+CURVE_COLUMNS = ('trial', 'seed', 'span', 'rms_zmp_x_m', 'rms_zmp_y_m', 'max_zmp_m',
+                 'fell_at_s', 'mean_internal_reinforcement', 'failures')
+SPANS = ('deviation_on', 'whole')
 
 
-def read_curve(path: Path) -> List[dict]:
-    """Return the rows of a learning-curve CSV (empty if there is none)."""
+class CurveError(ValueError):
+    """A learning curve that a rerun cannot continue (the message says why)."""
+
+
+def read_curve(path: Path, span: Optional[str] = None) -> List[dict]:
+    """Return the rows of a learning-curve CSV (empty if there is none).
+
+    Raises:
+        CurveError: if the file is not a curve of this layout, or (with `span`) holds rows
+            whose trials cover another span: continuing it would mix two meanings in one curve.
+    """
     if not path.is_file():
         return []
     with open(path, newline='', encoding='utf-8') as f:
-        return list(csv.DictReader(f))
+        reader = csv.DictReader(f)
+        rows = list(reader)
+        header = tuple(reader.fieldnames or ())
+    if header != CURVE_COLUMNS:
+        raise CurveError(f'{path} is not a learning curve of this version (columns '
+                         f'{list(header)}, expected {list(CURVE_COLUMNS)}); pass --fresh to '
+                         'start over')
+    try:
+        for r in rows:
+            int(r['trial']), float(r['rms_zmp_x_m']), float(r['rms_zmp_y_m'])
+    except (TypeError, ValueError) as e:
+        raise CurveError(f'{path}: a row that is not a number ({e}); pass --fresh to start '
+                         'over') from e
+    other = sorted({r['span'] for r in rows} - {span}) if span else []
+    if other:
+        raise CurveError(f'{path} holds trials of span {other}, this run trains on {span!r} '
+                         'trials; pass --fresh (or another --out) to start a new curve')
+    return rows
 
 
 def plot_curve(rows: List[dict], path: Path) -> None:
@@ -70,7 +99,10 @@ def train(trials: int, weights: Path, out: Path, fresh: bool = False,
     params = params or comp.CompensatorParams(compensation=compensation)
     config = study.load_rules(rules, params.compensation)
     learner = comp.from_config(config, params, seed=seed_base, learning=True)
-    rows = [] if fresh else read_curve(curve)
+    probe = scenarios.build(scenario, seed=seed_base, deviation_max_deg=deviation_max_deg,
+                            slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
+    span = SPANS[0] if probe.perturb_at_s is not None else SPANS[1]
+    rows = [] if fresh else read_curve(curve, span)
     if rows and not weights.is_file():
         raise garic_weights.WeightsError(
             f'{curve} has {len(rows)} trials but there is no weights file {weights}; '
@@ -93,7 +125,7 @@ def train(trials: int, weights: Path, out: Path, fresh: bool = False,
             t0 = time.monotonic()
             res = (study.train_trial(learner, sc, slope, seed_base + k) if walk_in is None
                    else walk_in.trial(sc, seed_base + k, learner=learner.garic))
-            rows.append(record(res, k, sc, weights, curve, learner))
+            rows.append(record(res, k, sc, span, weights, curve, learner))
             progress(f'trial {k + 1}/{start + trials}: RMS ZMP error x '
                      f'{100 * res.rms_zmp_m[0]:.2f} cm, y {100 * res.rms_zmp_m[1]:.2f} cm, '
                      f"{'fell at %.2f s' % res.fell_at_s if res.fell else 'no fall'}, "
@@ -107,8 +139,8 @@ def train(trials: int, weights: Path, out: Path, fresh: bool = False,
     return rows
 
 
-def record(res: study.TrialResult, k: int, sc: scenarios.Scenario, weights: Path, curve: Path,
-           learner: comp.ZmpCompensator) -> dict:
+def record(res: study.TrialResult, k: int, sc: scenarios.Scenario, span: str, weights: Path,
+           curve: Path, learner: comp.ZmpCompensator) -> dict:
     """Save the weights after trial `k`, append its row to the curve; return the row.
 
     The mean internal reinforcement and the failures are those of the trial's window (a
@@ -116,7 +148,7 @@ def record(res: study.TrialResult, k: int, sc: scenarios.Scenario, weights: Path
     """
     log = res.learning[column(res.learning, 't_s') >= sc.window_s[0] - 1e-9]
     r_hat = column(log, 'internal_reinforcement') if len(log) else np.zeros(1)
-    row = {'trial': k, 'seed': res.seed, 'rms_zmp_x_m': res.rms_zmp_m[0],
+    row = {'trial': k, 'seed': res.seed, 'span': span, 'rms_zmp_x_m': res.rms_zmp_m[0],
            'rms_zmp_y_m': res.rms_zmp_m[1], 'max_zmp_m': res.max_zmp_m,
            'fell_at_s': '' if res.fell_at_s is None else res.fell_at_s,
            'mean_internal_reinforcement': float(np.mean(r_hat)),
