@@ -1,14 +1,17 @@
 """Does training change the posture compensator? Fuzzy (untrained) against trained GARIC.
 
     .venv/bin/python bench/posture_learning.py [--trials 20] [--rules FILE]
-        [--reinforcement failure|continuous] [--rate NAME=VALUE ...] [--seeds 20] [--out DIR]
+        [--reinforcement failure|continuous] [--zmp-error-limit-m L] [--rate NAME=VALUE ...]
+        [--seeds 20] [--out DIR]
 
 Trains `biped_train`'s way (paper_half_step on the 3/2 deg slope, |dq| <= 10 deg, seeds from
 1000, each half-step resumed from one walk-in) into DIR (default: a temporary folder), then
 runs the rule base untrained and the trained weights (learning off) on the 10-step slope walk
 and the held-out seeds 0..N-1 of the paper's set (shared walk-ins, as the main job), and
 prints a Markdown table. `--rate` overrides one of the file's rates (`learner.Rates`, e.g.
-`decision_steps=50`).
+`decision_steps=50`); `--zmp-error-limit-m` the ZMP error beyond which R is a failure (the
+node's `zmp_error_limit_m`; it also scales the critic's ZMP inputs, and changes nothing with
+learning off).
 """
 
 import argparse
@@ -21,11 +24,13 @@ from biped_control.garic import compensator as comp
 from biped_control.garic.learner import Rates
 from biped_control.study import cases as study
 from biped_control.study import training
+from biped_control.study.experiment import Settings
 from biped_control.study.shared_walk_in import run_seeds
 import numpy as np
 import yaml
 
-SLOPE = (3.0, 2.0)
+SETTINGS = Settings()
+SLOPE = tuple(SETTINGS.slope_deg)
 
 
 def evaluate(c, seeds: int):
@@ -33,7 +38,8 @@ def evaluate(c, seeds: int):
     case = 'fuzzy' if c else 'tracking'
     on_slope = {'slope_sagittal_deg': SLOPE[0], 'slope_frontal_deg': SLOPE[1]}
     walk = study.run(case, scenarios.build('walk', **on_slope), SLOPE, 0, c)
-    scs = [scenarios.build('paper_half_step', seed=k, deviation_max_deg=10.0, **on_slope)
+    scs = [scenarios.build('paper_half_step', seed=k,
+                           deviation_max_deg=SETTINGS.deviation_max_deg, **on_slope)
            for k in range(seeds)]
     held = run_seeds(case, scs, SLOPE, list(range(seeds)), c)
     rms = np.array([r.rms_zmp_m for r in held])
@@ -62,6 +68,8 @@ def main() -> None:
     ap.add_argument('--trials', type=int, default=20)
     ap.add_argument('--rules', type=Path, default=None)
     ap.add_argument('--reinforcement', choices=comp.REINFORCEMENTS, default='failure')
+    ap.add_argument('--zmp-error-limit-m', type=float,
+                    default=comp.CompensatorParams().zmp_error_limit_m)
     ap.add_argument('--rate', action='append', default=[], metavar='NAME=VALUE')
     ap.add_argument('--seeds', type=int, default=20)
     ap.add_argument('--out', type=Path, default=None)
@@ -69,7 +77,8 @@ def main() -> None:
     out = args.out or Path(tempfile.mkdtemp(prefix='posture_learning_'))
     out.mkdir(parents=True, exist_ok=True)
     path = rules_file(args, out)
-    params = comp.CompensatorParams(reinforcement=args.reinforcement)
+    params = comp.CompensatorParams(reinforcement=args.reinforcement,
+                                    zmp_error_limit_m=args.zmp_error_limit_m)
     weights = out / 'garic_weights.npz'
     rows = training.train(args.trials, weights, out, fresh=True, rules=path, params=params,
                           progress=lambda _m: None)

@@ -44,6 +44,8 @@ def evaluate(job) -> tuple:
     slope = tuple(s.slope_deg)
     c = comp.from_config(scaled_rules(out, dm, rate),
                          comp.CompensatorParams(compensation='posture'), seed=0, learning=False)
+    # The training and the held-out seeds share one deviation bound (both 10 deg).
+    assert s.train_deviation_max_deg == s.deviation_max_deg
     scs = [scenarios.build('paper_half_step', seed=k, deviation_max_deg=s.deviation_max_deg,
                            slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
            for k in seeds]
@@ -56,7 +58,7 @@ def cell(result) -> str:
     """Format one evaluation (cm)."""
     x, y, falls = result
     if not np.isfinite(x):
-        return 'every trial falls'
+        return f'a trial falls before its window ({falls} falls)'
     return f'{100 * x:.2f} / {100 * y:.2f} ({falls} falls)'
 
 

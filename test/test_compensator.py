@@ -186,7 +186,7 @@ def test_weights_of_a_rule_base_with_its_labels_in_another_order_are_refused(tmp
         labels.update(items)
     other = comp.from_config(relisted)
     before = other.garic.asns[0].labels.copy()
-    with pytest.raises(garic_weights.WeightsError, match='another order'):
+    with pytest.raises(garic_weights.WeightsError, match='rule table'):
         garic_weights.load(other.garic, path)
     assert np.array_equal(other.garic.asns[0].labels, before)
     garic_weights.load(comp.from_config(posture).garic, path)      # its own file loads
@@ -195,3 +195,19 @@ def test_weights_of_a_rule_base_with_its_labels_in_another_order_are_refused(tmp
         old = {k: f[k] for k in f.files if not k.endswith('_rules')}
     np.savez(tmp_path / 'v1.npz', **{**old, 'format': np.array([1])})
     garic_weights.load(comp.from_config(posture).garic, tmp_path / 'v1.npz')
+
+
+def test_the_learners_failures_do_not_change_what_the_rule_base_commands():
+    # A failure (|ZMP error| > the limit) restarts the learner's trial, not the controller:
+    # with learning off, the commands are the same whatever the limit, the rate filter of
+    # Delta M running through the failures.
+    rising = [[0.01 * k, -0.004 * k] for k in range(12)]
+    errors = rising + [[0.12 - 0.01 * k, 0.0] for k in range(12)]
+    moments = []
+    for limit in (0.05, 10.0):
+        c = comp.from_config(CONFIG, replace(ADDITIVE, zmp_error_limit_m=limit),
+                             learning=False)
+        outs = [step(c, e) for e in errors]
+        assert any(o.failure for o in outs) == (limit < 1.0)
+        moments.append(np.array([o.moment_nm for o in outs]))
+    assert np.array_equal(moments[0], moments[1])

@@ -247,7 +247,7 @@ def test_a_failure_ends_a_decision_period_at_once_and_one_period_is_the_per_step
     agent.step(x, x, 0.0)
     assert np.array_equal(agent.aen.b, b_before)          # held: nothing learned
     assert agent.step(x, x, -1.0, failed=True) == 0.0
-    assert agent.r_hat == pytest.approx((0.0 - 1.0) / 2 - v0)
+    assert agent.r_hat == pytest.approx(-1.0 - v0)          # a failure's R is not averaged
     assert not np.array_equal(agent.aen.b, b_before)
     per_step = [Garic(RuleBase.from_dict(CONFIG), 4, r, seed=3, learning=True)
                 for r in (Rates(), Rates(decision_steps=1))]

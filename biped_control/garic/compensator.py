@@ -171,13 +171,17 @@ class ZmpCompensator:
         """Forget the previous step and return to the nominal posture (a new episode)."""
         if self.posture is not None:
             self.posture.reset()
+        self._last_delta_m: Optional[np.ndarray] = None
+        self._rate = np.zeros(2)
         self._restart_learner()
 
     def _restart_learner(self) -> None:
-        """Start the learner's next trial (after a failure): the posture is the robot's, kept."""
+        """Start the learner's next trial (after a failure).
+
+        Only the learner's: the posture and the filter of dM's rate are the robot's and run
+        on, so that the rule base commands the same with learning off whatever the limit.
+        """
         self.garic.start_trial()
-        self._last_delta_m: Optional[np.ndarray] = None
-        self._rate = np.zeros(2)
         self._restart = False
 
     def reinforcement(self, zmp_error_m: np.ndarray) -> Tuple[float, bool]:

@@ -109,7 +109,8 @@ class Rates:
     #: exploration s moves the action towards it).
     actor_gradient: str = 'garic'
     #: Control periods per learning step: the SAM's perturbation is held, and R averaged, over
-    #: them, and the AEN and ASN learn once at their end (1: every period, Berenji & Khedkar's).
+    #: them (a failure ends the step, its R whole), and the AEN and ASN learn once at their end,
+    #: gamma per step (1: every period, Berenji & Khedkar's).
     decision_steps: int = 1
 
     def __post_init__(self):
@@ -156,7 +157,8 @@ class Garic:
         self.v = 0.0
         self._held = 0            # periods since the last learning step
         self._r_sum = 0.0         # their reinforcement
-        self._grad_sums = None    # their dF/dp per ASN (labels, output labels)
+        self._grad_sums = None    # their dF/dp per ASN (labels, output labels), while learning
+        self._grad_n = 0          # how many periods the sums hold
 
     def _hold(self, actors, reinforcement: float):
         """Act between two learning steps: the ASN on the state, the last perturbation held."""
@@ -165,6 +167,9 @@ class Garic:
         traces = [asn.trace(x) for asn, x in zip(self.asns, actors)]
         f = np.array([t.f for t in traces])
         if self.learning:
+            if self._grad_sums is None:       # learning switched on within the span
+                self._grad_sums = self._zero_sums()
+            self._grad_n += 1
             for sums, asn, tr in zip(self._grad_sums, self.asns, traces):
                 g_in, g_out = asn.gradients(tr)
                 sums[0] += np.concatenate(g_in)
@@ -172,15 +177,19 @@ class Garic:
         f_applied = f + self.prev['sigma'] * self.prev['s']
         return float(f_applied[0]) if self.scalar else f_applied
 
+    def _zero_sums(self):
+        """Return zero gradient sums, per ASN (input labels, output labels)."""
+        return [[np.zeros_like(asn.labels), np.zeros_like(asn.out_labels)] for asn in self.asns]
+
     def _learn_actors(self, step: np.ndarray) -> None:
         """Move each ASN by its step times dF/dp, averaged over the periods the step held."""
         prev, rates = self.prev, self.rates
         for k, asn in enumerate(self.asns):
-            if self._held == 0:
+            if self._grad_n == 0:
                 asn.learn(prev['traces'][k], step[k], rates.eta_antecedent_factor)
                 continue
             g_in, g_out = asn.gradients(prev['traces'][k])
-            n = self._held + 1
+            n = self._grad_n + 1
             asn.learn_gradients((np.concatenate(g_in) + self._grad_sums[k][0]) / n,
                                 (g_out + self._grad_sums[k][1]) / n, step[k],
                                 rates.eta_antecedent_factor)
@@ -199,9 +208,11 @@ class Garic:
         actors = [x_actor] if self.scalar else list(x_actor)
         if prev is not None and not failed and self._held + 1 < r.decision_steps:
             return self._hold(actors, reinforcement)
-        if prev is not None:
-            # R of the transitions since the last learning step, averaged over them.
+        if prev is not None and not failed:
+            # R of the transitions since the last learning step, averaged over them (a
+            # failure's R counts whole, wherever in the span it comes).
             reinforcement = (self._r_sum + reinforcement) / (self._held + 1)
+        if prev is not None:
             v_old_new, _ = self.aen.value(x_critic)         # weights of t on inputs of t+1
             self.r_hat = (reinforcement - prev['v'] if failed
                           else reinforcement + r.gamma * v_old_new - prev['v'])
@@ -210,7 +221,7 @@ class Garic:
                 sign = (prev['dv_df_sign'] if r.actor_gradient == 'garic'
                         else np.ones(len(self.asns)))
                 self._learn_actors(r.eta * self.r_hat * prev['s'] * sign)
-        self._held, self._r_sum = 0, 0.0
+        self._held, self._r_sum, self._grad_n = 0, 0.0, 0
         if failed:
             self.prev = None
             return 0.0 if self.scalar else np.zeros(len(self.asns))
@@ -227,7 +238,5 @@ class Garic:
         self.prev = {'x': np.asarray(x_critic, float).copy(), 'y': y, 'v': v, 'f': f, 's': s,
                      'sigma': self.sam.sigma_scale * float(np.exp(-self.r_hat)),
                      'dv_df_sign': dv_df_sign, 'traces': traces}
-        if self.learning and r.decision_steps > 1:
-            self._grad_sums = [[np.zeros_like(asn.labels), np.zeros_like(asn.out_labels)]
-                               for asn in self.asns]
+        self._grad_sums = self._zero_sums() if self.learning and r.decision_steps > 1 else None
         return float(f_applied[0]) if self.scalar else f_applied

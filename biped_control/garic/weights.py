@@ -85,8 +85,10 @@ def load(agent: Garic, path: Path) -> None:
             got = {k: f[k] for k in f.files}
     except (OSError, ValueError, zipfile.BadZipFile, EOFError) as e:
         raise WeightsError(f'corrupt GARIC weights file {path}: {e}') from e
-    fmt = got['format'].ravel() if 'format' in got else np.array([])
-    if (fmt.size != 1 or not np.issubdtype(fmt.dtype, np.number)
+    if 'format' not in got:
+        raise WeightsError(f'GARIC weights file {path} has no format')
+    fmt = got['format'].ravel()
+    if (fmt.size != 1 or not np.issubdtype(fmt.dtype, np.integer)
             or int(fmt[0]) not in READABLE_FORMATS):
         raise WeightsError(f'GARIC weights file {path} has format {fmt.tolist()}, '
                            f'expected one of {list(READABLE_FORMATS)}')
@@ -109,8 +111,8 @@ def load(agent: Garic, path: Path) -> None:
             raise WeightsError(f'GARIC weights file {path}: {key} holds non-finite values')
         if key.endswith('_rules') and not np.array_equal(got[key], arr):
             raise WeightsError(
-                f'GARIC weights file {path}: its rules use the labels in another order than '
-                "the rule base's (labels listed in another order, or other rules): these "
+                f'GARIC weights file {path}: its rule table ({key}) differs from the rule '
+                "base's (other rules, rules or labels listed in another order): these "
                 'weights belong to another rule-base file')
     for key, arr in want.items():
         if key != 'format' and not key.endswith('_rules'):

@@ -53,7 +53,10 @@ def read_curve(path: Path, span: Optional[str] = None) -> List[dict]:
                          'start over')
     try:
         for r in rows:
-            int(r['trial']), float(r['rms_zmp_x_m']), float(r['rms_zmp_y_m'])
+            for name in CURVE_COLUMNS:
+                if name == 'span' or (name == 'fell_at_s' and r[name] == ''):
+                    continue                  # a word; an empty fall time: no fall
+                float(r[name])
     except (TypeError, ValueError) as e:
         raise CurveError(f'{path}: a row that is not a number ({e}); pass --fresh to start '
                          'over') from e
