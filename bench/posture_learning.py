@@ -21,7 +21,7 @@ import tempfile
 
 from biped_control.gait import scenarios
 from biped_control.garic import compensator as comp
-from biped_control.garic.learner import Rates
+from biped_control.garic.learner import parse_rate
 from biped_control.study import cases as study
 from biped_control.study import training
 from biped_control.study.experiment import Settings
@@ -50,13 +50,10 @@ def evaluate(c, seeds: int):
 def rules_file(args, out: Path) -> Path:
     """Write the rule base to train (the file's, with --rate) into `out`."""
     config = copy.deepcopy(study.load_rules(args.rules, 'posture'))
-    rates = config.setdefault('rates', {})
-    for item in args.rate:
-        name, _, value = item.partition('=')
-        if name not in Rates.__dataclass_fields__:
-            raise SystemExit(f'--rate {item!r}: unknown rate')
-        default = getattr(Rates(), name)
-        rates[name] = value if isinstance(default, str) else type(default)(value)
+    try:
+        config.setdefault('rates', {}).update(parse_rate(item) for item in args.rate)
+    except ValueError as err:
+        raise SystemExit(str(err)) from None
     path = out / 'rules.yaml'
     path.write_text(yaml.safe_dump(config, sort_keys=False), encoding='utf-8')
     return path

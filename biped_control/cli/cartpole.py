@@ -13,7 +13,7 @@ import sys
 from typing import List, Optional
 
 from biped_control.garic.cartpole import BALANCED_STEPS, rule_base, RULE_VARIANTS, run_seed
-from biped_control.garic.learner import Rates
+from biped_control.garic.learner import parse_rate
 from biped_sim.model.description import config_path
 import yaml
 
@@ -38,16 +38,10 @@ def main(argv: Optional[List[str]] = None) -> int:
                     help='override one of the configured rates (e.g. eta=0.1); repeatable')
     ap.add_argument('--config', type=Path, default=config_path('garic_cartpole.yaml'))
     args = ap.parse_args(argv)
-    rates = {}
-    for item in args.rate:
-        name, _, value = item.partition('=')
-        if name not in Rates.__dataclass_fields__:
-            ap.error(f'--rate {item!r}: unknown rate; expected one of '
-                     f'{sorted(Rates.__dataclass_fields__)}')
-        try:
-            rates[name] = type(getattr(Rates(), name))(value)
-        except ValueError:
-            ap.error(f'--rate {item!r}: {value!r} is not a number')
+    try:
+        rates = dict(parse_rate(item) for item in args.rate)
+    except ValueError as err:
+        ap.error(str(err))
     if not args.config.is_file():
         ap.error(f'no rule-base file {args.config} (installed under share/biped_garic/config)')
     config = yaml.safe_load(args.config.read_text(encoding='utf-8'))

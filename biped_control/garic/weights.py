@@ -92,9 +92,8 @@ def load(agent: Garic, path: Path) -> None:
             or int(fmt[0]) not in READABLE_FORMATS):
         raise WeightsError(f'GARIC weights file {path} has format {fmt.tolist()}, '
                            f'expected one of {list(READABLE_FORMATS)}')
-    tables = {k: want.pop(k) for k in list(want) if k.endswith('_rules')}
-    if int(fmt[0]) >= 2:
-        want.update(tables)
+    if int(fmt[0]) == 1:
+        want = {k: v for k, v in want.items() if not k.endswith('_rules')}
     missing = sorted(set(want) - set(got))
     if missing:
         raise WeightsError(f'GARIC weights file {path} lacks {missing}')

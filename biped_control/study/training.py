@@ -27,7 +27,6 @@ import numpy as np
 #: walk-in at its deviation) or 'whole' (the trial from its start).
 CURVE_COLUMNS = ('trial', 'seed', 'span', 'rms_zmp_x_m', 'rms_zmp_y_m', 'max_zmp_m',
                  'fell_at_s', 'mean_internal_reinforcement', 'failures')
-SPANS = ('deviation_on', 'whole')
 
 
 class CurveError(ValueError):
@@ -104,7 +103,7 @@ def train(trials: int, weights: Path, out: Path, fresh: bool = False,
     learner = comp.from_config(config, params, seed=seed_base, learning=True)
     probe = scenarios.build(scenario, seed=seed_base, deviation_max_deg=deviation_max_deg,
                             slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
-    span = SPANS[0] if probe.perturb_at_s is not None else SPANS[1]
+    span = 'deviation_on' if probe.perturb_at_s is not None else 'whole'
     rows = [] if fresh else read_curve(curve, span)
     if rows and not weights.is_file():
         raise garic_weights.WeightsError(
@@ -120,7 +119,7 @@ def train(trials: int, weights: Path, out: Path, fresh: bool = False,
                               slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
               for k in range(start, start + trials)]
     walk_in = None
-    if builds and builds[0].perturb_at_s is not None:
+    if builds and span == 'deviation_on':
         walk_in = SharedWalkIn('garic', builds[0], slope, comp.from_config(
             config, params, seed=seed_base, learning=False))
     try:
