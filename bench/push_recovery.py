@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/push_recovery.py [--steps 5] [--push-step 3] [--weights W]
         [--cases tracking,fuzzy] [--recovery none,stepping] [--max-force-n 1200]
-        [--resolution-n 20] [--workers N]
+        [--resolution-n 20] [--workers N] [--recovery-param NAME=VALUE ...]
 
 A flat `walk` of `--steps` steps; in the middle of the single support of step `--push-step`
 (counted from 1) the trunk is pushed for 0.1 s (`biped_sim.physics.push`, the force in the
@@ -10,14 +10,15 @@ trunk's axes: 0 deg forward, 90 deg towards the robot's left). Per direction and
 bisection over the magnitude finds the largest push after which the walk ends without a fall.
 Cases: tracking, the fuzzy posture compensator and, with `--weights` (e.g.
 report/garic_weights_posture.npz from `make experiment`), trained GARIC; each without and with
-balance recovery by stepping (`gait.step_recovery`). Prints a Markdown table and which side the
-stance foot was on.
+balance recovery by stepping (`gait.step_recovery`; `--recovery-param adapt_timing=false` and
+the like set `RecoveryParams` fields). Prints a Markdown table and which side the stance foot
+was on.
 """
 
 import argparse
-from dataclasses import dataclass
+from dataclasses import dataclass, field, fields, replace
 import time
-from typing import Optional
+from typing import Dict, Optional
 
 from biped_control.gait import footsteps as fs
 from biped_control.gait import scenarios
@@ -63,13 +64,15 @@ class Search:
     max_force_n: float
     resolution_n: float
     recovery: str = 'none'
+    recovery_params: Dict[str, object] = field(default_factory=dict)
 
     def survives(self, force_n: float) -> bool:
         """Return whether the walk ends without a fall after a push of `force_n`."""
         sc = scenarios.build('walk', steps=self.steps)
         push = trunk_push(force_n, self.direction_deg, push_time_ns(sc.gait, self.push_step))
         comp = cases.make_compensator(self.case, cases.load_rules(), 0, self.weights)
-        recovery = RecoveryParams() if self.recovery == 'stepping' else None
+        recovery = (replace(RecoveryParams(), **self.recovery_params)
+                    if self.recovery == 'stepping' else None)
         return not cases.run(self.case, sc, (0.0, 0.0), 0, comp, pushes=[push],
                              recovery=recovery).fell
 
@@ -82,6 +85,23 @@ class Search:
             mid = 0.5 * (lo + hi)
             lo, hi = (mid, hi) if self.survives(mid) else (lo, mid)
         return lo
+
+
+def recovery_param(item: str):
+    """Return (name, value) of a `--recovery-param NAME=VALUE` (a bool or a float field)."""
+    name, sep, text = item.partition('=')
+    kinds = {f.name: f.type for f in fields(RecoveryParams)}
+    if not sep or kinds.get(name) not in (bool, float, 'bool', 'float'):
+        raise argparse.ArgumentTypeError(
+            f'{item!r}: expected NAME=VALUE, NAME a bool or float field of RecoveryParams')
+    if kinds[name] in (bool, 'bool'):
+        if text.lower() not in ('true', 'false'):
+            raise argparse.ArgumentTypeError(f'{item!r}: {name} is true or false')
+        return name, text.lower() == 'true'
+    try:
+        return name, float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{item!r}: {name} is a number') from None
 
 
 def run_search(search: Search) -> float:
@@ -100,11 +120,14 @@ def main() -> None:
     ap.add_argument('--workers', type=int, default=default_workers())
     ap.add_argument('--cases', default='tracking,fuzzy', help='tracking, fuzzy (and garic)')
     ap.add_argument('--recovery', default='none,stepping', help='none, stepping or both')
+    ap.add_argument('--recovery-param', type=recovery_param, action='append', default=[],
+                    metavar='NAME=VALUE', help='a RecoveryParams field (repeatable)')
     args = ap.parse_args()
     names = args.cases.split(',') + (['garic'] if args.weights else [])
     labels = [(c, r) for c in names for r in args.recovery.split(',')]
     searches = [Search(case, args.weights if case == 'garic' else None, d, args.steps,
-                       args.push_step, args.max_force_n, args.resolution_n, rec)
+                       args.push_step, args.max_force_n, args.resolution_n, rec,
+                       dict(args.recovery_param))
                 for case, rec in labels for d in DIRECTIONS_DEG]
     sc = scenarios.build('walk', steps=args.steps)
     t_push = push_time_ns(sc.gait, args.push_step)

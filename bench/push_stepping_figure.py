@@ -101,7 +101,7 @@ def main() -> None:
         ax.annotate('push', xi[k_push], xytext=(0, -30), textcoords='offset points',
                     arrowprops={'arrowstyle': '->'})
         per_step = {}
-        for j, _, dx, dy in log.recovery_steps:
+        for j, _, dx, dy, _ in log.recovery_steps:
             per_step[j] = per_step.get(j, np.zeros(2)) + (dx, dy)
         moved = ', '.join(f'step {j + 1} by ({d[0]:+.2f}, {d[1]:+.2f}) m'
                           for j, d in sorted(per_step.items())) or 'none'

@@ -40,6 +40,8 @@
     recovery: none                 # stepping: move the next footholds after a push (off for
                                    # the paper's reproduction)
     recovery_step_threshold_m: 0.03  # capture-point error the sole cannot absorb [m]
+    recovery_step_timing: false    # stepping: also an earlier touchdown where the foothold is
+                                   # out of the legs' reach
     # --- biped_sim ---
     physics_dt_s: 0.001
     control_period_s: 0.002

@@ -13,9 +13,13 @@ plan is linear, so adjustments add up:
 - joints: whole-body IK (`whole_body_ik.py`, the nominal's own) of the shifted soles and CoM,
   one solve per control period while a shift is under way. Once both feet and the CoM have
   moved by the same Δu the joints are the nominal's again (a translation on level ground does
-  not change them); the ZMP nominal stays shifted.
+  not change them); the ZMP nominal stays shifted;
+- timing: an adjustment may bring its touchdown forward (a `Warp` of the plan's `clock`,
+  `plan_clock.py`): everything above is then read at the nominal's time t_n, ahead of the
+  trial's, and its CoM deviation holds the CoM at the pendulum's pace through the warp.
 
-Pure numpy + Pinocchio; `step_recovery.py` decides the adjustments.
+Everything here is indexed by the nominal's samples; `step_recovery.py` decides the adjustments
+and reads the plan at trial times. Pure numpy + Pinocchio.
 """
 
 from dataclasses import dataclass, field
@@ -24,6 +28,7 @@ from typing import List, Optional
 from biped_control.dynamics.robot_model import RobotModel
 from biped_control.gait import footsteps as fs
 from biped_control.gait.nominal import FIXED_JOINTS_RAD, left_load_fraction, NominalGait
+from biped_control.gait.plan_clock import PlanClock, quintic_ramp, Warp, warp_com_deviation
 from biped_control.gait.preview_control import GRAVITY_M_S2, preview_gains, track_zmp
 from biped_control.gait.whole_body_ik import TaskTargets, WholeBodyIK
 from biped_sim.model import description as desc
@@ -53,18 +58,7 @@ class Adjustment:
     k_settled: int                     # from here on the joints are the nominal's
     com_final_m: np.ndarray            # (2,) the CoM deviation after the array: the shift
     xi_error_m: np.ndarray = field(default_factory=lambda: np.zeros(2))   # Δξ at the decision
-
-
-def quintic_ramp(t: float, t0: float, t1: float):
-    """Return (s, ṡ, s̈) of the quintic 0 → 1 over [t0, t1] (flat at both ends)."""
-    if t <= t0:
-        return 0.0, 0.0, 0.0
-    if t >= t1:
-        return 1.0, 0.0, 0.0
-    d = t1 - t0
-    s = (t - t0) / d
-    return (s**3 * (10 - 15 * s + 6 * s**2), 30 * s**2 * (1 - s)**2 / d,
-            60 * s * (1 - s) * (1 - 2 * s) / d**2)
+    warp: Optional[Warp] = None        # the touchdown brought forward (`plan_clock.py`)
 
 
 class ShiftedPlan:
@@ -90,12 +84,14 @@ class ShiftedPlan:
         self.rm = rm if rm is not None else RobotModel()
         self.ik = WholeBodyIK(self.rm, FIXED_JOINTS_RAD)
         self.adjustments: List[Adjustment] = []
+        self.clock = PlanClock()           # the nominal's time of each trial time
         self.ik_failures = 0               # periods the plan's pose was out of reach
         self._q_ik = None
 
     def reset(self) -> None:
         """Forget every adjustment (the nominal as it is)."""
         self.adjustments = []
+        self.clock.reset()
         self._q_ik = None
 
     def sample(self, t_s: float) -> int:
@@ -151,14 +147,19 @@ class ShiftedPlan:
         return max((float(np.max(np.abs(a.com[-1, :, 0] - a.com_final_m)))
                     for a in self.adjustments), default=0.0)
 
-    def plan_state(self, k: int, stance: str):
-        """Return the plan's CoM relative to the stance sole, and its velocity (world xy)."""
+    def plan_state(self, k: int, stance: str, rate: float = 1.0):
+        """Return the plan's CoM relative to the stance sole, and its velocity (world xy).
+
+        `rate` is the clock's (ṫ_n, `plan_clock.py`): the velocity is in trial time.
+        """
         off = self.com_offset(k)
         sole = self.soles[stance][0][k, :2] + self.sole_offset(stance, self.gait.t[k])[0]
-        return self.com[0][k] + off[:, 0] - sole, self.com[1][k] + off[:, 1]
+        return self.com[0][k] + off[:, 0] - sole, rate * (self.com[1][k] + off[:, 1])
 
     def take(self, adj: Adjustment) -> bool:
         """Add `adj` to the plan if the IK reaches the plan every REACH_CHECK_S until it settles.
+
+        Its warp, if any, joins the clock (the reach is checked on the nominal's time).
 
         Returns:
             Whether it was added.
@@ -175,6 +176,8 @@ class ShiftedPlan:
             if not res < IK_TOLERANCE:
                 self.adjustments.pop()
                 return False
+        if adj.warp is not None:
+            self.clock.add(adj.warp)
         return True
 
     def _warm_start(self, k: int, com_off: np.ndarray) -> np.ndarray:
@@ -184,8 +187,12 @@ class ShiftedPlan:
         return np.concatenate([base, self.gait.q[k]])
 
     def new_adjustment(self, j: int, k0: int, du: np.ndarray, dc: np.ndarray,
-                       dcd: np.ndarray) -> Adjustment:
-        """Return the adjustment of step `j` by `du`, its CoM deviation planned from (dc, dcd)."""
+                       dcd: np.ndarray, warp: Optional[Warp] = None) -> Adjustment:
+        """Return the adjustment of step `j` by `du`, its CoM deviation planned from (dc, dcd).
+
+        With a `warp` (its touchdown brought forward) the CoM keeps the pendulum's pace through
+        it (`plan_clock.warp_com_deviation`).
+        """
         t = self.gait.t
         last = self.steps[min(j + 1, len(self.steps) - 1)]
         k_end = min(t.size, int(round((last.end_s + SETTLE_S - t[0]) / self.dt_s)) + 1)
@@ -194,9 +201,12 @@ class ShiftedPlan:
         ramp = np.array([quintic_ramp(tk, st.touchdown_s, st.end_s)[0] for tk in t[k0:k_end]])
         com = np.stack([track_zmp(self.gains, weight * du[i] * ramp,
                                   np.array([dc[i], dcd[i], 0.0])) for i in range(2)], axis=1)
+        if warp is not None:
+            com = com + warp_com_deviation(self.com, t, k0, k_end, warp,
+                                           sum(w.lead_s for w in self.clock.warps), self.gains)
         # After the last step the feet stay apart by du: the joints never return to the nominal.
         settled = k_end if j + 1 < len(self.steps) else t.size + 1
-        return Adjustment(j, k0, du, com, settled, weight * du)
+        return Adjustment(j, k0, du, com, settled, weight * du, warp=warp)
 
     # The reference.
 

@@ -14,14 +14,25 @@ relative, world axes), and τ the time left to touchdown:
   |Δξ| e^{ωτ} − d (e^{ωτ} − 1) > `step_threshold_m` at touchdown, on an axis, more than
   `lock_time_s` before it, and `min_interval_s` after the last adjustment;
 - the step: the foothold moves by Δu = Δξ e^{ωτ} on those axes (where the capture point will be
-  at touchdown over the stance sole's centre; Englsberger et al. 2015, Khadiv et al. 2016 with
-  the timing kept), bounded by the legs' reach (`capture_point.clip_step`); every later foothold
-  moves by the same Δu, so the walk goes on along a parallel line;
+  at touchdown over the stance sole's centre; Englsberger et al. 2015), bounded by the legs'
+  reach (`capture_point.clip_step`); every later foothold moves by the same Δu, so the walk goes
+  on along a parallel line;
+- the timing (`adapt_timing`, off by default; after Khadiv et al. 2016): where the legs cannot
+  reach that foothold, the touchdown comes earlier, at the latest τ' ≥ `min_time_left_s` whose
+  foothold they reach (else the τ' that comes nearest) and whose clock stays within
+  `max_clock_rate` and `max_clock_rate_dot` (`plan_clock.gentlest_warp`: how fast the tracking
+  loop can follow a swing sped up). Landing at τ', the measured capture point is the plan's
+  after τ' of the nominal, ξ_plan(t_n + τ'), plus the deviation grown to Δξ e^{ωτ'}, where the
+  plan expects ξ_plan(touchdown): the foot moves by Δξ e^{ωτ'} on the axes that need it plus
+  ξ_plan(t_n + τ') − ξ_plan(touchdown) on every axis (zero for τ' = τ). The plan's clock runs
+  ahead to the new touchdown while its CoM keeps the pendulum's pace (`plan_clock.py`); at most
+  one timing change per step. Measured, it does not raise the pushes survived
+  (bench/RESULTS.md, "Push recovery");
 - the plan (`shifted_plan.py`): the CoM deviation follows the preview servo from the measured
   one, so the reference accepts the push's motion instead of the tracking loop fighting it with
   the ankle; the joints come from whole-body IK while the shift is under way.
 
-Timing is the nominal's (the stance schedule stays that of the gait). Pure numpy + Pinocchio.
+Times are the trial's; the plan reads the nominal at its clock's time. Pure numpy + Pinocchio.
 """
 
 from dataclasses import dataclass
@@ -31,6 +42,7 @@ from biped_control.dynamics.robot_model import RobotModel
 from biped_control.gait import footsteps as fs
 from biped_control.gait.capture_point import clip_step, omega_rad_s, StepLimits
 from biped_control.gait.nominal import NominalGait
+from biped_control.gait.plan_clock import gentlest_warp, trial_derivatives
 from biped_control.gait.shifted_plan import Adjustment, REACH_CHECK_S, ShiftedPlan
 from biped_sim.model import description as desc
 import numpy as np
@@ -43,6 +55,10 @@ MIN_SHIFT_M = 0.002
 LEAN_TIME_S = 0.5
 #: The capture-point deviation and its rate are low-passed over this [s].
 XI_FILTER_S = 0.02
+#: A touchdown brought forward by less than this is left at its time [s].
+MIN_LEAD_S = 0.01
+#: Earlier touchdown times tried between the nominal's and `min_time_left_s`.
+TIMING_CANDIDATES = 12
 
 
 @dataclass(frozen=True)
@@ -53,6 +69,10 @@ class RecoveryParams:
     sole_margin_m: float = 0.03        # the ZMP the ankle can still reach: half-sole less this
     lock_time_s: float = 0.12          # no adjustment this close to touchdown [s]
     min_interval_s: float = 0.05       # between two adjustments [s]
+    adapt_timing: bool = False         # an earlier touchdown where the foothold is out of reach
+    min_time_left_s: float = 0.15      # the earliest touchdown it may set, after the decision [s]
+    max_clock_rate: float = 1.5        # the nominal's clock at most this fast (the swing's pace)
+    max_clock_rate_dot: float = 4.0    # and its rate changing at most this fast [1/s]
     limits: StepLimits = StepLimits()
 
 
@@ -119,13 +139,27 @@ class StepRecovery:
         """Return the periods whose planned pose the IK could not reach."""
         return self.plan.ik_failures
 
+    def nominal_time(self, t_s: float) -> float:
+        """Return the nominal's time [s] at trial time `t_s` (later once a step came early)."""
+        return self.plan.clock.nominal_time(t_s)
+
     def reference(self, k: int):
         """Return the plan at sample `k` (`ShiftedPlan.reference`; None: the nominal's)."""
         return self.plan.reference(k)
 
+    def reference_at(self, t_s: float):
+        """Return the plan at trial time `t_s`, its rates in trial time (None: the nominal's)."""
+        t_n, rate, rate_dot = self.plan.clock.rates(t_s)
+        plan = self.plan.reference(self.plan.sample(t_n))
+        if plan is None:
+            return None
+        q, qd, qdd, zmp, share = plan
+        qd, qdd = trial_derivatives(qd, qdd, rate, rate_dot)
+        return q, qd, qdd, zmp, share
+
     def active_at(self, t_s: float) -> bool:
-        """Return whether a shift is under way at `t_s` [s, the nominal's clock]."""
-        return self.plan.active_at(t_s)
+        """Return whether a shift is under way at trial time `t_s` [s]."""
+        return self.plan.active_at(self.nominal_time(t_s))
 
     def _measured_state(self, q: np.ndarray, v: np.ndarray, stance: str):
         """Return the measured CoM relative to the stance sole, and its velocity (world xy)."""
@@ -140,7 +174,7 @@ class StepRecovery:
         """Observe the measured state and decide on a step adjustment; return it if made.
 
         Args:
-            t_s: time on the nominal's clock [s].
+            t_s: trial time [s] (the nominal's own until a touchdown comes early).
             q: Pinocchio configuration (25) of the measured state (base from the IMU, any base
                 position: only positions relative to the stance sole are used).
             v: Pinocchio velocity (24), the stance sole at rest.
@@ -148,15 +182,18 @@ class StepRecovery:
             single: whether the support is single (only then may a step move; the lean is
                 observed in every call).
         """
-        k = self.plan.sample(t_s)
+        t_n, rate, _ = self.plan.clock.rates(t_s)
+        k = self.plan.sample(t_n)
         rel_m, vel_m = self._measured_state(q, v, stance)
-        rel_p, vel_p = self.plan.plan_state(k, stance)
+        rel_p, vel_p = self.plan.plan_state(k, stance, rate)
         lean = self._lean(t_s, rel_m - rel_p)
         dc, dcd = self._deviation(t_s, np.stack([rel_m - rel_p - lean, vel_m - vel_p]))
-        j = self.plan.step_index(t_s)
+        j = self.plan.step_index(t_n)
         if not single or j is None or fs.OTHER[self.plan.steps[j].side] != stance:
             return None
-        tau = self.plan.steps[j].touchdown_s - t_s
+        warp = self.plan.clock.active_warp(t_s)
+        st = self.plan.steps[j]
+        tau = warp.end_s - t_s if warp is not None else st.touchdown_s - t_n
         if tau < self.params.lock_time_s or t_s < self._retry_after_s:
             return None
         dxi = dc + dcd / self.omega
@@ -165,20 +202,41 @@ class StepRecovery:
         need = np.abs(dxi) * grow - reach * (grow - 1.0)
         if not np.max(need) > self.params.step_threshold_m:
             return None
-        st = self.plan.steps[j]
-        stance_xy = self.plan.soles[stance][0][k, :2] + self.plan.sole_offset(stance, t_s)[0]
+        stance_xy = self.plan.soles[stance][0][k, :2] + self.plan.sole_offset(stance, t_n)[0]
         planned = (np.array([st.x_to_m, fs.foot_y(self.p, st.side)])
                    + self.plan.sole_offset(st.side, st.touchdown_s)[0])
         side = 1.0 if stance == 'left' else -1.0
-        # Only the axes the sole cannot absorb move the foot.
-        target = clip_step(planned + np.where(need > 0.0, dxi * grow, 0.0), stance_xy, side,
-                           self.params.limits)
+
+        def plan_xi(t_n_s: float) -> np.ndarray:
+            rel, vel = self.plan.plan_state(self.plan.sample(t_n_s), stance)
+            return rel + vel / self.omega
+
+        def foothold(tau_new: float) -> np.ndarray:
+            # Only the axes the sole cannot absorb move the foot by the deviation; landing
+            # earlier, the plan's capture point gets less far on every axis.
+            du = np.where(need > 0.0, dxi * np.exp(self.omega * tau_new), 0.0)
+            if tau_new < tau:
+                du = du + plan_xi(t_n + tau_new) - plan_xi(st.touchdown_s)
+            return planned + du
+
+        def out_of_reach(tau_new: float) -> float:
+            # On the axes that need the step: the others are only the nominal's own timing.
+            u = foothold(tau_new)
+            miss = clip_step(u, stance_xy, side, self.params.limits) - u
+            return float(np.linalg.norm(miss[need > 0.0]))
+
+        tau_new, new_warp = tau, None
+        if self.params.adapt_timing and warp is None:
+            tau_new, new_warp = self._touchdown_time(t_s, tau, out_of_reach)
+        if new_warp is not None and new_warp.lead_s < MIN_LEAD_S:
+            tau_new, new_warp = tau, None
+        target = clip_step(foothold(tau_new), stance_xy, side, self.params.limits)
         du = target - planned
         if not np.max(np.abs(du)) > MIN_SHIFT_M:
             return None        # the foot is at the legs' limit already
         # The CoM plan accepts the deviation less the lean (which the sole holds) on both axes.
         for scale in (1.0, 0.5):
-            adj = self.plan.new_adjustment(j, k, scale * du, dc, dcd)
+            adj = self.plan.new_adjustment(j, k, scale * du, dc, dcd / rate, new_warp)
             adj.xi_error_m = dxi
             if self.plan.take(adj):
                 self._retry_after_s = t_s + self.params.min_interval_s
@@ -186,3 +244,26 @@ class StepRecovery:
         self.refused += 1
         self._retry_after_s = t_s + REACH_CHECK_S
         return None
+
+    def _touchdown_time(self, t_s: float, tau: float, out_of_reach):
+        """Return (time left to touchdown [s], its warp): `tau` and None unless out of reach.
+
+        The latest of TIMING_CANDIDATES times down to `min_time_left_s` whose foothold the legs
+        reach (`out_of_reach(τ')` zero) and whose warp keeps within the clock's limits; if none
+        does, the one that comes nearest.
+        """
+        best, best_miss = (tau, None), out_of_reach(tau)
+        earliest = max(self.params.min_time_left_s, self.params.lock_time_s)
+        if best_miss <= 1e-9 or tau <= earliest:
+            return best
+        for tau_new in np.linspace(tau, earliest, TIMING_CANDIDATES + 1)[1:]:
+            warp = gentlest_warp(t_s, tau, float(tau_new), self.params.max_clock_rate,
+                                 self.params.max_clock_rate_dot)
+            if warp is None:
+                break          # every earlier touchdown would need a faster clock still
+            miss = out_of_reach(float(tau_new))
+            if miss <= 1e-9:
+                return float(tau_new), warp
+            if miss < best_miss - 1e-9:
+                best, best_miss = (float(tau_new), warp), miss
+        return best

@@ -149,9 +149,10 @@ class TrackingNode(Node):
         if len(rec.adjustments) < self.steps_reported:     # a new episode started over
             self.steps_reported = 0
         for adj in rec.adjustments[self.steps_reported:]:
+            early = '' if adj.warp is None else f', touchdown {adj.warp.lead_s:.3f} s earlier'
             self.get_logger().info(
                 f'recovery: step {adj.step + 1} moved by ({adj.du_m[0]:+.3f}, '
-                f'{adj.du_m[1]:+.3f}) m at t = {t_s:.3f} s (capture point off by '
+                f'{adj.du_m[1]:+.3f}) m at t = {t_s:.3f} s{early} (capture point off by '
                 f'({adj.xi_error_m[0]:+.3f}, {adj.xi_error_m[1]:+.3f}) m)')
         self.steps_reported = len(rec.adjustments)
         if rec.refused + rec.ik_failures > self.recovery_faults:

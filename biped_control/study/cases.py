@@ -51,7 +51,7 @@ class TrialResult:
     end_joint_error_rad: float = float('nan')   # largest |q0 - q| of any joint, window's end
     min_margin_m: float = float('nan')   # the ZMP's least stability margin over the window
     #: Footholds a step recovery moved (`trials.TrialLog.recovery_steps`).
-    recovery_steps: Tuple[Tuple[int, float, float, float], ...] = ()
+    recovery_steps: Tuple[Tuple[int, float, float, float, float], ...] = ()
 
     @property
     def fell(self) -> bool:

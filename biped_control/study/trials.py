@@ -42,8 +42,9 @@ class TrialLog:
     fell_at_s: Optional[float]
     feedback_scaled: int = 0          # periods where the ZMP-feasible feedback scaled P1's PD
     mux_counters: Dict[str, int] = field(default_factory=dict)    # the mux's, as on /diagnostics
-    #: Footholds the step recovery moved: (step index, decision time [s], dx [m], dy [m]).
-    recovery_steps: List[Tuple[int, float, float, float]] = field(default_factory=list)
+    #: Footholds the step recovery moved: (step index, decision time on the nominal's clock
+    #: [s], dx [m], dy [m], how much earlier its touchdown came [s]).
+    recovery_steps: List[Tuple[int, float, float, float, float]] = field(default_factory=list)
 
     def in_window(self, window) -> np.ndarray:
         """Return the mask of samples within [window[0], window[1]]."""
@@ -182,7 +183,8 @@ class TrialLoop:
         """Return what the trial logged so far."""
         recovery = self.ctl.recovery
         moved = [] if recovery is None else [
-            (a.step, float(self.scenario.gait.t[a.k0]), float(a.du_m[0]), float(a.du_m[1]))
+            (a.step, float(self.scenario.gait.t[a.k0]), float(a.du_m[0]), float(a.du_m[1]),
+             0.0 if a.warp is None else float(a.warp.lead_s))
             for a in recovery.adjustments]
         return TrialLog(np.array(self.t_log), np.array(self.zmp_log), np.array(self.q_log),
                         np.array(self.base_log), self.fell_at_s, self.ctl.feedback_scaled,

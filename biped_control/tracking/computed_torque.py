@@ -131,7 +131,8 @@ class TrackingController:
         """Return P1 at trial time `t_s` for the measured state.
 
         Args:
-            t_s: time on the nominal's clock [s].
+            t_s: trial time [s]: the nominal's clock (with `recovery`, the nominal is read at
+                its plan's clock, ahead of it once a touchdown came early).
             q_joints: measured joint angles [rad] (18).
             qd_joints: measured joint rates [rad/s] (18).
             trunk_quat_world_xyzw: trunk orientation from the IMU.
@@ -139,7 +140,9 @@ class TrackingController:
             offset: (dq0, dq0_dot, dq0_ddot), added to the nominal's q, qd and qdd (the
                 posture compensation's reference; the returned reference includes it).
         """
-        ref = reference_at(self.gait, t_s)
+        # A step recovery that brings a touchdown forward runs the nominal's clock ahead.
+        ref = reference_at(self.gait, t_s if self.recovery is None
+                           else self.recovery.nominal_time(t_s))
         support, stance = self._support(ref, in_contact)
         q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance)
         if self.recovery is not None:
@@ -194,11 +197,11 @@ class TrackingController:
         self._last_t_s = t_s
         if support != 'none':
             self.recovery.update(t_s, q, v, stance, single=support in ('left', 'right'))
-        plan = self.recovery.reference(ref.index)
+        plan = self.recovery.reference_at(t_s)
         if plan is None:
             return ref
         q0, qd0, qdd0, zmp, share = plan
-        if t_s > self.gait.t[-1] + 1e-9:
+        if self.recovery.nominal_time(t_s) > self.gait.t[-1] + 1e-9:
             qd0, qdd0 = np.zeros_like(qd0), np.zeros_like(qdd0)
         return Reference(ref.index, q0, qd0, qdd0, ref.stance_code, share, zmp)
 

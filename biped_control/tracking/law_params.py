@@ -45,6 +45,10 @@ TRACKING_LAW_PARAMS = (
     ParamSpec('recovery_step_threshold_m', RecoveryParams.step_threshold_m, 'float',
               'Stepping: the least capture-point error the stance sole cannot absorb before '
               'touchdown that moves the foot [m].', 0.005, 0.2),
+    ParamSpec('recovery_step_timing', RecoveryParams.adapt_timing, 'bool',
+              "Stepping: also bring a touchdown forward where the moved foothold is out of the "
+              "legs' reach (the nominal's clock runs ahead, gait/plan_clock.py); false: the "
+              "nominal's timing."),
 )
 
 
@@ -58,7 +62,8 @@ def recovery_from_params(p: Dict[str, Any]) -> Optional[RecoveryParams]:
     """Return the step recovery's parameters, or None with `recovery: none`."""
     if p['recovery'] != 'stepping':
         return None
-    return RecoveryParams(step_threshold_m=p['recovery_step_threshold_m'])
+    return RecoveryParams(step_threshold_m=p['recovery_step_threshold_m'],
+                          adapt_timing=p['recovery_step_timing'])
 
 
 def controller_from_params(gait: NominalGait, p: Dict[str, Any]) -> TrackingController:
