@@ -2,6 +2,7 @@
 
     .venv/bin/python bench/rule_base_search.py [--seeds 20] [--workers 2]
         [--out-scales 0.75 1 1.25] [--dm-spreads 0.5 1 2] [--rate-spreads 0.5 1 2]
+        [--slope-walk]
 
 GARIC's learning moves the labels of the posture compensator's rule base (config/
 garic_posture.yaml). This bench asks what the best such move could give, without GARIC: it
@@ -11,6 +12,9 @@ input's by `rate` — on the training seeds (`paper_half_step`, 3/2 deg, |dq| <=
 1000 on, as `biped_train` uses), picks the best mean RMS ZMP error there, and runs it on the
 held-out seeds 0.. of the main job. If the best rule base of the grid is not 15 % better on
 the held-out set, a learner that tunes those labels has no 15 % to find in that family.
+`--slope-walk` evaluates every base of the grid on the main job's 10-step walk on the 3/2 deg
+slope instead (one deterministic walk: no training or held-out seeds) and prints each one's
+ratio to the file's.
 """
 
 import argparse
@@ -44,6 +48,11 @@ def evaluate(job) -> tuple:
     slope = tuple(s.slope_deg)
     c = comp.from_config(scaled_rules(out, dm, rate),
                          comp.CompensatorParams(compensation='posture'), seed=0, learning=False)
+    if seeds == 'walk':
+        sc = scenarios.build('walk', steps=s.walk_steps, slope_sagittal_deg=slope[0],
+                             slope_frontal_deg=slope[1])
+        r = study.run('fuzzy', sc, slope, 0, c)
+        return float(r.rms_zmp_m[0]), float(r.rms_zmp_m[1]), int(r.fell)
     # The training and the held-out seeds share one deviation bound (both 10 deg).
     assert s.train_deviation_max_deg == s.deviation_max_deg
     scs = [scenarios.build('paper_half_step', seed=k, deviation_max_deg=s.deviation_max_deg,
@@ -70,7 +79,12 @@ def main() -> None:
     ap.add_argument('--out-scales', type=float, nargs='+', default=[0.75, 1.0, 1.25])
     ap.add_argument('--dm-spreads', type=float, nargs='+', default=[0.5, 1.0, 2.0])
     ap.add_argument('--rate-spreads', type=float, nargs='+', default=[0.5, 1.0, 2.0])
+    ap.add_argument('--slope-walk', action='store_true',
+                    help='evaluate on the 10-step walk on the 3/2 deg slope')
     args = ap.parse_args()
+    if args.slope_walk:
+        slope_walk(args)
+        return
     train = tuple(range(1000, 1000 + args.seeds))
     held_out = tuple(range(args.seeds))
     grid = list(itertools.product(args.out_scales, args.dm_spreads, args.rate_spreads))
@@ -90,6 +104,22 @@ def main() -> None:
           f'training seeds (out x {best[0]:g}, dm x {best[1]:g}, rate x {best[2]:g}) '
           f'{cell(pair[1])}; ratio x {pair[1][0] / pair[0][0]:.3f}, '
           f'y {pair[1][1] / pair[0][1]:.3f}')
+
+
+def slope_walk(args) -> None:
+    """Print every base of the grid on the slope walk, with its ratio to the file's."""
+    grid = list(itertools.product(args.out_scales, args.dm_spreads, args.rate_spreads))
+    if (1.0, 1.0, 1.0) not in grid:
+        grid.append((1.0, 1.0, 1.0))
+    results = list(parallel.map_ordered(evaluate, [(g, 'walk') for g in grid], args.workers))
+    ref = results[grid.index((1.0, 1.0, 1.0))]
+    print('| out x | dm labels x | rate labels x | 10-step 3/2 deg walk: RMS x / y [cm] | '
+          '/ the file |')
+    print('| --- | --- | --- | --- | --- |')
+    for g, r in zip(grid, results):
+        walk = f'{100 * r[0]:.2f} / {100 * r[1]:.2f}' + (' (fell)' if r[2] else '')
+        print(f'| {g[0]:g} | {g[1]:g} | {g[2]:g} | {walk} | '
+              f'{r[0] / ref[0]:.2f} / {r[1] / ref[1]:.2f} |')
 
 
 if __name__ == '__main__':

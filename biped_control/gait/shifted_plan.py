@@ -11,9 +11,10 @@ plan is linear, so adjustments add up:
   by d lowers the CoM by DIP_PER_M d (at most MAX_DIP_M) from the decision to its touchdown and
   raises it again over the next swing, so that the legs reach the longer step;
 - joints: whole-body IK (`whole_body_ik.py`, the nominal's own) of the shifted soles and CoM,
-  one solve per control period while a shift is under way. Once both feet and the CoM have
-  moved by the same Δu the joints are the nominal's again (a translation on level ground does
-  not change them); the ZMP nominal stays shifted;
+  one solve per control period while a shift is under way; a plan is taken only if the IK
+  reaches it and its legs keep clear of each other (`leg_clearance.py`) every 50 ms. Once
+  both feet and the CoM have moved by the same Δu the joints are the nominal's again (a
+  translation on level ground does not change them); the ZMP nominal stays shifted;
 - timing: an adjustment may bring its touchdown forward (a `Warp` of the plan's `clock`,
   `plan_clock.py`): everything above is then read at the nominal's time t_n, ahead of the
   trial's, and its CoM deviation holds the CoM at the pendulum's pace through the warp.
@@ -25,6 +26,7 @@ and reads the plan at trial times. Pure numpy + Pinocchio.
 from dataclasses import dataclass, field
 from typing import List, Optional
 
+from biped_control.dynamics.leg_clearance import LegClearance
 from biped_control.dynamics.robot_model import RobotModel
 from biped_control.gait import footsteps as fs
 from biped_control.gait.nominal import FIXED_JOINTS_RAD, left_load_fraction, NominalGait
@@ -41,6 +43,9 @@ SETTLE_S = 1.5
 IK_TOLERANCE = 1e-6
 #: How often along a new plan its reach is checked before it is taken [s].
 REACH_CHECK_S = 0.05
+#: The least gap between the legs' collision shapes along a plan that is taken [m]: the
+#: simulation does not collide the robot with itself, a robot would.
+LEG_CLEARANCE_M = 0.01
 #: A foothold moved forward by d lowers the CoM by DIP_PER_M d (at most MAX_DIP_M) until the
 #: next step: the legs reach further.
 DIP_PER_M = 0.4
@@ -83,6 +88,7 @@ class ShiftedPlan:
         self.gains = preview_gains(self.dt_s, self.p.com_height_m, self.p.preview_horizon_s)
         self.rm = rm if rm is not None else RobotModel()
         self.ik = WholeBodyIK(self.rm, FIXED_JOINTS_RAD)
+        self.clearance = LegClearance(self.rm)
         self.adjustments: List[Adjustment] = []
         self.clock = PlanClock()           # the nominal's time of each trial time
         self.ik_failures = 0               # periods the plan's pose was out of reach
@@ -157,14 +163,29 @@ class ShiftedPlan:
         return self.com[0][k] + off[:, 0] - sole, rate * (self.com[1][k] + off[:, 1])
 
     def take(self, adj: Adjustment) -> bool:
-        """Add `adj` to the plan if the IK reaches the plan every REACH_CHECK_S until it settles.
+        """Add `adj` if along its `course` the IK reaches the plan and the legs keep clear.
 
-        Its warp, if any, joins the clock (the reach is checked on the nominal's time).
+        Clear: LEG_CLEARANCE_M apart (a narrow step could cross them). Its warp, if any, joins
+        the clock (the course is checked on the nominal's time).
 
         Returns:
             Whether it was added.
         """
         self.adjustments.append(adj)
+        for _, q, res in self.course(adj):
+            if not (res < IK_TOLERANCE and self.clearance.least_m(q) >= LEG_CLEARANCE_M):
+                self.adjustments.pop()
+                return False
+        if adj.warp is not None:
+            self.clock.add(adj.warp)
+        return True
+
+    def course(self, adj: Adjustment):
+        """Yield (sample, IK configuration (25), residual) of the plan every REACH_CHECK_S.
+
+        From `adj`'s decision until it settles (and its last sample); the plan as it stands
+        (`adj` among its adjustments).
+        """
         g = self.gait
         stride = max(1, int(round(REACH_CHECK_S / self.dt_s)))
         last = min(g.t.size, adj.k_settled)
@@ -173,12 +194,7 @@ class ShiftedPlan:
             com_off = self.com_offset(k)
             q, res = self.ik.solve(self._warm_start(k, com_off) if q is None else q,
                                    self.targets(k, float(g.t[k]), com_off))
-            if not res < IK_TOLERANCE:
-                self.adjustments.pop()
-                return False
-        if adj.warp is not None:
-            self.clock.add(adj.warp)
-        return True
+            yield k, q, res
 
     def _warm_start(self, k: int, com_off: np.ndarray) -> np.ndarray:
         """Return the nominal's configuration at sample `k`, its base moved with the CoM."""

@@ -46,9 +46,9 @@ TRACKING_LAW_PARAMS = (
               'Stepping: the least capture-point error the stance sole cannot absorb before '
               'touchdown that moves the foot [m].', 0.005, 0.2),
     ParamSpec('recovery_step_timing', RecoveryParams.adapt_timing, 'bool',
-              "Stepping: also bring a touchdown forward where the moved foothold is out of the "
-              "legs' reach (the nominal's clock runs ahead, gait/plan_clock.py); false: the "
-              "nominal's timing."),
+              'Stepping: also bring a touchdown forward where the moved foothold is out of '
+              'reach of the legs (the clock of the nominal runs ahead, gait/plan_clock.py); '
+              'false: the timing of the nominal.'),
 )
 
 

@@ -77,6 +77,25 @@ def sole_size_m() -> Tuple[float, float]:
 
 
 @lru_cache(maxsize=1)
+def leg_radii_m() -> Tuple[float, float]:
+    """Return the (thigh, shank) collision cylinders' radii [m] from the parameter table."""
+    import yaml
+    with open(segments_path(), encoding='utf-8') as f:
+        shape = yaml.safe_load(f)['shape']
+    return float(shape['thigh_radius']), float(shape['shank_radius'])
+
+
+@lru_cache(maxsize=1)
+def foot_box_m() -> Tuple[float, float, float]:
+    """Return the foot's collision box (length, width, height) [m] from the URDF."""
+    import xml.etree.ElementTree as ET
+    root = ET.parse(urdf_path()).getroot()
+    link = next(k for k in root.iter('link') if k.get('name') == 'l_foot')
+    size = link.find('collision').find('geometry').find('box').get('size')
+    return tuple(float(v) for v in size.split())
+
+
+@lru_cache(maxsize=1)
 def effort_limits_nm() -> Tuple[float, ...]:
     """Return the URDF effort limit [N m] of each joint, in `JOINT_NAMES` order."""
     import xml.etree.ElementTree as ET
