@@ -17,7 +17,6 @@ from biped_control.gait import scenarios
 from biped_control.garic import compensator as comp
 from biped_control.study import cases as study
 from biped_control.study.garic_trials import column
-import numpy as np
 
 
 def learning_off(c: comp.ZmpCompensator) -> comp.ZmpCompensator:
@@ -47,7 +46,7 @@ def main() -> None:
         return f'{100 * r.rms_zmp_m[0]:.3f} / {100 * r.rms_zmp_m[1]:.3f}{fell}'
 
     print(f'{args.steps}-step walk on {slope[0]:g}/{slope[1]:g} deg, GARIC trained on it '
-          f'(posture, the file\'s rule base and rates):\n')
+          '(posture, the rule base and rates of its file):\n')
     print('| after trial | learning on: RMS x / y [cm], failures | learning off: RMS x / y [cm] |')
     print('| --- | --- | --- |')
     print(f'| 0 (untrained) | — | {measured(learner)} |')
