@@ -8,6 +8,7 @@ from biped_control.gait import scenarios
 from biped_control.gait.plan_clock import (gentlest_warp, PlanClock, trial_derivatives, Warp,
                                            warp_com_deviation)
 from biped_control.gait.preview_control import preview_gains
+from biped_control.gait.shifted_plan import ShiftedPlan
 from biped_control.gait.step_recovery import RecoveryParams, StepRecovery
 import numpy as np
 import pytest
@@ -86,6 +87,32 @@ def test_the_com_keeps_the_pendulums_pace_through_a_warp():
         assert c[k] + dev[k - k0, :, 0] == pytest.approx((t_s + lead_before) * v, abs=2e-3)
     assert np.max(np.abs(dev[-1, :, 0])) < 1e-3         # then onto the plan ahead
     assert np.all(np.isfinite(dev))
+
+
+def test_off_the_nominals_samples_the_deviation_stays_smooth_and_the_plans_zmp_sane(gait):
+    # A first warp off the 2 ms grid, then a second decision off it too: the CoM deviation's
+    # derivatives come from the chain rule, not from differences across the warp's ends.
+    com = ShiftedPlan(gait).com
+    dt = float(gait.t[1] - gait.t[0])
+    lead_before, warp = 0.0009, Warp(3.2513, 3.6513, 0.1)
+    k0 = int(round((warp.start_s + lead_before) / dt))
+    dev = warp_com_deviation(com, gait.t, k0, k0 + 1000, warp, lead_before,
+                             preview_gains(dt, 0.88, 1.6))
+    assert np.max(np.abs(dev[:, :, 2])) < 10.0              # m/s² (without the chain rule: 59)
+    assert np.max(np.abs(np.diff(dev[:, :, 0], axis=0))) < 2e-3     # no jump between samples
+    assert np.max(np.abs(dev[0, :, :2])) < 1e-3 and np.max(np.abs(dev[-1, :, 0])) < 5e-3
+    k, stance, st = early_single_support(gait)
+    q, v = nominal_state(gait, k, (0.3, 0.0, 0.0))
+    rec = StepRecovery(gait, RecoveryParams(adapt_timing=True, max_clock_rate=3.0,
+                                            max_clock_rate_dot=50.0))
+    early = rec.update(float(gait.t[k]) + 0.0013, q, v, stance)
+    assert early.warp is not None
+    # The plan's ZMP (/zmp/nominal) moves by centimetres per period, as the nominal's does at
+    # its contact changes, sped up by the clock (with differences across the warp's ends, by
+    # metres at the decision).
+    t = np.arange(early.warp.start_s, early.warp.end_s + 0.3, 0.002)
+    zmp = np.array([rec.reference_at(x)[3] for x in t])
+    assert np.all(np.isfinite(zmp)) and np.max(np.abs(np.diff(zmp, axis=0))) < 0.15
 
 
 def early_single_support(gait, step=2, after_s=0.05):

@@ -22,6 +22,12 @@ def segment_distance_m(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.nd
     """Return the least distance between the segments p1–q1 and p2–q2 [m] (3D)."""
     d1, d2, r = q1 - p1, q2 - p2, p1 - p2
     a, e, f, c, b = d1 @ d1, d2 @ d2, d2 @ r, d1 @ r, d1 @ d2
+    if a < 1e-18 or e < 1e-18:       # a point: against the other segment (or point)
+        if a < 1e-18 and e < 1e-18:
+            return float(np.linalg.norm(r))
+        if a < 1e-18:
+            return float(np.linalg.norm(p2 + d2 * np.clip(f / e, 0.0, 1.0) - p1))
+        return float(np.linalg.norm(p1 + d1 * np.clip(-c / a, 0.0, 1.0) - p2))
     den = a * e - b * b
     s = float(np.clip((b * f - c * e) / den, 0.0, 1.0)) if den > 1e-12 * a * e else 0.0
     t = (b * s + f) / e

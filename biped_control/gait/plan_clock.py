@@ -156,9 +156,10 @@ def warp_com_deviation(com: Tuple[np.ndarray, np.ndarray, np.ndarray], t_nominal
 
     A warp runs the feet, the ZMP reference and the support schedule ahead; the CoM cannot be
     made to (it is the pendulum's own motion that makes the step come early). So over the warp
-    the plan's CoM stays on the nominal's path at the trial's pace, c(t_n) + D = c(t + L0) (L0:
-    the lead of the warps before), and from the new touchdown the preview servo brings D to
-    zero, onto the plan ahead.
+    the nominal's CoM is held on its path at the trial's pace, c(t_n) + D = c(t + L0) (L0: the
+    lead of the warps before), and from the new touchdown the preview servo brings D to zero,
+    onto the plan ahead. (The adjustments' own CoM deviations are read at t_n like the rest of
+    the plan: they run at the clock's pace.) The derivatives are exact, by the chain rule.
 
     Args:
         com: the nominal's CoM (c, c', c''), each (K, 2) per nominal sample [m, m/s, m/s²].
@@ -175,15 +176,25 @@ def warp_com_deviation(com: Tuple[np.ndarray, np.ndarray, np.ndarray], t_nominal
     t, dt = t_nominal_s, float(t_nominal_s[1] - t_nominal_s[0])
     k1 = int(round((warp.end_s + lead_before_s + warp.lead_s - t[0]) / dt))
     k1 = min(max(k1, k0 + 2), k_end - 1)
-    trial = np.linspace(warp.start_s, warp.end_s, 4001)
-    nominal = trial + lead_before_s + warp.offset(trial)[0]
+    # The trial time of each nominal sample: the clock is monotone, t + L0 before the warp and
+    # t + L0 + lead after it, so the map reaches past both ends (k0 and k1 are the samples
+    # nearest the decision and the touchdown, up to dt/2 off them).
+    pad = 4.0 * dt
+    trial = np.linspace(warp.start_s - pad, warp.end_s + pad, 8001)
+    delta, delta_dot, delta_ddot = warp.offset(trial)
     kk = np.arange(k0, k1 + 1)
-    unwarped = np.interp(t[kk], nominal, trial) + lead_before_s
+    t_r = np.interp(t[kk], trial + lead_before_s + delta, trial)
+    rate = 1.0 + np.interp(t_r, trial, delta_dot)
+    rate_dot = np.interp(t_r, trial, delta_ddot)
+    unwarped = t_r + lead_before_s
     out = np.empty((k_end - k0, 2, 3))
     for axis in range(2):
-        d = np.interp(unwarped, t, com[0][:, axis]) - com[0][kk, axis]
-        d1 = np.gradient(d, dt)
-        head = np.stack([d, d1, np.gradient(d1, dt)], axis=1)
+        # D(t_n) = c(u) − c(t_n), u = t + L0: du/dt_n = 1/ṫ_n, d²u/dt_n² = −ẗ_n/ṫ_n³.
+        c_u = [np.interp(unwarped, t, com[i][:, axis]) for i in range(3)]
+        head = np.stack([c_u[0] - com[0][kk, axis],
+                         c_u[1] / rate - com[1][kk, axis],
+                         c_u[2] / rate**2 - c_u[1] * rate_dot / rate**3 - com[2][kk, axis]],
+                        axis=1)
         tail = track_zmp(gains, np.zeros(k_end - k1), head[-1])
         out[:, axis] = np.concatenate([head[:-1], tail])
     return out

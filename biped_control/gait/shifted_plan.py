@@ -44,7 +44,8 @@ IK_TOLERANCE = 1e-6
 #: How often along a new plan its reach is checked before it is taken [s].
 REACH_CHECK_S = 0.05
 #: The least gap between the legs' collision shapes along a plan that is taken [m]: the
-#: simulation does not collide the robot with itself, a robot would.
+#: simulation does not collide the robot with itself, a robot would. (The feet's boxes are the
+#: sole's width: feet side by side need more than `StepLimits.min_width_m` + this.)
 LEG_CLEARANCE_M = 0.01
 #: A foothold moved forward by d lowers the CoM by DIP_PER_M d (at most MAX_DIP_M) until the
 #: next step: the legs reach further.
@@ -171,13 +172,15 @@ class ShiftedPlan:
         Returns:
             Whether it was added.
         """
+        if adj.warp is not None:
+            self.clock.add(adj.warp)          # raises on a bad warp, before anything changed
         self.adjustments.append(adj)
         for _, q, res in self.course(adj):
             if not (res < IK_TOLERANCE and self.clearance.least_m(q) >= LEG_CLEARANCE_M):
                 self.adjustments.pop()
+                if adj.warp is not None:
+                    self.clock.warps.pop()
                 return False
-        if adj.warp is not None:
-            self.clock.add(adj.warp)
         return True
 
     def course(self, adj: Adjustment):
@@ -234,18 +237,23 @@ class ShiftedPlan:
         """Return whether sample `k` needs the IK (a shift is under way)."""
         return any(k < a.k_settled for a in self.adjustments)
 
-    def reference(self, k: int):
+    def reference(self, k: int, rate: float = 1.0, rate_dot: float = 0.0):
         """Return the plan at sample `k`: (q, qd, qdd) of the 18 joints, ZMP [m], left share.
 
-        None while no adjustment was made (the nominal holds as it is).
+        None while no adjustment was made (the nominal holds as it is). The joints' rates are
+        in the nominal's time; the ZMP is that of the CoM's acceleration in trial time, with the
+        clock's `rate` and `rate_dot` (`plan_clock.py`).
         """
         if not self.adjustments:
             return None
         g = self.gait
         t_s = float(g.t[k])
         com_off = self.com_offset(k)
-        zmp = (g.zmp_nominal[k] + com_off[:, 0]
-               - self.p.com_height_m / GRAVITY_M_S2 * com_off[:, 2])
+        extra_acc = com_off[:, 2]
+        if rate != 1.0 or rate_dot != 0.0:
+            extra_acc = ((self.com[2][k] + com_off[:, 2]) * rate**2
+                         + (self.com[1][k] + com_off[:, 1]) * rate_dot - self.com[2][k])
+        zmp = g.zmp_nominal[k] + com_off[:, 0] - self.p.com_height_m / GRAVITY_M_S2 * extra_acc
         shifted = {s: self.soles[s][0][k, :2] + self.sole_offset(s, t_s)[0]
                    for s in ('left', 'right')}
         zmp_ref = g.zmp_reference[k] + self.zmp_reference_offset(t_s)

@@ -150,7 +150,7 @@ class StepRecovery:
     def reference_at(self, t_s: float):
         """Return the plan at trial time `t_s`, its rates in trial time (None: the nominal's)."""
         t_n, rate, rate_dot = self.plan.clock.rates(t_s)
-        plan = self.plan.reference(self.plan.sample(t_n))
+        plan = self.plan.reference(self.plan.sample(t_n), rate, rate_dot)
         if plan is None:
             return None
         q, qd, qdd, zmp, share = plan
@@ -248,15 +248,17 @@ class StepRecovery:
     def _touchdown_time(self, t_s: float, tau: float, out_of_reach):
         """Return (time left to touchdown [s], its warp): `tau` and None unless out of reach.
 
-        The latest of TIMING_CANDIDATES times down to `min_time_left_s` whose foothold the legs
-        reach (`out_of_reach(τ')` zero) and whose warp keeps within the clock's limits; if none
-        does, the one that comes nearest.
+        The latest of TIMING_CANDIDATES times from MIN_LEAD_S earlier down to `min_time_left_s`
+        whose foothold the legs reach (`out_of_reach(τ')` zero) and whose warp keeps within the
+        clock's limits; if none does, the one that comes nearest.
         """
         best, best_miss = (tau, None), out_of_reach(tau)
         earliest = max(self.params.min_time_left_s, self.params.lock_time_s)
         if best_miss <= 1e-9 or tau <= earliest:
             return best
-        for tau_new in np.linspace(tau, earliest, TIMING_CANDIDATES + 1)[1:]:
+        if tau - MIN_LEAD_S <= earliest:
+            return best
+        for tau_new in np.linspace(tau - MIN_LEAD_S, earliest, TIMING_CANDIDATES):
             warp = gentlest_warp(t_s, tau, float(tau_new), self.params.max_clock_rate,
                                  self.params.max_clock_rate_dot)
             if warp is None:

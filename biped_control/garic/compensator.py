@@ -66,7 +66,7 @@ class CompensatorParams:
 class TrackingInputs:
     """What the tracking loop computed P1 from, for one state (posture mode's holding torque)."""
 
-    t_s: float                             # on the nominal's clock
+    t_s: float                             # trial time (the tracking law's clock)
     q_rad: np.ndarray                      # (18,) measured
     qd_rad_s: np.ndarray
     q_nominal_rad: np.ndarray              # (18,) the nominal (without offsets)
@@ -204,7 +204,7 @@ class ZmpCompensator:
         Args:
             zmp_error_m: measured ZMP - nominal ZMP (x, y) [m, world].
             normal_forces_n: side -> the sole's normal force [N].
-            t_s: time on the nominal's clock [s].
+            t_s: trial time [s] (the tracking law's clock).
             q_rad: (18,) measured joint positions [rad].
             qd_rad_s: (18,) their rates [rad/s].
             q_nominal_rad: (18,) the tracking reference [rad].

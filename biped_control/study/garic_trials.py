@@ -48,7 +48,7 @@ class CompensatorHook:
         """Return P2 by joint name for this state (empty when no sole is loaded or no ZMP).
 
         Args:
-            t_s: time on the nominal's clock [s].
+            t_s: trial time [s] (the tracking law's clock).
             state: the simulator's state (what /joint_states, /imu and the wrenches carry).
             out: the tracking core's output for this state (P1 and the reference).
             zmp: the ZMP estimator's step for this state (what /zmp carries).

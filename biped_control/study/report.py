@@ -25,7 +25,7 @@ FIGURES = ('fig4_zmp_error_x.png', 'fig5_zmp_error_y.png', 'fig6_joint_errors.pn
 
 @dataclass
 class Series:
-    """What the figures plot for one run; times in seconds of the nominal's clock."""
+    """What the figures plot for one run; times in seconds of the trial's clock."""
 
     label: str
     t_zmp_s: np.ndarray

@@ -166,8 +166,10 @@ class TrialLoop:
             self.observer(sim)
         self.state = s = sim.state()
         self.zmp = self.zmp_core.estimate_state(s)
-        self.zmp_log.append(zmp_xy_or_nan(self.zmp) - reference_at(
-            sc.gait, t + sim.config.control_period_s).zmp_nominal_m)
+        t_next = t + sim.config.control_period_s
+        if self.ctl.recovery is not None:
+            t_next = self.ctl.recovery.nominal_time(t_next)     # ahead once a step came early
+        self.zmp_log.append(zmp_xy_or_nan(self.zmp) - reference_at(sc.gait, t_next).zmp_nominal_m)
         self.base_log.append(s.base_position_world_m)
         self.k += 1
         if s.fallen:

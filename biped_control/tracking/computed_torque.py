@@ -140,7 +140,12 @@ class TrackingController:
             offset: (dq0, dq0_dot, dq0_ddot), added to the nominal's q, qd and qdd (the
                 posture compensation's reference; the returned reference includes it).
         """
-        # A step recovery that brings a touchdown forward runs the nominal's clock ahead.
+        if self.recovery is not None:
+            # A clock that goes back (a new episode) starts the plan over from the nominal,
+            # before the plan's clock (ahead once a touchdown came early) is read.
+            if self._last_t_s is not None and t_s < self._last_t_s - 1e-9:
+                self.recovery.reset()
+            self._last_t_s = t_s
         ref = reference_at(self.gait, t_s if self.recovery is None
                            else self.recovery.nominal_time(t_s))
         support, stance = self._support(ref, in_contact)
@@ -188,13 +193,7 @@ class TrackingController:
 
     def _recovered(self, ref: Reference, t_s: float, q: np.ndarray, v: np.ndarray,
                    support: str, stance: str) -> Reference:
-        """Return the reference of the recovery's plan (the nominal's until a step moves).
-
-        A clock that goes back (a new episode) starts the plan over from the nominal.
-        """
-        if self._last_t_s is not None and t_s < self._last_t_s - 1e-9:
-            self.recovery.reset()
-        self._last_t_s = t_s
+        """Return the reference of the recovery's plan (the nominal's until a step moves)."""
         if support != 'none':
             self.recovery.update(t_s, q, v, stance, single=support in ('left', 'right'))
         plan = self.recovery.reference_at(t_s)
