@@ -1,7 +1,7 @@
 """The paper's held-out half-step set with and without balance recovery by stepping.
 
     .venv/bin/python bench/heldout_stepping.py [--seeds 20] [--deviations 10,5]
-        [--threshold-m 0.03] [--workers N]
+        [--threshold-m 0.03] [--step-timing] [--workers N]
 
 `paper_half_step` on the 3°/2° slope, seeds 0..N-1 (the experiment's held-out seeds), initial
 joint deviations up to each `--deviations` [deg], tracking alone (the case whose falls the issue
@@ -9,7 +9,8 @@ counts), `recovery` none and stepping, run and measured as the experiment does (
 the ZMP error against the nominal the tracking law published, a recovery's shifted one
 included). Prints falls, trials that ended astray (a joint more than `cases.ASTRAY_DEG` off its
 reference at the end, no fall), the mean RMS ZMP error of the trials that did not fall and the
-trials in which a foothold moved.
+trials in which a foothold moved. `--step-timing` lets the recovery bring touchdowns forward
+(`recovery_step_timing`).
 """
 
 import argparse
@@ -33,13 +34,14 @@ class Trial:
     deviation_deg: float
     recovery: str
     threshold_m: float = RecoveryParams.step_threshold_m
+    timing: bool = RecoveryParams.adapt_timing
 
 
 def run(trial: Trial):
     """Return (fell, astray, RMS ZMP error x, y [m], steps moved) of one trial (`cases.run`)."""
     sc = scenarios.build('paper_half_step', seed=trial.seed,
                          deviation_max_deg=trial.deviation_deg)
-    recovery = (RecoveryParams(step_threshold_m=trial.threshold_m)
+    recovery = (RecoveryParams(step_threshold_m=trial.threshold_m, adapt_timing=trial.timing)
                 if trial.recovery == 'stepping' else None)
     r = cases.run('tracking', sc, SLOPE_DEG, trial.seed, None, recovery=recovery)
     return r.fell, r.astray, r.rms_zmp_m, len({s[0] for s in r.recovery_steps})
@@ -52,11 +54,14 @@ def main() -> None:
     ap.add_argument('--deviations', default='10,5')
     ap.add_argument('--threshold-m', type=float, default=RecoveryParams.step_threshold_m,
                     help='recovery_step_threshold_m')
+    ap.add_argument('--step-timing', action='store_true',
+                    help='recovery_step_timing: an earlier touchdown where needed')
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
     deviations = [float(d) for d in args.deviations.split(',')]
     rows = [(d, r) for d in deviations for r in ('none', 'stepping')]
-    trials = [Trial(s, d, r, args.threshold_m) for d, r in rows for s in range(args.seeds)]
+    trials = [Trial(s, d, r, args.threshold_m, args.step_timing)
+              for d, r in rows for s in range(args.seeds)]
     t0 = time.monotonic()
     out = list(map_ordered(run, trials, args.workers))
     print(f'paper_half_step, slope {SLOPE_DEG[0]:g}/{SLOPE_DEG[1]:g} deg, '
