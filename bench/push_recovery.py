@@ -3,6 +3,7 @@
     .venv/bin/python bench/push_recovery.py [--steps 5] [--push-step 3] [--weights W]
         [--cases tracking,fuzzy] [--recovery none,stepping] [--max-force-n 1200]
         [--resolution-n 20] [--workers N] [--recovery-param NAME=VALUE ...]
+        [--trace FORCE_N DIRECTION_DEG]
 
 A flat `walk` of `--steps` steps; in the middle of the single support of step `--push-step`
 (counted from 1) the trunk is pushed for 0.1 s (`biped_sim.physics.push`, the force in the
@@ -12,7 +13,8 @@ Cases: tracking, the fuzzy posture compensator and, with `--weights` (e.g.
 report/garic_weights_posture.npz from `make experiment`), trained GARIC; each without and with
 balance recovery by stepping (`gait.step_recovery`; `--recovery-param adapt_timing=false` and
 the like set `RecoveryParams` fields). Prints a Markdown table and which side the stance foot
-was on.
+was on. `--trace F D` runs one push instead (the first of `--cases`, with stepping) and prints
+when it fell and every foothold the recovery moved, with how much earlier it landed.
 """
 
 import argparse
@@ -66,15 +68,18 @@ class Search:
     recovery: str = 'none'
     recovery_params: Dict[str, object] = field(default_factory=dict)
 
-    def survives(self, force_n: float) -> bool:
-        """Return whether the walk ends without a fall after a push of `force_n`."""
+    def trial(self, force_n: float) -> cases.TrialResult:
+        """Return the walk with a push of `force_n`."""
         sc = scenarios.build('walk', steps=self.steps)
         push = trunk_push(force_n, self.direction_deg, push_time_ns(sc.gait, self.push_step))
         comp = cases.make_compensator(self.case, cases.load_rules(), 0, self.weights)
         recovery = (replace(RecoveryParams(), **self.recovery_params)
                     if self.recovery == 'stepping' else None)
-        return not cases.run(self.case, sc, (0.0, 0.0), 0, comp, pushes=[push],
-                             recovery=recovery).fell
+        return cases.run(self.case, sc, (0.0, 0.0), 0, comp, pushes=[push], recovery=recovery)
+
+    def survives(self, force_n: float) -> bool:
+        """Return whether the walk ends without a fall after a push of `force_n`."""
+        return not self.trial(force_n).fell
 
     def run(self) -> float:
         """Return the largest survived force [N] (within the resolution)."""
@@ -104,6 +109,22 @@ def recovery_param(item: str):
         raise argparse.ArgumentTypeError(f'{item!r}: {name} is a number') from None
 
 
+def trace(args) -> None:
+    """Print one push's outcome and the footholds the recovery moved."""
+    force_n, direction_deg = args.trace
+    case = args.cases.split(',')[0]
+    search = Search(case, args.weights if case == 'garic' else None, direction_deg, args.steps,
+                    args.push_step, args.max_force_n, args.resolution_n, 'stepping',
+                    dict(args.recovery_param))
+    r = search.trial(force_n)
+    print(f'{case}, stepping {dict(args.recovery_param)}, {force_n:g} N at {direction_deg:g} deg: '
+          + (f'fell at {r.fell_at_s:.2f} s' if r.fell else 'walked on'))
+    print('| step | decided at [s, nominal clock] | moved x / y [m] | touchdown earlier by [s] |')
+    print('| --- | --- | --- | --- |')
+    for step, t_s, dx, dy, lead in r.recovery_steps:
+        print(f'| {step + 1} | {t_s:.3f} | {dx:+.3f} / {dy:+.3f} | {lead:.3f} |')
+
+
 def run_search(search: Search) -> float:
     """Run one bisection (for the worker pool)."""
     return search.run()
@@ -122,7 +143,12 @@ def main() -> None:
     ap.add_argument('--recovery', default='none,stepping', help='none, stepping or both')
     ap.add_argument('--recovery-param', type=recovery_param, action='append', default=[],
                     metavar='NAME=VALUE', help='a RecoveryParams field (repeatable)')
+    ap.add_argument('--trace', type=float, nargs=2, metavar=('FORCE_N', 'DIRECTION_DEG'),
+                    help='one push: its fall time and the footholds moved')
     args = ap.parse_args()
+    if args.trace:
+        trace(args)
+        return
     names = args.cases.split(',') + (['garic'] if args.weights else [])
     labels = [(c, r) for c in names for r in args.recovery.split(',')]
     searches = [Search(case, args.weights if case == 'garic' else None, d, args.steps,

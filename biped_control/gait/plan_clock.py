@@ -21,18 +21,6 @@ from biped_control.gait.preview_control import PreviewGains, track_zmp
 import numpy as np
 
 
-def quintic_ramp(t: float, t0: float, t1: float):
-    """Return (s, ṡ, s̈) of the quintic 0 → 1 over [t0, t1] (flat at both ends)."""
-    if t <= t0:
-        return 0.0, 0.0, 0.0
-    if t >= t1:
-        return 1.0, 0.0, 0.0
-    d = t1 - t0
-    s = (t - t0) / d
-    return (s**3 * (10 - 15 * s + 6 * s**2), 30 * s**2 * (1 - s)**2 / d,
-            60 * s * (1 - s) * (1 - 2 * s) / d**2)
-
-
 #: How long a warp takes to reach its pace and to leave it [s].
 BLEND_S = 0.04
 
@@ -74,8 +62,7 @@ class Warp:
         d = np.where(rise, b * i_in, np.where(fall, span - b - b * i_out, x - b / 2))
         w = np.where(rise, s_in, np.where(fall, s_out, 1.0))
         wd = np.where(rise, ds_in / b, np.where(fall, -ds_out / b, 0.0))
-        inside = (t > self.start_s) & (t < self.end_s)
-        return c * d, c * w * inside, c * wd * inside
+        return c * d, c * w, c * wd
 
 
 def gentlest_warp(start_s: float, time_left_s: float, new_time_left_s: float, max_rate: float,

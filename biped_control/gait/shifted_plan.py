@@ -30,7 +30,7 @@ from biped_control.dynamics.leg_clearance import LegClearance
 from biped_control.dynamics.robot_model import RobotModel
 from biped_control.gait import footsteps as fs
 from biped_control.gait.nominal import FIXED_JOINTS_RAD, left_load_fraction, NominalGait
-from biped_control.gait.plan_clock import PlanClock, quintic_ramp, Warp, warp_com_deviation
+from biped_control.gait.plan_clock import PlanClock, Warp, warp_com_deviation
 from biped_control.gait.preview_control import GRAVITY_M_S2, preview_gains, track_zmp
 from biped_control.gait.whole_body_ik import TaskTargets, WholeBodyIK
 from biped_sim.model import description as desc
@@ -65,6 +65,18 @@ class Adjustment:
     com_final_m: np.ndarray            # (2,) the CoM deviation after the array: the shift
     xi_error_m: np.ndarray = field(default_factory=lambda: np.zeros(2))   # Δξ at the decision
     warp: Optional[Warp] = None        # the touchdown brought forward (`plan_clock.py`)
+
+
+def quintic_ramp(t: float, t0: float, t1: float):
+    """Return (s, ṡ, s̈) of the quintic 0 → 1 over [t0, t1] (flat at both ends)."""
+    if t <= t0:
+        return 0.0, 0.0, 0.0
+    if t >= t1:
+        return 1.0, 0.0, 0.0
+    d = t1 - t0
+    s = (t - t0) / d
+    return (s**3 * (10 - 15 * s + 6 * s**2), 30 * s**2 * (1 - s)**2 / d,
+            60 * s * (1 - s) * (1 - 2 * s) / d**2)
 
 
 class ShiftedPlan:

@@ -55,7 +55,7 @@ MIN_SHIFT_M = 0.002
 LEAN_TIME_S = 0.5
 #: The capture-point deviation and its rate are low-passed over this [s].
 XI_FILTER_S = 0.02
-#: A touchdown brought forward by less than this is left at its time [s].
+#: The least lead of an earlier touchdown (the first time tried is this much earlier) [s].
 MIN_LEAD_S = 0.01
 #: Earlier touchdown times tried between the nominal's and `min_time_left_s`.
 TIMING_CANDIDATES = 12
@@ -228,8 +228,6 @@ class StepRecovery:
         tau_new, new_warp = tau, None
         if self.params.adapt_timing and warp is None:
             tau_new, new_warp = self._touchdown_time(t_s, tau, out_of_reach)
-        if new_warp is not None and new_warp.lead_s < MIN_LEAD_S:
-            tau_new, new_warp = tau, None
         target = clip_step(foothold(tau_new), stance_xy, side, self.params.limits)
         du = target - planned
         if not np.max(np.abs(du)) > MIN_SHIFT_M:

@@ -146,12 +146,12 @@ class TrackingController:
             if self._last_t_s is not None and t_s < self._last_t_s - 1e-9:
                 self.recovery.reset()
             self._last_t_s = t_s
-        ref = reference_at(self.gait, t_s if self.recovery is None
-                           else self.recovery.nominal_time(t_s))
+        t_n = t_s if self.recovery is None else self.recovery.nominal_time(t_s)
+        ref = reference_at(self.gait, t_n)
         support, stance = self._support(ref, in_contact)
         q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance)
         if self.recovery is not None:
-            ref = self._recovered(ref, t_s, q, v, support, stance)
+            ref = self._recovered(ref, t_s, t_n, q, v, support, stance)
         if offset is not None:
             ref = Reference(ref.index, ref.q + offset[0], ref.qd + offset[1],
                             ref.qdd + offset[2], ref.stance_code, ref.left_share,
@@ -191,16 +191,20 @@ class TrackingController:
                 tau = self._zmp_feasible(q, v, ref.qdd, qdd - ref.qdd, full, support)
         return TrackingOutput(tau, support, ref)
 
-    def _recovered(self, ref: Reference, t_s: float, q: np.ndarray, v: np.ndarray,
-                   support: str, stance: str) -> Reference:
-        """Return the reference of the recovery's plan (the nominal's until a step moves)."""
+    def _recovered(self, ref: Reference, t_s: float, t_n: float, q: np.ndarray,
+                   v: np.ndarray, support: str, stance: str) -> Reference:
+        """Return the reference of the recovery's plan (the nominal's until a step moves).
+
+        `t_n` is the nominal's time at trial time `t_s` (a step decided now starts its warp
+        now, so it does not move it).
+        """
         if support != 'none':
             self.recovery.update(t_s, q, v, stance, single=support in ('left', 'right'))
         plan = self.recovery.reference_at(t_s)
         if plan is None:
             return ref
         q0, qd0, qdd0, zmp, share = plan
-        if self.recovery.nominal_time(t_s) > self.gait.t[-1] + 1e-9:
+        if t_n > self.gait.t[-1] + 1e-9:
             qd0, qdd0 = np.zeros_like(qd0), np.zeros_like(qdd0)
         return Reference(ref.index, q0, qd0, qdd0, ref.stance_code, share, zmp)
 
