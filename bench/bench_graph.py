@@ -29,6 +29,7 @@ from biped_sim.nodes.sim_node import DIAGNOSTIC_NAME
 from biped_sim.physics.sim_config import SimConfig
 from biped_sim.ros import topics
 from biped_sim.ros.harness import GraphHarness, keep_dds_local, stop_processes
+from biped_sim.ros.param_specs import DEFAULT_EXECUTOR, EXECUTORS
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 
@@ -42,9 +43,9 @@ REALTIME_HOLD_S = 0.1         # realtime stepping: a command 50 periods old is s
 AGES = ('0', '1', '2+')
 
 
-def in_process(seconds: float, garic: bool) -> float:
-    """Return the real-time factor of the graph spun in one executor."""
-    with GraphHarness() as h:
+def in_process(seconds: float, garic: bool, executor: str = DEFAULT_EXECUTOR) -> float:
+    """Return the real-time factor of the graph spun in one executor of kind `executor`."""
+    with GraphHarness(executor=executor) as h:
         for cls in (ZmpEstimatorNode, TrackingNode, TorqueMuxNode) + ((GaricNode,) if garic
                                                                       else ()):
             h.add(cls)
@@ -133,10 +134,11 @@ def main() -> None:
           '| CPU ms per period | command age 0 / 1 / 2+ periods |')
     print('| --- | --- | --- | --- | --- | --- | --- |')
     for garic in (False, True):
-        limit = bench_core(3.0, quiet=True)
-        rtf = in_process(args.seconds, garic)
-        print(f'| in-process, {5 if garic else 4} nodes | lockstep, one executor | {rtf:.2f}x '
-              f'| {limit:.2f}x | | | |')
+        for executor in EXECUTORS:
+            limit = bench_core(3.0, quiet=True)
+            rtf = in_process(args.seconds, garic, executor)
+            print(f'| in-process, {5 if garic else 4} nodes | lockstep, {executor} | '
+                  f'{rtf:.2f}x | {limit:.2f}x | | | |', flush=True)
     runs = [(NODES, 'lockstep', 'single_threaded'), (NODES, 'lockstep', 'events'),
             (NODES, 'realtime', 'single_threaded'), (NODES, 'realtime', 'events'),
             (WITH_GARIC, 'lockstep', 'single_threaded'), (WITH_GARIC, 'lockstep', 'events'),
@@ -153,7 +155,7 @@ def main() -> None:
             ages = ' / '.join(f'{100 * k / max(1, sum(n)):.0f} %' for k in n)
             ages += f"; {diag.get('realtime_periods_dropped', '?')} periods dropped"
         print(f'| {len(nodes)} processes | {stepping}, {executor} | {rtf:.2f}x | {limit:.2f}x '
-              f'| {outcome} | {per} | {ages} |')
+              f'| {outcome} | {per} | {ages} |', flush=True)
 
 
 if __name__ == '__main__':

@@ -139,13 +139,16 @@ def _joint_trajectory(harness_cls, efforts):
     return by_stamp
 
 
-def test_lockstep_is_deterministic():
+def test_lockstep_is_deterministic_with_either_executor():
     from biped_sim.ros.harness import GraphHarness
     efforts = np.random.default_rng(1).uniform(-30, 30, size=(150, NUM_JOINTS))
     a = _joint_trajectory(GraphHarness, efforts)
     b = _joint_trajectory(GraphHarness, efforts)
+    c = _joint_trajectory(lambda: GraphHarness(executor='single_threaded'), efforts)
     assert len(a) == 151
-    assert a == b
+    assert a == b == c
+    with pytest.raises(ValueError, match='executor'):
+        GraphHarness(executor='multi_threaded')
 
 
 BAD_COMMANDS = {

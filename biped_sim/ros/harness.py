@@ -11,6 +11,9 @@ Usable from pytest (see test/conftest.py) or any script::
         h.spin_until(lambda: sim.t_ns >= 1_000_000_000, timeout_s=30)
 
 Before rclpy starts it makes DDS discovery stay on this machine unless the caller chose otherwise.
+The executor is the nodes' default (`executor` key: rclpy's EventsExecutor);
+``GraphHarness(executor='single_threaded')`` spins with rclpy's SingleThreadedExecutor instead.
+In lockstep both give the same run (`test_harness_executors_give_the_same_lockstep_run`).
 """
 
 from collections import defaultdict
@@ -22,11 +25,13 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Type
 from biped_sim.model.description import JOINT_NAMES
 from biped_sim.physics.pd_hold import pd_hold_torque
 from biped_sim.ros import topics
+from biped_sim.ros.node_main import make_executor
+from biped_sim.ros.param_specs import DEFAULT_EXECUTOR, EXECUTORS
 from biped_sim.ros.pubsub import make_publisher, make_subscription
 import numpy as np
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import Executor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
@@ -61,13 +66,20 @@ def keep_dds_local() -> None:
 
 
 class GraphHarness:
-    """Context manager owning an rclpy context, a single-threaded executor and its nodes."""
+    """Context manager owning an rclpy context, one executor and its nodes."""
 
-    def __init__(self, args: Optional[List[str]] = None):
-        """Prepare; `args` are command-line arguments for rclpy (e.g. ``--ros-args ...``)."""
+    def __init__(self, args: Optional[List[str]] = None,
+                 executor: str = DEFAULT_EXECUTOR):
+        """Prepare; `args` are command-line arguments for rclpy (e.g. ``--ros-args ...``).
+
+        `executor` is one of `param_specs.EXECUTORS` (checked here, before rclpy starts).
+        """
         self.args = args
+        self.executor_kind = executor
+        if executor not in EXECUTORS:
+            raise ValueError(f'executor must be one of {EXECUTORS}, not {executor!r}')
         self.context: Optional[Context] = None
-        self.executor: Optional[SingleThreadedExecutor] = None
+        self.executor: Optional[Executor] = None
         self.nodes: List[Node] = []
 
     def __enter__(self) -> 'GraphHarness':
@@ -75,7 +87,7 @@ class GraphHarness:
         keep_dds_local()
         self.context = Context()
         rclpy.init(args=self.args, context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = make_executor(self.executor_kind, self.context)
         return self
 
     def __exit__(self, *exc) -> None:

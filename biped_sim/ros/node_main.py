@@ -2,11 +2,12 @@
 
 import signal
 import sys
-from typing import Callable
+from typing import Callable, Optional
 
-from biped_sim.ros.param_specs import ParameterError
+from biped_sim.ros.param_specs import EXECUTORS, ParameterError
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.context import Context
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 
@@ -22,10 +23,11 @@ def run_node(make_node: Callable[[], Node], name: str, args=None) -> int:
     node = None
     try:
         node = make_node()
-        if node.has_parameter('executor') and node.get_parameter('executor').value == 'events':
-            spin_with_events_executor(node)
-        else:
-            spin_until_shutdown(node, SingleThreadedExecutor())
+        kind = (node.get_parameter('executor').value if node.has_parameter('executor')
+                else 'single_threaded')
+        if kind == 'events':
+            node.get_logger().info("spinning with rclpy's experimental EventsExecutor")
+        spin_until_shutdown(node, make_executor(kind))
     except ParameterError as err:
         print(f'{name}: {err}', file=sys.stderr)
         return 2
@@ -70,10 +72,18 @@ def spin_until_shutdown(node: Node, executor) -> None:
         executor.spin_once(timeout_sec=0.1)
 
 
-def spin_with_events_executor(node: Node) -> None:
-    """Spin `node` with rclpy's experimental EventsExecutor until the context shuts down."""
-    from rclpy.experimental import EventsExecutor
-    node.get_logger().info("spinning with rclpy's experimental EventsExecutor")
-    # Not `executor.spin()`: with rclpy 7.1.6 it starved the simulator's steady-clock timers
-    # (one state published, then nothing) and ignored SIGTERM; short spin_once calls do neither.
-    spin_until_shutdown(node, EventsExecutor())
+def make_executor(kind: str, context: Optional[Context] = None) -> Executor:
+    """Return a new executor of `kind` (`param_specs.EXECUTORS`) for `context`.
+
+    'events' is rclpy's experimental C++ EventsExecutor: about a sixth of the
+    SingleThreadedExecutor's cost per message delivered in one process (bench/dds_cost.py).
+    Spin it in short `spin_once` calls, as `spin_until_shutdown` and the harness do: with
+    rclpy 7.1.6 its `spin()` starved the simulator's steady-clock timers (one state published,
+    then nothing) and ignored SIGTERM.
+    """
+    if kind not in EXECUTORS:
+        raise ValueError(f'executor must be one of {EXECUTORS}, not {kind!r}')
+    if kind == 'events':
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor(context=context)
+    return SingleThreadedExecutor(context=context)

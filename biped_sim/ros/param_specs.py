@@ -91,6 +91,11 @@ def validate_all(specs: Iterable[ParamSpec], values: Dict[str, Any]) -> Dict[str
 #: How the simulator advances (the `stepping` key).
 STEPPINGS = ('lockstep', 'realtime')
 
+#: The executors a node or the in-process harness spins with (the `executor` key;
+#: `node_main.make_executor`).
+EXECUTORS = ('single_threaded', 'events')
+DEFAULT_EXECUTOR = 'events'
+
 #: The scenarios every node can run (`biped_control.gait.scenarios` builds them).
 SCENARIOS = ('walk', 'paper_half_step')
 
@@ -115,10 +120,10 @@ SHARED_PARAMS: Tuple[ParamSpec, ...] = (
     ParamSpec('contact_threshold_n', CONTACT_THRESHOLD_N, 'float',
               'A sole counts as loaded above this normal force: for the ZMP, the stance and '
               'the tracking law alike [N].', 0.0, 500.0),
-    ParamSpec('executor', 'events', 'str',
+    ParamSpec('executor', DEFAULT_EXECUTOR, 'str',
               "The executor `ros2 run` spins the node with: rclpy's experimental C++ "
               'EventsExecutor (less overhead per message), or its SingleThreadedExecutor.',
-              choices=('single_threaded', 'events')),
+              choices=EXECUTORS),
     # The nominal gait (biped_control.gait.footsteps.GaitParams): every node must see the same one.
     ParamSpec('step_length_m', 0.40, 'float', 'Step length, the half-step of the paper [m].',
               0.05, 0.6),

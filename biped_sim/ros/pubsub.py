@@ -9,7 +9,9 @@ the two unmatched in silence, is logged once per endpoint.
 
 Callbacks of subscriptions and timers are also guarded against shutdown: SIGINT/SIGTERM can
 invalidate the context while a callback runs, and its next publish then raises; that is an
-ordinary end, not an error.
+ordinary end, not an error. So is a callback that meets an endpoint of its own node destroyed:
+rclpy's EventsExecutor still runs the events it queued for a node before the node was removed
+and destroyed (a controller killed in-process, as tests and the demo do).
 """
 
 from typing import Any, Callable, Optional
@@ -17,6 +19,7 @@ from typing import Any, Callable, Optional
 from biped_sim.ros.topics import in_namespace
 from rclpy.clock import Clock
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -35,10 +38,12 @@ def make_publisher(node: Node, msg_type: Any, topic: str, qos: Any = 10):
 
 
 def quiet_at_shutdown(node: Node, callback: Callable) -> Callable:
-    """Return `callback` wrapped so that it ends silently once `node`'s context has shut down."""
+    """Return `callback` wrapped to end silently once `node`'s context or the node is gone."""
     def guarded(*args):
         try:
             return callback(*args)
+        except _rclpy.InvalidHandle:
+            return None          # an endpoint destroyed: the node was destroyed
         except Exception:
             if node.context.ok():
                 raise

@@ -1,0 +1,132 @@
+"""What one ROS 2 message costs here, and how many the graph moves per control period.
+
+    .venv/bin/python bench/dds_cost.py [--messages 2000]
+
+1. One process, one executor (as `GraphHarness`): a 500 Hz sensor_msgs/JointState of 18 joints
+   published to 1 and 2 subscribing nodes, per executor (`param_specs.EXECUTORS`): the CPU per
+   message, publish to the last callback.
+2. Separate processes (rclpy + Fast DDS over loopback): the publisher's `publish()` time with
+   0, 1 and 2 subscriber processes (EventsExecutor), the message every 2 ms.
+3. The graph in-process: for every topic published once per control period, how many
+   subscriptions receive it (4 nodes; 5 with garic_compensator): deliveries per period.
+"""
+
+import argparse
+import os
+import subprocess
+import sys
+import time
+
+from biped_control.nodes.garic_node import GaricNode
+from biped_control.nodes.mux_node import TorqueMuxNode
+from biped_control.nodes.scenario_sim_node import ScenarioSimNode
+from biped_control.nodes.tracking_node import TrackingNode
+from biped_control.nodes.zmp_node import ZmpEstimatorNode
+from biped_sim.model.description import JOINT_NAMES
+from biped_sim.ros import topics
+from biped_sim.ros.harness import GraphHarness, keep_dds_local
+from biped_sim.ros.param_specs import EXECUTORS
+import numpy as np
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+TOPIC = '/dds_cost/joint_states'
+#: Topics published once per control period (the others: diagnostics, latched, events).
+PER_PERIOD = (topics.JOINT_STATES, *topics.FOOT_WRENCH.values(), topics.IMU,
+              topics.GROUND_TRUTH_ODOM, topics.CLOCK, topics.ZMP, topics.ZMP_STANCE,
+              topics.TRACKING_TORQUE, topics.TRACKING_REFERENCE, topics.ZMP_NOMINAL,
+              topics.GARIC_TORQUE, topics.GARIC_REINFORCEMENT, topics.GARIC_MOMENT,
+              topics.GARIC_DELTA_M, topics.JOINT_TORQUE_CMD)
+
+
+def joint_state() -> JointState:
+    """Return a JointState as the simulator publishes it (18 names, three arrays)."""
+    zeros = [0.0] * len(JOINT_NAMES)
+    return JointState(name=list(JOINT_NAMES), position=zeros, velocity=zeros, effort=zeros)
+
+
+def in_process_cost_us(executor: str, subscribers: int, messages: int) -> float:
+    """Return the CPU [us] per message from publish to the last subscriber's callback."""
+    with GraphHarness(executor=executor) as h:
+        got = [0]
+        for k in range(subscribers):
+            h.helper(f'dds_cost_sub{k}').create_subscription(
+                JointState, TOPIC, lambda m: got.__setitem__(0, got[0] + 1), 10)
+        pub = h.helper('dds_cost_pub').create_publisher(JointState, TOPIC, 10)
+        h.spin_until(lambda: pub.get_subscription_count() == subscribers, 10)
+        msg = joint_state()
+        cpu0 = time.process_time()
+        for _ in range(messages):
+            target = got[0] + subscribers
+            pub.publish(msg)
+            h.spin_until(lambda: got[0] >= target, 5)
+        return (time.process_time() - cpu0) / messages * 1e6
+
+
+def subscriber_process(seconds: float) -> None:
+    """Receive TOPIC for `seconds` (a separate process, EventsExecutor)."""
+    with GraphHarness() as h:
+        h.helper('dds_cost_remote').create_subscription(JointState, TOPIC, lambda m: None, 10)
+        h.spin_for(seconds)
+
+
+def publish_cost_us(subscribers: int, messages: int) -> float:
+    """Return the median publish() time [us] with `subscribers` subscriber processes."""
+    procs = [subprocess.Popen([sys.executable, __file__, '--subscribe',
+                               str(messages * 0.003 + 8.0)]) for _ in range(subscribers)]
+    try:
+        with GraphHarness() as h:
+            pub = h.helper('dds_cost_pub').create_publisher(JointState, TOPIC, 10)
+            h.spin_until(lambda: pub.get_subscription_count() == subscribers, 10)
+            time.sleep(1.0)
+            msg, spent = joint_state(), []
+            for _ in range(messages):
+                t0 = time.perf_counter()
+                pub.publish(msg)
+                spent.append(time.perf_counter() - t0)
+                time.sleep(0.002)
+            return float(np.median(spent)) * 1e6
+    finally:
+        for p in procs:
+            p.wait()
+
+
+def deliveries_per_period(garic: bool) -> int:
+    """Return how many subscriptions receive the graph's per-period topics (in-process)."""
+    with GraphHarness() as h:
+        nodes = [h.add(c) for c in (ZmpEstimatorNode, TrackingNode, TorqueMuxNode)
+                 + ((GaricNode,) if garic else ())]
+        sim = h.add(ScenarioSimNode)
+        nodes.append(sim)
+        h.spin_until(lambda: sim.t_ns > 0.05e9, 60)
+        probe: Node = nodes[0]
+        return sum(probe.count_subscribers(topics.in_namespace(t)) for t in PER_PERIOD)
+
+
+def main() -> None:
+    """Print the three measurements."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--messages', type=int, default=2000)
+    ap.add_argument('--subscribe', type=float, help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    keep_dds_local()
+    if args.subscribe:
+        subscriber_process(args.subscribe)
+        return
+    for executor in EXECUTORS:
+        for n in (1, 2):
+            print(f'in one process, {executor} executor, {n} subscriber(s): '
+                  f'{in_process_cost_us(executor, n, args.messages):.0f} us CPU per message',
+                  flush=True)
+    for n in (0, 1, 2):
+        print(f'separate processes, {n} subscriber process(es): publish() '
+              f'{publish_cost_us(n, args.messages):.0f} us (median)', flush=True)
+    for garic in (False, True):
+        nodes = 5 if garic else 4
+        print(f'graph of {nodes} nodes: {deliveries_per_period(garic)} deliveries per control '
+              'period', flush=True)
+
+
+if __name__ == '__main__':
+    os.environ.setdefault('PYTHONUNBUFFERED', '1')
+    main()
