@@ -21,10 +21,11 @@ import tempfile
 
 from biped_control.gait import scenarios
 from biped_control.garic import compensator as comp
-from biped_control.garic.learner import parse_rate
+from biped_control.garic.learner import Rates
 from biped_control.study import cases as study
 from biped_control.study import training
 from biped_control.study.experiment import Settings
+from biped_control.study.overrides import parse_override
 from biped_control.study.shared_walk_in import run_seeds
 import numpy as np
 import yaml
@@ -51,7 +52,8 @@ def rules_file(args, out: Path) -> Path:
     """Write the rule base to train (the file's, with --rate) into `out`."""
     config = copy.deepcopy(study.load_rules(args.rules, 'posture'))
     try:
-        config.setdefault('rates', {}).update(parse_rate(item) for item in args.rate)
+        config.setdefault('rates', {}).update(
+            parse_override(Rates, item, '--rate') for item in args.rate)
     except ValueError as err:
         raise SystemExit(str(err)) from None
     path = out / 'rules.yaml'

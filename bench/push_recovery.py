@@ -18,7 +18,7 @@ when it fell and every foothold the recovery moved, with how much earlier it lan
 """
 
 import argparse
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 import time
 from typing import Dict, Optional
 
@@ -26,6 +26,7 @@ from biped_control.gait import footsteps as fs
 from biped_control.gait import scenarios
 from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.study import cases
+from biped_control.study.overrides import parse_override
 from biped_control.study.parallel import default_workers, map_ordered
 from biped_sim.physics.push import Push
 from biped_sim.physics.sim_config import SimConfig
@@ -93,20 +94,8 @@ class Search:
 
 
 def recovery_param(item: str):
-    """Return (name, value) of a `--recovery-param NAME=VALUE` (a bool or a float field)."""
-    name, sep, text = item.partition('=')
-    kinds = {f.name: f.type for f in fields(RecoveryParams)}
-    if not sep or kinds.get(name) not in (bool, float, 'bool', 'float'):
-        raise argparse.ArgumentTypeError(
-            f'{item!r}: expected NAME=VALUE, NAME a bool or float field of RecoveryParams')
-    if kinds[name] in (bool, 'bool'):
-        if text.lower() not in ('true', 'false'):
-            raise argparse.ArgumentTypeError(f'{item!r}: {name} is true or false')
-        return name, text.lower() == 'true'
-    try:
-        return name, float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'{item!r}: {name} is a number') from None
+    """Return (name, value) of a `--recovery-param NAME=VALUE` (`study.overrides`)."""
+    return parse_override(RecoveryParams, item, '--recovery-param')
 
 
 def trace(args) -> None:

@@ -189,10 +189,30 @@ def test_rate_overrides_reach_the_learner_and_bad_ones_are_refused(capsys):
         with pytest.raises(SystemExit) as exc:
             main(bad)
         assert exc.value.code == 2
-    assert 'unknown rate' in capsys.readouterr().err
+    assert "--rate 'nope=1': expected NAME=VALUE" in capsys.readouterr().err
     old_names = {k: v for k, v in CONFIG.items() if k != 'weak_ze_shift_n'}
     with pytest.raises(ValueError, match='weak_ze_shift_n'):
         cartpole.rule_base(old_names, 'weak')
+
+
+def test_command_line_overrides_take_each_fields_type():
+    from biped_control.study.overrides import OverrideError, parse_override
+    from biped_control.gait.step_recovery import RecoveryParams
+    assert parse_override(Rates, 'hidden=7', '--rate') == ('hidden', 7)
+    assert parse_override(Rates, 'eta=0.5', '--rate') == ('eta', 0.5)
+    assert parse_override(Rates, 'actor_gradient=perturbation', '--rate') == (
+        'actor_gradient', 'perturbation')
+    assert parse_override(RecoveryParams, 'adapt_timing=False', '-p') == ('adapt_timing', False)
+    assert parse_override(RecoveryParams, 'adapt_timing=true', '-p') == ('adapt_timing', True)
+    for cls, bad, words in ((Rates, 'hidden=2.5', 'not of type int'),
+                            (RecoveryParams, 'adapt_timing=1', 'true or false'),
+                            (Rates, 'eta', 'expected NAME=VALUE'),
+                            (Rates, 'nope=1', 'expected NAME=VALUE'),
+                            (RecoveryParams, 'limits=1', 'expected NAME=VALUE')):   # not a scalar
+        with pytest.raises(OverrideError, match=words):
+            parse_override(cls, bad, '--x')
+    with pytest.raises(ValueError):            # what the tools catch
+        parse_override(Rates, 'eta=x', '--rate')
 
 
 @pytest.mark.slow

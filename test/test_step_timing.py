@@ -134,7 +134,7 @@ def test_a_foothold_out_of_reach_comes_within_it_by_landing_earlier(gait):
     assert late.warp is None and late.du_m[0] == pytest.approx(limit)
     assert early.warp is not None and 0.0 < early.du_m[0] < limit - 1e-6
     assert early.warp.start_s == t and early.warp.end_s < st.touchdown_s - 0.01
-    assert early.warp.end_s - t >= rec.params.min_time_left_s - 1e-9
+    assert early.warp.end_s - t >= rec.params.limits.min_time_s - 1e-9
     # The plan's touchdown comes at the warp's end: double support just after it.
     assert rec.nominal_time(early.warp.end_s) == pytest.approx(st.touchdown_s)
     k_after = rec.plan.sample(rec.nominal_time(early.warp.end_s + 0.01))

@@ -13,7 +13,8 @@ import sys
 from typing import List, Optional
 
 from biped_control.garic.cartpole import BALANCED_STEPS, rule_base, RULE_VARIANTS, run_seed
-from biped_control.garic.learner import parse_rate
+from biped_control.garic.learner import Rates
+from biped_control.study.overrides import parse_override
 from biped_sim.model.description import config_path
 import yaml
 
@@ -39,7 +40,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--config', type=Path, default=config_path('garic_cartpole.yaml'))
     args = ap.parse_args(argv)
     try:
-        rates = dict(parse_rate(item) for item in args.rate)
+        rates = dict(parse_override(Rates, item, '--rate') for item in args.rate)
     except ValueError as err:
         ap.error(str(err))
     if not args.config.is_file():

@@ -65,7 +65,7 @@ class StepLimits:
     max_backward_m: float = 0.30
     min_width_m: float = 0.12          # outward from the stance sole, along the stance's side
     max_width_m: float = 0.40
-    min_time_s: float = 0.25           # least time left to touchdown
+    min_time_s: float = 0.15           # least time left to touchdown when it is brought forward
     max_time_s: float = 1.0
 
 

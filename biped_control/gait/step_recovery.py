@@ -18,7 +18,7 @@ relative, world axes), and τ the time left to touchdown:
   reach (`capture_point.clip_step`); every later foothold moves by the same Δu, so the walk goes
   on along a parallel line;
 - the timing (`adapt_timing`, off by default; after Khadiv et al. 2016): where the legs cannot
-  reach that foothold, the touchdown comes earlier, at the latest τ' ≥ `min_time_left_s` whose
+  reach that foothold, the touchdown comes earlier, at the latest τ' ≥ `limits.min_time_s` whose
   foothold they reach (else the τ' that comes nearest) and whose clock stays within
   `max_clock_rate` and `max_clock_rate_dot` (`plan_clock.gentlest_warp`: how fast the tracking
   loop can follow a swing sped up). Landing at τ', the measured capture point is the plan's
@@ -57,7 +57,7 @@ LEAN_TIME_S = 0.5
 XI_FILTER_S = 0.02
 #: The least lead of an earlier touchdown (the first time tried is this much earlier) [s].
 MIN_LEAD_S = 0.01
-#: Earlier touchdown times tried between the nominal's and `min_time_left_s`.
+#: Earlier touchdown times tried between the nominal's and `StepLimits.min_time_s`.
 TIMING_CANDIDATES = 12
 
 
@@ -70,7 +70,6 @@ class RecoveryParams:
     lock_time_s: float = 0.12          # no adjustment this close to touchdown [s]
     min_interval_s: float = 0.05       # between two adjustments [s]
     adapt_timing: bool = False         # an earlier touchdown where the foothold is out of reach
-    min_time_left_s: float = 0.15      # the earliest touchdown it may set, after the decision [s]
     max_clock_rate: float = 1.5        # the nominal's clock at most this fast (the swing's pace)
     max_clock_rate_dot: float = 4.0    # and its rate changing at most this fast [1/s]
     limits: StepLimits = StepLimits()
@@ -246,12 +245,12 @@ class StepRecovery:
     def _touchdown_time(self, t_s: float, tau: float, out_of_reach):
         """Return (time left to touchdown [s], its warp): `tau` and None unless out of reach.
 
-        The latest of TIMING_CANDIDATES times from MIN_LEAD_S earlier down to `min_time_left_s`
+        The latest of TIMING_CANDIDATES times from MIN_LEAD_S earlier down to `limits.min_time_s`
         whose foothold the legs reach (`out_of_reach(τ')` zero) and whose warp keeps within the
         clock's limits; if none does, the one that comes nearest.
         """
         best, best_miss = (tau, None), out_of_reach(tau)
-        earliest = max(self.params.min_time_left_s, self.params.lock_time_s)
+        earliest = max(self.params.limits.min_time_s, self.params.lock_time_s)
         if best_miss <= 1e-9 or tau <= earliest:
             return best
         if tau - MIN_LEAD_S <= earliest:

@@ -123,23 +123,6 @@ class Rates:
                              f'not {self.decision_steps!r}')
 
 
-def parse_rate(item: str) -> Tuple[str, object]:
-    """Return (name, value) of a ``NAME=VALUE`` override of one of `Rates`' fields.
-
-    Raises:
-        ValueError: naming the item, for an unknown rate or a value of the wrong type.
-    """
-    name, _, value = item.partition('=')
-    if name not in Rates.__dataclass_fields__:
-        raise ValueError(f'--rate {item!r}: unknown rate; expected one of '
-                         f'{sorted(Rates.__dataclass_fields__)}')
-    kind = type(getattr(Rates(), name))
-    try:
-        return name, kind(value)
-    except ValueError:
-        raise ValueError(f'--rate {item!r}: {value!r} is not of type {kind.__name__}') from None
-
-
 class Garic:
     """AEN + one ASN and SAM per action axis, stepped once per control period.
 
