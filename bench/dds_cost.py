@@ -2,17 +2,17 @@
 
     .venv/bin/python bench/dds_cost.py [--messages 2000]
 
-1. One process, one executor (as `GraphHarness`): a 500 Hz sensor_msgs/JointState of 18 joints
-   published to 1 and 2 subscribing nodes, per executor (`param_specs.EXECUTORS`): the CPU per
-   message, publish to the last callback.
+1. One process, one executor (as `GraphHarness`): a sensor_msgs/JointState of 18 joints
+   published to 1 and 2 subscribing nodes, per executor (`param_specs.EXECUTORS`), the endpoints
+   made as the graph's are (`pubsub`, no QoS-event handlers): the process's CPU time (all its
+   threads) per delivery, from publish until every callback ran.
 2. Separate processes (rclpy + Fast DDS over loopback): the publisher's `publish()` time with
    0, 1 and 2 subscriber processes (EventsExecutor), the message every 2 ms.
-3. The graph in-process: for every topic published once per control period, how many
-   subscriptions receive it (4 nodes; 5 with garic_compensator): deliveries per period.
+3. The graph in-process: the subscriptions of its nodes to the topics its nodes publish once
+   per control period (4 nodes; 5 with garic_compensator): deliveries per period.
 """
 
 import argparse
-import os
 import subprocess
 import sys
 import time
@@ -24,10 +24,10 @@ from biped_control.nodes.tracking_node import TrackingNode
 from biped_control.nodes.zmp_node import ZmpEstimatorNode
 from biped_sim.model.description import JOINT_NAMES
 from biped_sim.ros import topics
-from biped_sim.ros.harness import GraphHarness, keep_dds_local
+from biped_sim.ros.harness import GraphHarness, keep_dds_local, stop_processes
 from biped_sim.ros.param_specs import EXECUTORS
+from biped_sim.ros.pubsub import make_publisher, make_subscription
 import numpy as np
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 TOPIC = '/dds_cost/joint_states'
@@ -46,38 +46,45 @@ def joint_state() -> JointState:
 
 
 def in_process_cost_us(executor: str, subscribers: int, messages: int) -> float:
-    """Return the CPU [us] per message from publish to the last subscriber's callback."""
+    """Return the process's CPU [us] per delivery, publish to the subscribers' callbacks."""
     with GraphHarness(executor=executor) as h:
         got = [0]
         for k in range(subscribers):
-            h.helper(f'dds_cost_sub{k}').create_subscription(
-                JointState, TOPIC, lambda m: got.__setitem__(0, got[0] + 1), 10)
-        pub = h.helper('dds_cost_pub').create_publisher(JointState, TOPIC, 10)
-        h.spin_until(lambda: pub.get_subscription_count() == subscribers, 10)
+            make_subscription(h.helper(f'dds_cost_sub{k}'), JointState, TOPIC,
+                              lambda m: got.__setitem__(0, got[0] + 1), 10)
+        pub = make_publisher(h.helper('dds_cost_pub'), JointState, TOPIC, 10)
+        if not h.spin_until(lambda: pub.get_subscription_count() == subscribers, 10):
+            raise RuntimeError('the subscriptions did not match')
+        h.spin_for(0.2)
         msg = joint_state()
         cpu0 = time.process_time()
         for _ in range(messages):
             target = got[0] + subscribers
             pub.publish(msg)
-            h.spin_until(lambda: got[0] >= target, 5)
-        return (time.process_time() - cpu0) / messages * 1e6
+            if not h.spin_until(lambda: got[0] >= target, 5):
+                raise RuntimeError('a message was lost')
+        return (time.process_time() - cpu0) / (messages * subscribers) * 1e6
 
 
-def subscriber_process(seconds: float) -> None:
-    """Receive TOPIC for `seconds` (a separate process, EventsExecutor)."""
-    with GraphHarness() as h:
-        h.helper('dds_cost_remote').create_subscription(JointState, TOPIC, lambda m: None, 10)
-        h.spin_for(seconds)
+def subscriber_process() -> None:
+    """Receive TOPIC until SIGTERM (a separate process, EventsExecutor)."""
+    h = GraphHarness().__enter__()
+    make_subscription(h.helper('dds_cost_remote'), JointState, TOPIC, lambda m: None, 10)
+    try:
+        h.spin_until(lambda: not h.context.ok(), 3600)
+    except Exception:           # rclpy's SIGTERM handler shut the context down mid-spin
+        pass
 
 
 def publish_cost_us(subscribers: int, messages: int) -> float:
     """Return the median publish() time [us] with `subscribers` subscriber processes."""
-    procs = [subprocess.Popen([sys.executable, __file__, '--subscribe',
-                               str(messages * 0.003 + 8.0)]) for _ in range(subscribers)]
+    procs = [subprocess.Popen([sys.executable, __file__, '--subscribe'])
+             for _ in range(subscribers)]
     try:
         with GraphHarness() as h:
-            pub = h.helper('dds_cost_pub').create_publisher(JointState, TOPIC, 10)
-            h.spin_until(lambda: pub.get_subscription_count() == subscribers, 10)
+            pub = make_publisher(h.helper('dds_cost_pub'), JointState, TOPIC, 10)
+            if not h.spin_until(lambda: pub.get_subscription_count() == subscribers, 30):
+                raise RuntimeError('the subscriber processes did not match')
             time.sleep(1.0)
             msg, spent = joint_state(), []
             for _ in range(messages):
@@ -87,36 +94,33 @@ def publish_cost_us(subscribers: int, messages: int) -> float:
                 time.sleep(0.002)
             return float(np.median(spent)) * 1e6
     finally:
-        for p in procs:
-            p.wait()
+        stop_processes(procs)
 
 
 def deliveries_per_period(garic: bool) -> int:
-    """Return how many subscriptions receive the graph's per-period topics (in-process)."""
+    """Return how many of the graph's subscriptions receive a topic it publishes per period."""
     with GraphHarness() as h:
         nodes = [h.add(c) for c in (ZmpEstimatorNode, TrackingNode, TorqueMuxNode)
-                 + ((GaricNode,) if garic else ())]
-        sim = h.add(ScenarioSimNode)
-        nodes.append(sim)
-        h.spin_until(lambda: sim.t_ns > 0.05e9, 60)
-        probe: Node = nodes[0]
-        return sum(probe.count_subscribers(topics.in_namespace(t)) for t in PER_PERIOD)
+                 + ((GaricNode,) if garic else ())] + [h.add(ScenarioSimNode)]
+        per_period = set(PER_PERIOD)           # the nodes are in the root namespace
+        published = {p.topic_name for n in nodes for p in n.publishers} & per_period
+        return sum(s.topic_name in published for n in nodes for s in n.subscriptions)
 
 
 def main() -> None:
     """Print the three measurements."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--messages', type=int, default=2000)
-    ap.add_argument('--subscribe', type=float, help=argparse.SUPPRESS)
+    ap.add_argument('--subscribe', action='store_true', help=argparse.SUPPRESS)
     args = ap.parse_args()
     keep_dds_local()
     if args.subscribe:
-        subscriber_process(args.subscribe)
+        subscriber_process()
         return
     for executor in EXECUTORS:
         for n in (1, 2):
             print(f'in one process, {executor} executor, {n} subscriber(s): '
-                  f'{in_process_cost_us(executor, n, args.messages):.0f} us CPU per message',
+                  f'{in_process_cost_us(executor, n, args.messages):.0f} us CPU per delivery',
                   flush=True)
     for n in (0, 1, 2):
         print(f'separate processes, {n} subscriber process(es): publish() '
@@ -128,5 +132,4 @@ def main() -> None:
 
 
 if __name__ == '__main__':
-    os.environ.setdefault('PYTHONUNBUFFERED', '1')
     main()

@@ -41,6 +41,20 @@ def test_stamp_outside_the_window_is_stale():
     assert gate.counters['stale'] == 1 and gate.counters['accepted'] == 1
 
 
+def test_an_answer_to_the_previous_episode_is_counted_apart_from_the_faults():
+    from biped_sim.stepping.command import PREVIOUS_EPISODE, REJECT_REASONS
+    gate = CommandGate(LIMITS)
+    with pytest.raises(CommandRejected) as err:
+        gate.accept(list(JOINT_NAMES), [0.0] * 18, 8, 12, 12, episode_start_ns=10)
+    assert err.value.reason == PREVIOUS_EPISODE and PREVIOUS_EPISODE not in REJECT_REASONS
+    with pytest.raises(CommandRejected, match='non_finite'):      # the content first
+        gate.accept(list(JOINT_NAMES), [math.nan] * 18, 8, 12, 12, episode_start_ns=10)
+    with pytest.raises(CommandRejected, match='stale'):           # this episode, too old
+        gate.accept(list(JOINT_NAMES), [0.0] * 18, 11, 12, 12, episode_start_ns=10)
+    assert gate.counters[PREVIOUS_EPISODE] == 1
+    assert gate.counters['stale'] == 1 and gate.counters['non_finite'] == 1
+
+
 def test_accepted_efforts_are_clipped_and_counted():
     gate = CommandGate(LIMITS)
     tau = gate.accept(list(JOINT_NAMES), [500.0] + [-500.0] + [1.0] * 16, 0, 0, 0)

@@ -258,6 +258,8 @@ def test_after_a_reset_the_tracking_restarts_the_nominal(harness):
     # 0.1 s into the new episode the reference is the nominal's sample at t = 0.1 s again.
     assert np.allclose(after[0].position, gait.q[50])
     assert not sim.physics.fallen
+    # An answer to the ended episode's last state is expected, not a fault (no warning).
+    assert sim.gate.counters['stale'] == 0
 
 
 @pytest.mark.slow
@@ -269,11 +271,9 @@ def test_a_restarted_tracking_controller_waits_for_the_next_episode(harness):
     tracking = harness.add(TrackingNode)
     harness.add(TorqueMuxNode)
     assert harness.spin_until(lambda: sim.t_ns >= 1.5e9, 120)
-    harness.executor.remove_node(tracking)
-    harness.nodes.remove(tracking)
-    tracking.destroy_node()
+    harness.remove(tracking, destroy=True)
+    harness.spin_for(0.2)                 # its last answers, already on their way, arrive
     died_at = sim.t_ns
-    harness.spin_for(0.2)
     log = TopicLog(harness.helper(), {topics.TRACKING_TORQUE: JointState}, depth=5000)
     again = harness.add(TrackingNode)
     assert harness.spin_until(lambda: again.idle_episode_ns == 0, 30)

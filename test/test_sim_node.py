@@ -81,15 +81,19 @@ def test_topics_types_frames_and_sim_time_stamps(harness, period_s):
     stamps = sorted({stamp_ns(m.header.stamp) for m in js})
     assert len(stamps) > 10 and np.all(np.diff(stamps) == round(period_s * 1e9))
     clock = sorted({stamp_ns(m.clock) for m in log.messages[topics.CLOCK]})
-    # /joint_states goes out last for each instant: the newest /clock may be ahead by one.
-    assert [c for c in clock if c <= stamps[-1]] == stamps
+    # One /clock per state; the spin may end between the two topics of the newest instant.
+    horizon = min(clock[-1], stamps[-1])
+    assert [c for c in clock if c <= horizon] == [s for s in stamps if s <= horizon]
+    assert stamps[-1] - horizon <= round(period_s * 1e9)
     assert log.messages[topics.FOOT_WRENCH['left']][-1].header.frame_id == 'l_sole'
     assert log.messages[topics.FOOT_WRENCH['right']][-1].header.frame_id == 'r_sole'
     assert log.messages[topics.IMU][-1].header.frame_id == 'trunk'
     odom = log.messages[topics.GROUND_TRUTH_ODOM][-1]
     assert (odom.header.frame_id, odom.child_frame_id) == ('world', 'pelvis')
     for name in (topics.IMU, topics.GROUND_TRUTH_ODOM) + tuple(topics.FOOT_WRENCH.values()):
-        assert stamp_ns(log.messages[name][-1].header.stamp) in stamps
+        # The newest instant's /joint_states may not have arrived when the spin ended.
+        last = stamp_ns(log.messages[name][-1].header.stamp)
+        assert last in stamps or last == stamps[-1] + round(period_s * 1e9)
 
 
 @pytest.mark.slow
@@ -147,8 +151,15 @@ def test_lockstep_is_deterministic_with_either_executor():
     c = _joint_trajectory(lambda: GraphHarness(executor='single_threaded'), efforts)
     assert len(a) == 151
     assert a == b == c
+
+
+def test_an_unknown_executor_is_refused():
+    from biped_sim.ros.harness import GraphHarness
+    from biped_sim.ros.node_main import make_executor
     with pytest.raises(ValueError, match='executor'):
         GraphHarness(executor='multi_threaded')
+    with pytest.raises(ValueError, match='executor'):
+        make_executor('bogus')
 
 
 BAD_COMMANDS = {
@@ -198,7 +209,7 @@ def test_in_lockstep_a_missing_command_stops_sim_time_and_the_state_goes_out_aga
     pd = harness.add(PDHoldNode)
     log = TopicLog(harness.helper(), {topics.JOINT_STATES: JointState}, depth=1000)
     assert harness.spin_until(lambda: sim.t_ns >= 0.1 * SECOND_NS, 30)
-    harness.executor.remove_node(pd)          # the controller dies
+    harness.remove(pd)                        # the controller dies
     harness.spin_for(0.05)
     stopped_at = sim.t_ns
     q = sim.physics.state().q_rad
@@ -247,7 +258,7 @@ def test_realtime_mode_holds_the_command_and_falls_back_when_it_goes_stale(harne
     # In one executor the answer usually comes before the next tick (late ticks catch up).
     ages = sim.stepping.command_age_counts
     assert ages['0'] > 0 and sum(ages.values()) >= sim.t_ns // sim.period_ns - 1
-    harness.executor.remove_node(pd)
+    harness.remove(pd)
     before = sim.gate.counters['fallback_steps']
     t_stop = sim.t_ns
     assert harness.spin_until(lambda: sim.t_ns >= t_stop + 0.15 * SECOND_NS, 10)
@@ -424,6 +435,43 @@ def test_callbacks_end_quietly_only_once_the_context_has_shut_down():
         quiet_at_shutdown(alive, publish_fails)('msg')
     assert quiet_at_shutdown(stopped, publish_fails)('msg') is None
     assert quiet_at_shutdown(alive, lambda m: m + 1)(1) == 2
+
+
+def test_a_destroyed_nodes_callback_ends_quietly_a_destroyed_endpoint_of_a_live_one_raises(
+        harness):
+    from biped_sim.ros.pubsub import quiet_at_shutdown
+    from rclpy.exceptions import InvalidHandle
+    from std_msgs.msg import Int32
+    gone, alive = harness.helper('gone'), harness.helper('alive')
+    pub_gone = gone.create_publisher(Int32, '/guard_test_a', 1)
+    pub_alive = alive.create_publisher(Int32, '/guard_test_b', 1)
+    alive.destroy_publisher(pub_alive)
+    harness.remove(gone, destroy=True)
+    assert quiet_at_shutdown(gone, pub_gone.publish)(Int32()) is None
+    with pytest.raises(InvalidHandle):
+        quiet_at_shutdown(alive, pub_alive.publish)(Int32())
+
+
+def test_a_removed_node_runs_no_callback_after_remove_returns(harness):
+    from std_msgs.msg import Int32
+    source, sink = harness.helper('source'), harness.helper('sink')
+    got = []
+    sink.create_subscription(Int32, '/remove_test', lambda m: got.append(m.data), 100)
+    pub = source.create_publisher(Int32, '/remove_test', 100)
+    assert harness.spin_until(lambda: pub.get_subscription_count() == 1, 10)
+    harness.spin_for(0.2)              # both ends matched
+    for k in range(20):
+        pub.publish(Int32(data=k))
+    time.sleep(0.2)                    # delivered and queued, not yet run
+    assert not got
+    harness.remove(sink)
+    assert got == list(range(20))      # what was queued ran before remove returned
+    pub.publish(Int32(data=99))
+    harness.spin_for(0.3)
+    assert got == list(range(20))      # and nothing after
+    harness.executor.add_node(sink)    # and back: it runs again
+    pub.publish(Int32(data=100))
+    assert harness.spin_until(lambda: got and got[-1] == 100, 10)
 
 
 def test_the_urdf_is_latched_on_robot_description(harness):

@@ -55,7 +55,6 @@ def test_a_reset_defers_the_state_and_moves_time_on():
     assert p.watchdog(5.0) == 'publish'
     p.published(5.0)
     assert p.watchdog(5.01) == 'none'
-    assert p.from_previous_episode(PERIOD_NS) and not p.from_previous_episode(2 * PERIOD_NS)
     assert p.t_episode_s() == 0.0
 
 

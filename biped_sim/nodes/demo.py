@@ -55,7 +55,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f'  CoP from sole wrenches  x {cop[0]:+.4f} m  y {cop[1]:+.4f} m')
         print(f'  CoM (ground truth)      x {com[0]:+.4f} m  y {com[1]:+.4f} m')
         print(f'  fallen: {state.fallen}')
-        h.executor.remove_node(pd)
+        h.remove(pd)
         t_stop = sim.t_ns
         h.spin_for(0.3)
         c = sim.gate.counters

@@ -20,7 +20,8 @@ from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription, make_timer
 from biped_sim.ros.sim_params import config_from_params, initial_state_from_params, SIM_PARAMS
 from biped_sim.ros.tf_broadcast import TfBroadcaster
-from biped_sim.stepping.command import CommandGate, CommandRejected, REJECT_REASONS
+from biped_sim.stepping.command import (CommandGate, CommandRejected, PREVIOUS_EPISODE,
+                                        REJECT_REASONS)
 from biped_sim.stepping.deviation import DeviationSchedule
 from biped_sim.stepping.policy import Fallback, SteppingPolicy
 from builtin_interfaces.msg import Time
@@ -165,9 +166,10 @@ class SimNode(Node):
         stamp = rm.stamp_ns(msg.header.stamp)
         oldest, newest = self.stepping.accepted_stamps()
         try:
-            tau = self.gate.accept(list(msg.name), list(msg.effort), stamp, oldest, newest)
+            tau = self.gate.accept(list(msg.name), list(msg.effort), stamp, oldest, newest,
+                                   self.stepping.episode_start_ns)
         except CommandRejected as err:
-            if err.reason == 'stale' and self.stepping.from_previous_episode(stamp):
+            if err.reason == PREVIOUS_EPISODE:
                 # The answer to a state of the episode a reset just ended: expected, counted.
                 self.get_logger().debug(f'dropped a command of the previous episode: {err}')
                 return
@@ -260,7 +262,10 @@ class SimNode(Node):
             extra.update({f'applied_command_age_{k}_periods': str(n)
                           for k, n in self.stepping.command_age_counts.items()})
             extra['realtime_periods_dropped'] = str(self.stepping.pacer.dropped)
-        self.pub_diag.publish(rm.diagnostics_msg(self.t_ns, DIAGNOSTIC_NAME, c, extra, warnings,
+        # Stamped by the node's clock like every node's diagnostics (a monitor judges them by
+        # age); the sim time is the `sim_time_s` value.
+        self.pub_diag.publish(rm.diagnostics_msg(self.get_clock().now().nanoseconds,
+                                                 DIAGNOSTIC_NAME, c, extra, warnings,
                                                  hardware_id='biped_sim'))
 
     def destroy_node(self) -> None:

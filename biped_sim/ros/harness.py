@@ -11,9 +11,10 @@ Usable from pytest (see test/conftest.py) or any script::
         h.spin_until(lambda: sim.t_ns >= 1_000_000_000, timeout_s=30)
 
 Before rclpy starts it makes DDS discovery stay on this machine unless the caller chose otherwise.
-The executor is the nodes' default (`executor` key: rclpy's EventsExecutor);
-``GraphHarness(executor='single_threaded')`` spins with rclpy's SingleThreadedExecutor instead.
-In lockstep both give the same run (`test_harness_executors_give_the_same_lockstep_run`).
+The executor is the `executor` parameter's default (`param_specs.DEFAULT_EXECUTOR`, rclpy's
+EventsExecutor); ``GraphHarness(executor='single_threaded')`` spins with rclpy's
+SingleThreadedExecutor instead (a node's own `executor` override does not apply in-process). In
+lockstep both give the same run (`test_lockstep_is_deterministic_with_either_executor`).
 """
 
 from collections import defaultdict
@@ -91,12 +92,12 @@ class GraphHarness:
         return self
 
     def __exit__(self, *exc) -> None:
-        """Destroy every node and shut the context down."""
+        """Stop the executor, destroy every node and shut the context down."""
+        # The executor first: nothing it queued can then meet a destroyed endpoint.
+        self.executor.shutdown()
         for node in reversed(self.nodes):
-            self.executor.remove_node(node)
             node.destroy_node()
         self.nodes.clear()
-        self.executor.shutdown()
         rclpy.shutdown(context=self.context)
 
     def add(self, node_cls: Type[Node], parameters: Optional[Dict[str, Any]] = None,
@@ -113,6 +114,21 @@ class GraphHarness:
         self.nodes.append(node)
         self.executor.add_node(node)
         return node
+
+    def remove(self, node: Node, destroy: bool = False) -> None:
+        """Take `node` out of the executor (a controller that dies); with `destroy`, destroy it.
+
+        Returns once no callback of `node` can run any more: rclpy's EventsExecutor still runs
+        the events it queued before a removal, so the queue is drained first (a task queued
+        behind them). `executor.add_node(node)` brings a removed node back.
+        """
+        self.executor.remove_node(node)
+        drained = self.executor.create_task(lambda: None)
+        if not self.spin_until(drained.done, 10.0):
+            raise RuntimeError(f'the executor did not drain after removing {node.get_name()}')
+        if destroy:
+            self.nodes.remove(node)
+            node.destroy_node()
 
     def helper(self, name: str = 'harness_helper') -> Node:
         """Create a plain node for a test's own publishers and subscriptions."""

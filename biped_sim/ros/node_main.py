@@ -23,6 +23,7 @@ def run_node(make_node: Callable[[], Node], name: str, args=None) -> int:
     node = None
     try:
         node = make_node()
+        # A node without the key (the bag recorder) keeps rclpy's own executor.
         kind = (node.get_parameter('executor').value if node.has_parameter('executor')
                 else 'single_threaded')
         if kind == 'events':
@@ -75,8 +76,8 @@ def spin_until_shutdown(node: Node, executor) -> None:
 def make_executor(kind: str, context: Optional[Context] = None) -> Executor:
     """Return a new executor of `kind` (`param_specs.EXECUTORS`) for `context`.
 
-    'events' is rclpy's experimental C++ EventsExecutor: about a sixth of the
-    SingleThreadedExecutor's cost per message delivered in one process (bench/dds_cost.py).
+    'events' is rclpy's experimental C++ EventsExecutor, with less overhead per message than
+    the SingleThreadedExecutor, which rebuilds its wait set at every wait (bench/dds_cost.py).
     Spin it in short `spin_once` calls, as `spin_until_shutdown` and the harness do: with
     rclpy 7.1.6 its `spin()` starved the simulator's steady-clock timers (one state published,
     then nothing) and ignored SIGTERM.

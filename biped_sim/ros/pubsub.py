@@ -9,9 +9,9 @@ the two unmatched in silence, is logged once per endpoint.
 
 Callbacks of subscriptions and timers are also guarded against shutdown: SIGINT/SIGTERM can
 invalidate the context while a callback runs, and its next publish then raises; that is an
-ordinary end, not an error. So is a callback that meets an endpoint of its own node destroyed:
-rclpy's EventsExecutor still runs the events it queued for a node before the node was removed
-and destroyed (a controller killed in-process, as tests and the demo do).
+ordinary end, not an error. So is a callback of a node that was destroyed: rclpy's
+EventsExecutor still runs the events it queued for a node before its removal (`GraphHarness.remove`
+drains them; this is the fallback). An endpoint destroyed while its node lives is an error.
 """
 
 from typing import Any, Callable, Optional
@@ -19,7 +19,7 @@ from typing import Any, Callable, Optional
 from biped_sim.ros.topics import in_namespace
 from rclpy.clock import Clock
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.exceptions import InvalidHandle
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -42,13 +42,24 @@ def quiet_at_shutdown(node: Node, callback: Callable) -> Callable:
     def guarded(*args):
         try:
             return callback(*args)
-        except _rclpy.InvalidHandle:
-            return None          # an endpoint destroyed: the node was destroyed
+        except InvalidHandle:
+            if node.context.ok() and not destroyed(node):
+                raise
+            return None
         except Exception:
             if node.context.ok():
                 raise
             return None
     return guarded
+
+
+def destroyed(node: Node) -> bool:
+    """Return whether `node` was destroyed: its handle is no longer usable."""
+    try:
+        with node.handle:
+            return False
+    except InvalidHandle:
+        return True
 
 
 def make_timer(node: Node, period_s: float, callback: Callable, clock: Optional[Clock] = None):

@@ -6,7 +6,7 @@ rejected with a reason and counted; accepted efforts are clipped to the URDF lim
 """
 
 from dataclasses import dataclass, field
-from typing import Dict, Sequence, Tuple
+from typing import Dict, Optional, Sequence, Tuple
 
 from biped_sim.model.description import JOINT_NAMES
 import numpy as np
@@ -14,13 +14,16 @@ import numpy as np
 REJECT_REASONS: Tuple[str, ...] = (
     'length_mismatch', 'unknown_joint', 'duplicate_joint', 'missing_joint', 'non_finite',
     'implausible', 'stale')
+#: An answer to a state of an episode a reset ended: refused and counted under this key, apart
+#: from `REJECT_REASONS` (it is expected, not a fault).
+PREVIOUS_EPISODE = 'previous_episode'
 #: An effort beyond this many times its joint's URDF limit is not a command but a fault: it is
 #: rejected (up to it, efforts are clipped to the limit and counted).
 IMPLAUSIBLE_FACTOR = 10.0
 
 
 class CommandRejected(ValueError):
-    """A command that must not be applied; `reason` is one of `REJECT_REASONS`."""
+    """A command that must not be applied, for `reason` (`REJECT_REASONS`, `PREVIOUS_EPISODE`)."""
 
     def __init__(self, reason: str, detail: str):
         """Store the reason code and a human-readable detail."""
@@ -75,15 +78,18 @@ class CommandGate:
     def __post_init__(self):
         """Start every counter at zero."""
         for key in REJECT_REASONS + ('accepted', 'clipped_commands', 'fallback_steps',
-                                     'missed_deadlines'):
+                                     'missed_deadlines', PREVIOUS_EPISODE):
             self.counters.setdefault(key, 0)
 
     def accept(self, names: Sequence[str], efforts: Sequence[float],
-               stamp_ns: int, oldest_ns: int, newest_ns: int) -> np.ndarray:
+               stamp_ns: int, oldest_ns: int, newest_ns: int,
+               episode_start_ns: Optional[int] = None) -> np.ndarray:
         """Return the clipped efforts of a valid command stamped within [oldest_ns, newest_ns].
 
         Lockstep passes the waiting state's stamp as both bounds; realtime passes the window of
-        stamps that are not yet stale.
+        stamps that are not yet stale. A well-formed command stamped before `episode_start_ns`
+        answers a state of the episode a reset ended: refused as `PREVIOUS_EPISODE`, counted
+        apart from the faults.
 
         Raises:
             CommandRejected: with the reason counted.
@@ -96,6 +102,9 @@ class CommandGate:
                 raise CommandRejected(
                     'implausible', f'efforts beyond {IMPLAUSIBLE_FACTOR:g} x the limit at '
                     f'{[n for n, w in zip(JOINT_NAMES, wild) if w]}')
+            if episode_start_ns is not None and stamp_ns < episode_start_ns:
+                raise CommandRejected(PREVIOUS_EPISODE, f'stamped {stamp_ns} ns, before the '
+                                      f'episode started at {episode_start_ns} ns')
             if not oldest_ns <= stamp_ns <= newest_ns:
                 raise CommandRejected(
                     'stale', f'stamped {stamp_ns} ns, accepted [{oldest_ns}, {newest_ns}] ns')

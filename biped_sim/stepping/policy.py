@@ -107,10 +107,6 @@ class SteppingPolicy:
         oldest = self.t_ns if self.lockstep else self.t_ns - self.hold_ns
         return oldest, self.t_ns
 
-    def from_previous_episode(self, stamp_ns: int) -> bool:
-        """Return True for a stamp before the episode: an answer a reset made moot."""
-        return stamp_ns < self.episode_start_ns
-
     def on_command(self, tau: np.ndarray, stamp_ns: int) -> Optional[np.ndarray]:
         """Take an accepted command; return the torque to step with now (lockstep), else None."""
         self.any_command = True
