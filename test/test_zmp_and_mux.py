@@ -146,6 +146,42 @@ def test_feasible_correction_is_the_nearest_inside(seed, cop_x, cop_y):
     assert np.sum((a - target) ** 2) <= ref.fun + 1e-6 * (1 + ref.fun)
 
 
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(-400.0, 100.0), st.floats(10.0, 300.0))
+def test_feasible_correction_loads_a_sole_the_feedforward_lifts(seed, fz_ff, floor):
+    """Where the nominal's accelerations alone lift the sole, the nearest loaded one is found."""
+    from biped_control.dynamics.zmp_feasible import feasible_correction
+    from scipy.optimize import minimize
+    hl, hw = 0.1, 0.05
+    rng = np.random.default_rng(seed)
+    w_ff = np.array([0.0, 0.0, fz_ff, 5.0, -3.0, 0.0])
+    jac = rng.normal(size=(6, 18)) * np.array([5, 5, 20, 4, 4, 2])[:, None]
+    target = rng.normal(size=18) * 3.0
+    a = feasible_correction(w_ff, jac, target, hl, hw, floor)
+    assert a is not None
+    w = w_ff + jac @ a
+    assert w[2] >= floor - 1e-6 and np.all(np.abs(_cop(w)) <= np.array([hl, hw]) + 1e-9)
+    cons = [lambda x, i=i, s=s, h=h: h * (w_ff + jac @ x)[2] - s * (w_ff + jac @ x)[i]
+            for i, s, h in ((4, -1, hl), (4, 1, hl), (3, 1, hw), (3, -1, hw))]
+    cons.append(lambda x: (w_ff + jac @ x)[2] - floor)
+    ref = minimize(lambda x: np.sum((x - target) ** 2), np.zeros(18), method='SLSQP',
+                   constraints=[{'type': 'ineq', 'fun': f} for f in cons])
+    assert np.sum((a - target) ** 2) <= ref.fun + 1e-6 * (1 + ref.fun)
+
+
+def test_feasible_correction_moves_continuously_through_the_floor():
+    """Lowering the feedforward's normal force through zero moves the correction by little."""
+    from biped_control.dynamics.zmp_feasible import feasible_correction
+    rng = np.random.default_rng(3)
+    jac = rng.normal(size=(6, 18)) * np.array([5, 5, 20, 4, 4, 2])[:, None]
+    target = rng.normal(size=18)
+    out = [feasible_correction(np.array([0.0, 0.0, fz, 2.0, -1.0, 0.0]), jac, target, 0.1,
+                               0.05, 30.0) for fz in np.linspace(60.0, -60.0, 121)]
+    assert all(a is not None for a in out)
+    steps = [np.max(np.abs(b - a)) for a, b in zip(out, out[1:])]
+    assert max(steps) < 0.5     # 1 N of feedforward per step: no jump to another branch
+
+
 def test_feasible_correction_without_a_feasible_wrench_is_none():
     from biped_control.dynamics.zmp_feasible import feasible_correction
     unloaded = np.zeros(6)

@@ -10,6 +10,8 @@ import numpy as np
 
 #: Active sets of the CoP edges (rows of `_edge_rows`): opposite edges never bind together.
 _EDGE_PAIRS = ((), (0,), (1,), (2,), (3,), (0, 2), (0, 3), (1, 2), (1, 3))
+#: ... each also with the normal-force floor (row 4) binding.
+_ACTIVE_SETS = _EDGE_PAIRS + tuple(pair + (4,) for pair in _EDGE_PAIRS)
 
 
 def _edge_rows(half_length_m: float, half_width_m: float) -> np.ndarray:
@@ -54,27 +56,29 @@ def cop_inside(wrench: np.ndarray, half_length_m: float, half_width_m: float) ->
 
 
 def feasible_correction(wrench_ff: np.ndarray, wrench_jacobian: np.ndarray,
-                        correction: np.ndarray, half_length_m: float,
-                        half_width_m: float) -> Optional[np.ndarray]:
+                        correction: np.ndarray, half_length_m: float, half_width_m: float,
+                        min_force_n: float = 0.0) -> Optional[np.ndarray]:
     """Return the correction nearest to `correction` whose wrench keeps the CoP in the sole.
 
     The wrench is w(a) = wrench_ff + wrench_jacobian a (force, torque at the sole centre, sole
-    axes); the result minimises |a - correction|^2 subject to the four CoP edges (a small QP:
-    at most one edge of each pair can bind, so the nine active sets are tried and the one
-    meeting the KKT conditions is the optimum). None if no correction keeps a loaded CoP
-    inside (e.g. the feedforward's sole is unloaded).
+    axes); the result minimises |a - correction|^2 subject to the four CoP edges and the
+    normal force f_z(a) >= `min_force_n` (a small QP: at most one edge of each pair can bind,
+    so the eighteen active sets are tried and the one meeting the KKT conditions is the
+    optimum). With the floor the QP has a solution whenever the Jacobian can move f_z and the
+    CoP (full rank), also where the feedforward alone lifts the sole (f_z <= 0), and it moves
+    continuously with the state; None only if no correction keeps a loaded CoP inside.
     """
     w_ff, w_jac = np.asarray(wrench_ff, float), np.asarray(wrench_jacobian, float)
-    if not w_ff[2] > 0.0:
-        return None
     g = _edge_rows(half_length_m, half_width_m)
-    m, c = g @ w_jac, g @ w_ff
+    # Rows 0-3 the CoP edges, row 4 the floor -f_z <= -min_force_n: all as m a + c <= 0.
+    m = np.vstack([g @ w_jac, -w_jac[2]])
+    c = np.concatenate([g @ w_ff, [min_force_n - w_ff[2]]])
     target = np.asarray(correction, float)
-    slack = m @ target + c                   # edge values of the uncorrected feedback
+    slack = m @ target + c                   # constraint values of the uncorrected feedback
     gram = m @ m.T
-    tol = 1e-9 * (1.0 + abs(float(w_ff[2])))
-    # Every active set is tried in the worst case; the most violated edges first, as a rule.
-    order = sorted(_EDGE_PAIRS, key=lambda act: (len(act), -sum(slack[i] for i in act)))
+    tol = 1e-9 * (1.0 + abs(float(w_ff[2])) + abs(float(min_force_n)))
+    # Every active set is tried in the worst case; the most violated constraints first.
+    order = sorted(_ACTIVE_SETS, key=lambda act: (len(act), -sum(slack[i] for i in act)))
     for active in order:
         rows = list(active)
         lam = np.zeros(0)

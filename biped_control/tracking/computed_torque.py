@@ -14,9 +14,13 @@ ZMP-feasible feedback (our addition, `zmp_margin_m`): the stance-foot model assu
 stays flat, but its ground reaction can only act inside the sole. In single support, when the
 model ZMP of the full law leaves the sole shrunk by the margin, the feedback acceleration
 Kp (q0 - q) + Kv (q0_dot - q_dot) is replaced by the nearest one (least squares over the 18
-joints) whose model ZMP is inside (`zmp.feasible_correction`; torques and sole wrench are affine
-in the accelerations, `dynamics.stance_affine_dynamics`): it gives up only the directions the
-sole cannot take, so a bent swing knee is still corrected. `zmp_feasible_method='scale'` (the
+joints) whose model ZMP is inside and whose model sole stays loaded, by at least
+`MIN_NORMAL_FORCE_N` (`zmp.feasible_correction`; torques and sole wrench are affine in the
+accelerations, `dynamics.stance_affine_dynamics`): it gives up only the directions the sole
+cannot take, so a bent swing knee is still corrected. The floor makes the correction exist
+where the nominal's own accelerations would lift the sole (seen 4-18 ms after a 10 deg
+deviation): without it the law fell back to the feedforward alone, a torque step that set the
+stance foot flapping (bench/RESULTS.md, tracking baseline). `zmp_feasible_method='scale'` (the
 first version) scales the whole feedback by the largest factor in [0, 1] instead
 (`zmp.feasible_fraction`), also the fallback if no feasible correction exists. When feasible,
 this is eq. 2 unchanged; without it a 0.25 deg error at the stance knee demands an ankle torque
@@ -46,6 +50,7 @@ from biped_control.tracking.gains import TrackingGains
 from biped_control.tracking.reference import Reference, reference_at
 from biped_sim.model import description as desc
 from biped_sim.model.transforms import quat_from_rotation
+from biped_sim.physics.sole_wrench import CONTACT_THRESHOLD_N
 import numpy as np
 import pinocchio as pin
 
@@ -55,6 +60,9 @@ ZMP_FEASIBLE_METHODS = ('project', 'scale')
 #: moved only as far as both feet's CoPs need to stay on their soles ('feasible'), or always by
 #: the nominal's place ('nominal').
 DOUBLE_SUPPORT_SHARES = ('feasible', 'nominal')
+#: The least normal force [N] the ZMP-feasible correction leaves the model's sole (or soles):
+#: the load above which a sole counts as loaded, i.e. the stance-foot model holds.
+MIN_NORMAL_FORCE_N = CONTACT_THRESHOLD_N
 
 
 @dataclass
@@ -246,7 +254,8 @@ class TrackingController:
         self.feedback_scaled += 1
         if self.zmp_feasible_method == 'project':
             h_s, nle_s, w_jac, w0 = dyn.stance_affine_dynamics(self.rm, self.data, q, v, stance)
-            a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *half)
+            a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *half,
+                                    MIN_NORMAL_FORCE_N)
             if a is not None:
                 return h_s @ (qdd_nominal + a) + nle_s
         ff = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd_nominal, stance)
@@ -264,7 +273,8 @@ class TrackingController:
         the full law stays.
         """
         w_jac, w0 = ds.wrench_map(self.rm, self.data, q, v, base_from, share_point)
-        a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *self._sole_half_m)
+        a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *self._sole_half_m,
+                                MIN_NORMAL_FORCE_N)
         if a is None:
             return tau_full
         self.feedback_scaled += 1
