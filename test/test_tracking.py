@@ -159,3 +159,31 @@ def test_lower_double_support_gains_tolerate_commands_two_periods_late():
     assert stiff.fell_at_s is not None
     for log in (soft, projected, default):
         assert log.fell_at_s is None and log.base_position_m[-1, 0] > 0.9
+
+
+def test_single_support_torques_stay_within_the_effort_limits_the_sole_allows():
+    # 10 deg on every joint in single support: eq. 2 asks more than the motors give; the
+    # projection keeps the torques within the limits with the model CoP in the sole, where
+    # clipping them afterwards (the mux) would move the real CoP.
+    from biped_control.dynamics import robot_model as dyn
+    from biped_control.dynamics.zmp_feasible import cop_inside
+    from biped_sim.model.description import effort_limits_nm
+    sc = build('walk', steps=2)
+    g = sc.gait
+    k = int(np.flatnonzero(g.stance == 2)[40])                     # right stance
+    rng = np.random.default_rng(1)
+    q = g.q[k] + np.radians(rng.uniform(-10.0, 10.0, size=18))
+    qd = g.qd[k] + rng.normal(size=18)
+    upright = np.array([0.0, 0.0, 0.0, 1.0])
+    contact = {'left': False, 'right': True}
+    limit = np.asarray(effort_limits_nm())
+    free = TrackingController(sc.gait, zmp_margin_m=None).torque(g.t[k], q, qd, upright, contact)
+    assert np.any(np.abs(free.tau_nm) > limit)                     # eq. 2 alone passes them
+    ctl = TrackingController(sc.gait)
+    tau = ctl.torque(g.t[k], q, qd, upright, contact).tau_nm
+    assert np.all(np.abs(tau) <= limit + 1e-6) and ctl.torque_unlimited == 0
+    qp, vp = ctl.base_state(q, qd, upright, 'right')
+    h_s, nle_s, w_jac, w0 = dyn.stance_affine_dynamics(ctl.rm, ctl.data, qp, vp, 'right')
+    wrench = w_jac @ np.linalg.solve(h_s, tau - nle_s) + w0       # the model's, for these torques
+    length_half, width_half = ctl._sole_half_m
+    assert wrench[2] > 0 and cop_inside(wrench, length_half + 1e-9, width_half + 1e-9)

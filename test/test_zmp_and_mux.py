@@ -169,6 +169,43 @@ def test_feasible_correction_loads_a_sole_the_feedforward_lifts(seed, fz_ff, flo
     assert np.sum((a - target) ** 2) <= ref.fun + 1e-6 * (1 + ref.fun)
 
 
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.floats(20.0, 200.0))
+def test_feasible_correction_with_torque_limits_is_the_nearest_within_them(seed, limit_nm):
+    from biped_control.dynamics.zmp_feasible import feasible_correction
+    from scipy.optimize import minimize
+    hl, hw = 0.1, 0.05
+    rng = np.random.default_rng(seed)
+    w_ff = np.array([0.0, 0.0, 700.0, 10.0, -20.0, 0.0])
+    jac = rng.normal(size=(6, 18)) * np.array([5, 5, 20, 4, 4, 2])[:, None]
+    tau_ff, tau_jac = rng.normal(size=18) * 5.0, rng.normal(size=(18, 18)) * 10.0
+    limit = np.full(18, limit_nm)
+    target = rng.normal(size=18) * 3.0
+    a = feasible_correction(w_ff, jac, target, hl, hw, 30.0, (tau_ff, tau_jac, limit))
+    assert a is not None
+    w = w_ff + jac @ a
+    assert np.all(np.abs(tau_ff + tau_jac @ a) <= limit + 1e-6)
+    assert w[2] >= 30.0 - 1e-6 and np.all(np.abs(_cop(w)) <= np.array([hl, hw]) + 1e-9)
+    cons = [lambda x, i=i, s=s, h=h: h * (w_ff + jac @ x)[2] - s * (w_ff + jac @ x)[i]
+            for i, s, h in ((4, -1, hl), (4, 1, hl), (3, 1, hw), (3, -1, hw))]
+    cons += [lambda x: (w_ff + jac @ x)[2] - 30.0,
+             lambda x: limit - tau_ff - tau_jac @ x, lambda x: limit + tau_ff + tau_jac @ x]
+    ref = minimize(lambda x: np.sum((x - target) ** 2), np.zeros(18), method='SLSQP',
+                   constraints=[{'type': 'ineq', 'fun': f} for f in cons])
+    assert np.sum((a - target) ** 2) <= ref.fun + 1e-6 * (1 + ref.fun)
+
+
+def test_feasible_correction_under_limits_that_cannot_hold_the_sole_is_none():
+    from biped_control.dynamics.zmp_feasible import feasible_correction
+    w_ff = np.array([0.0, 0.0, 700.0, 0.0, 0.0, 0.0])
+    jac = np.zeros((6, 18))
+    jac[2, 0] = 1.0                                             # a_0 loads the sole
+    tau = (np.full(18, 50.0), np.eye(18), np.full(18, 10.0))    # the feedforward alone is 50
+    assert feasible_correction(w_ff, jac, np.zeros(18), 0.1, 0.05, 30.0, tau) is not None
+    tau = (np.full(18, 50.0), np.zeros((18, 18)), np.full(18, 10.0))  # and no a changes it
+    assert feasible_correction(w_ff, jac, np.zeros(18), 0.1, 0.05, 30.0, tau) is None
+
+
 def test_feasible_correction_moves_continuously_through_the_floor():
     """Lowering the feedforward's normal force through zero moves the correction by little."""
     from biped_control.dynamics.zmp_feasible import feasible_correction

@@ -1,17 +1,13 @@
 """ZMP-feasible wrenches: when a sole's CoP stays inside the sole, and the nearest one that does.
 
 The ZMP *measured* from the sole sensors is `biped_sim.physics.sole_wrench` (`estimate_zmp`, one
-implementation for the node and the in-process study). Pure numpy.
+implementation for the node and the in-process study). numpy and scipy (NNLS).
 """
 
-from typing import Optional
+from typing import Optional, Tuple
 
 import numpy as np
-
-#: Active sets of the CoP edges (rows of `_edge_rows`): opposite edges never bind together.
-_EDGE_PAIRS = ((), (0,), (1,), (2,), (3,), (0, 2), (0, 3), (1, 2), (1, 3))
-#: ... each also with the normal-force floor (row 4) binding.
-_ACTIVE_SETS = _EDGE_PAIRS + tuple(pair + (4,) for pair in _EDGE_PAIRS)
+from scipy.optimize import nnls
 
 
 def _edge_rows(half_length_m: float, half_width_m: float) -> np.ndarray:
@@ -55,41 +51,61 @@ def cop_inside(wrench: np.ndarray, half_length_m: float, half_width_m: float) ->
     return feasible_fraction(wrench, wrench, half_length_m, half_width_m) == 1.0
 
 
+def least_distance(target: np.ndarray, rows: np.ndarray,
+                   bounds: np.ndarray) -> Optional[np.ndarray]:
+    """Return the a nearest to `target` (Euclidean) with rows a <= bounds, or None if none is.
+
+    A least-distance program, solved exactly through non-negative least squares (Lawson &
+    Hanson, "Solving Least Squares Problems", 1974, ch. 23): with x = a - target it is
+    min |x| subject to G x >= h, G = -rows, h = rows target - bounds, whose solution is read
+    from the NNLS residual of [G^T; h^T] u = (0, ..., 0, 1), u >= 0. Rows are normalised
+    first (the feasible set is the same); zero rows are dropped.
+    """
+    target = np.asarray(target, float)
+    rows, bounds = np.asarray(rows, float), np.asarray(bounds, float)
+    norms = np.linalg.norm(rows, axis=1)
+    keep = norms > 0.0
+    if np.any(~keep & (bounds < 0.0)):
+        return None                                  # 0 <= bound < 0: no a meets that row
+    unit, lim = rows[keep] / norms[keep, None], bounds[keep] / norms[keep]
+    h = unit @ target - lim
+    if np.all(h <= 0.0):
+        return target.copy()
+    e = np.vstack([-unit.T, h[None, :]])
+    f = np.zeros(len(target) + 1)
+    f[-1] = 1.0
+    u, residual_norm = nnls(e, f, maxiter=50 * len(h))
+    r = e @ u - f
+    if residual_norm < 1e-12 or abs(r[-1]) < 1e-12:
+        return None
+    return target - r[:-1] / r[-1]
+
+
 def feasible_correction(wrench_ff: np.ndarray, wrench_jacobian: np.ndarray,
                         correction: np.ndarray, half_length_m: float, half_width_m: float,
-                        min_force_n: float = 0.0) -> Optional[np.ndarray]:
+                        min_force_n: float = 0.0,
+                        torque: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None
+                        ) -> Optional[np.ndarray]:
     """Return the correction nearest to `correction` whose wrench keeps the CoP in the sole.
 
     The wrench is w(a) = wrench_ff + wrench_jacobian a (force, torque at the sole centre, sole
-    axes); the result minimises |a - correction|^2 subject to the four CoP edges and the
-    normal force f_z(a) >= `min_force_n` (a small QP: at most one edge of each pair can bind,
-    so the eighteen active sets are tried and the one meeting the KKT conditions is the
-    optimum). With the floor the QP has a solution whenever the Jacobian can move f_z and the
-    CoP (full rank), also where the feedforward alone lifts the sole (f_z <= 0), and it moves
-    continuously with the state; None only if no correction keeps a loaded CoP inside.
+    axes); the result minimises |a - correction|^2 subject to the four CoP edges, the normal
+    force f_z(a) >= `min_force_n` and, with `torque` = (tau_ff, tau_jacobian, limit), the joint
+    torques |tau_ff + tau_jacobian a| <= limit (`least_distance`). With the floor the problem
+    has a solution whenever the Jacobian can move f_z and the CoP (full rank), also where the
+    feedforward alone lifts the sole (f_z <= 0), and the solution moves continuously with the
+    state. None if no correction meets every row (e.g. an unloaded sole that no correction
+    loads, or torque limits that cannot hold the wrench).
     """
     w_ff, w_jac = np.asarray(wrench_ff, float), np.asarray(wrench_jacobian, float)
     g = _edge_rows(half_length_m, half_width_m)
-    # Rows 0-3 the CoP edges, row 4 the floor -f_z <= -min_force_n: all as m a + c <= 0.
-    m = np.vstack([g @ w_jac, -w_jac[2]])
-    c = np.concatenate([g @ w_ff, [min_force_n - w_ff[2]]])
-    target = np.asarray(correction, float)
-    slack = m @ target + c                   # constraint values of the uncorrected feedback
-    gram = m @ m.T
-    tol = 1e-9 * (1.0 + abs(float(w_ff[2])) + abs(float(min_force_n)))
-    # Every active set is tried in the worst case; the most violated constraints first.
-    order = sorted(_ACTIVE_SETS, key=lambda act: (len(act), -sum(slack[i] for i in act)))
-    for active in order:
-        rows = list(active)
-        lam = np.zeros(0)
-        if rows:
-            sub = gram[np.ix_(rows, rows)]
-            if abs(np.linalg.det(sub)) <= 1e-12 * max(1.0, float(np.trace(sub))) ** len(rows):
-                continue
-            lam = np.linalg.solve(sub, slack[rows])
-            if np.any(lam < 0.0):
-                continue
-        if np.all(slack - gram[:, rows] @ lam <= tol):
-            a = target - m[rows].T @ lam if rows else target
-            return a if w_ff[2] + w_jac[2] @ a > 0.0 else None
-    return None
+    rows = [g @ w_jac, -w_jac[2][None, :]]
+    bounds = [-(g @ w_ff), [w_ff[2] - min_force_n]]
+    if torque is not None:
+        tau_ff, tau_jac, limit = (np.asarray(x, float) for x in torque)
+        rows += [tau_jac, -tau_jac]
+        bounds += [limit - tau_ff, limit + tau_ff]
+    a = least_distance(correction, np.vstack(rows), np.concatenate(bounds))
+    if a is None or not w_ff[2] + w_jac[2] @ a > 0.0:
+        return None
+    return a

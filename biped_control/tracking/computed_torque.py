@@ -17,7 +17,10 @@ Kp (q0 - q) + Kv (q0_dot - q_dot) is replaced by the nearest one (least squares 
 joints) whose model ZMP is inside and whose model sole stays loaded, by at least
 `MIN_NORMAL_FORCE_N` (`zmp.feasible_correction`; torques and sole wrench are affine in the
 accelerations, `dynamics.stance_affine_dynamics`): it gives up only the directions the sole
-cannot take, so a bent swing knee is still corrected. The floor makes the correction exist
+cannot take, so a bent swing knee is still corrected. In single support the projection also
+keeps the torques within the effort limits (the mux would clip them, and clipped torques no
+longer keep the real CoP where the model's is: after a 10 deg deviation the stance knee and hip
+saturated and the foot rocked from heel to toe). The floor makes the correction exist
 where the nominal's own accelerations would lift the sole (seen 4-18 ms after a 10 deg
 deviation): without it the law fell back to the feedforward alone, a torque step that set the
 stance foot flapping (bench/RESULTS.md, tracking baseline). `zmp_feasible_method='scale'` (the
@@ -107,6 +110,9 @@ class TrackingController:
                              f'not {double_support_share!r}')
         self.double_support_share = double_support_share
         self.feedback_scaled = 0             # control periods with a limited (projected/scaled) PD
+        # ... of them, single support projected without the effort limits (too small to hold it)
+        self.torque_unlimited = 0
+        self._effort_nm = np.asarray(desc.effort_limits_nm(), float)
         self.rm = dyn.RobotModel()
         self.data = self.rm.new_data()
         self.trunk_frame = self.rm.model.getFrameId(desc.TRUNK_LINK)
@@ -245,19 +251,28 @@ class TrackingController:
         """Return the torques with the feedback limited so that the model ZMP stays in the sole.
 
         'project': the feedback acceleration nearest (least squares over the joints) to eq. 2's
-        whose model ZMP is inside; 'scale' (or no such correction): eq. 2's scaled as a whole.
+        whose model ZMP is inside and whose torques are within the effort limits, so that the
+        torques the motors can give keep the sole where the model has it (the same without the
+        limits if the limits cannot hold it; the mux clips then); 'scale' (or no such
+        correction): eq. 2's scaled as a whole.
         """
         w_full = np.concatenate([full.force_sole_n, full.torque_sole_nm])
         half = self._sole_half_m
-        if cop_inside(w_full, *half):
+        within = np.all(np.abs(full.tau_nm) <= self._effort_nm)
+        if cop_inside(w_full, *half) and (within or self.zmp_feasible_method != 'project'):
             return full.tau_nm
         self.feedback_scaled += 1
         if self.zmp_feasible_method == 'project':
             h_s, nle_s, w_jac, w0 = dyn.stance_affine_dynamics(self.rm, self.data, q, v, stance)
-            a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *half,
-                                    MIN_NORMAL_FORCE_N)
+            w_ff = w_jac @ qdd_nominal + w0
+            tau_ff = h_s @ qdd_nominal + nle_s
+            a = feasible_correction(w_ff, w_jac, feedback, *half, MIN_NORMAL_FORCE_N,
+                                    (tau_ff, h_s, self._effort_nm))
+            if a is None:
+                self.torque_unlimited += 1
+                a = feasible_correction(w_ff, w_jac, feedback, *half, MIN_NORMAL_FORCE_N)
             if a is not None:
-                return h_s @ (qdd_nominal + a) + nle_s
+                return tau_ff + h_s @ a
         ff = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd_nominal, stance)
         a = feasible_fraction(np.concatenate([ff.force_sole_n, ff.torque_sole_nm]), w_full,
                               *half)
