@@ -85,9 +85,9 @@ def test_walk_ins_are_shared_by_at_most_so_many_trials(tmp_path):
 @pytest.mark.slow
 def test_shared_walk_in_trials_and_their_bags_equal_fresh_trials(tmp_path):
     rules = cases.load_rules()
-    # Seed 0 falls in its window, seed 3 does not; no deviation at all is a third kind.
-    scs = [half_step(0), half_step(3), half_step(0, deviation_max_deg=0.0)]
-    seeds = [0, 3, 0]
+    # Seed 2 falls in its window, seed 3 does not; no deviation at all is a third kind.
+    scs = [half_step(2), half_step(3), half_step(0, deviation_max_deg=0.0)]
+    seeds = [2, 3, 0]
     fresh = []
     for n, (sc, seed) in enumerate(zip(scs, seeds)):
         with BagWriter(tmp_path / f'fresh{n}', {'run': str(n)}) as bag:

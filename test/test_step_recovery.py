@@ -119,9 +119,9 @@ def test_the_tracking_core_follows_the_plan_and_starts_over_on_a_new_episode(gai
 @pytest.mark.slow
 def test_stepping_survives_a_push_that_tracking_alone_does_not():
     sc = scenarios.build('walk', steps=5)
-    # Backwards in mid single support of step 3: tracking alone survives about 150 N there,
-    # with stepping about 650 N (bench/RESULTS.md).
-    push = trunk_push(300.0, 180.0, push_time_ns(sc.gait, 3))
+    # Backwards in mid single support of step 3: tracking alone survives about 300 N there,
+    # with stepping about 800 N (bench/RESULTS.md).
+    push = trunk_push(500.0, 180.0, push_time_ns(sc.gait, 3))
     without = run_trial(sc, pushes=[push])
     with_steps = run_trial(sc, pushes=[push], recovery=RecoveryParams())
     assert without.fell_at_s is not None
@@ -167,7 +167,7 @@ def graph_walk_with_push(recovery: str, push):
 @pytest.mark.integration
 def test_in_the_lockstep_graph_stepping_survives_the_push_that_topples_tracking():
     gait = scenarios.build('walk', steps=5).gait
-    push = trunk_push(300.0, 180.0, push_time_ns(gait, 3))
+    push = trunk_push(500.0, 180.0, push_time_ns(gait, 3))
     fell_without, _ = graph_walk_with_push('none', push)
     fell_with, base = graph_walk_with_push('stepping', push)
     assert fell_without and not fell_with

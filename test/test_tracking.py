@@ -187,3 +187,28 @@ def test_single_support_torques_stay_within_the_effort_limits_the_sole_allows():
     wrench = w_jac @ np.linalg.solve(h_s, tau - nle_s) + w0       # the model's, for these torques
     length_half, width_half = ctl._sole_half_m
     assert wrench[2] > 0 and cop_inside(wrench, length_half + 1e-9, width_half + 1e-9)
+
+
+def test_effort_limits_alone_start_the_projection_and_are_dropped_where_they_cannot_hold(
+        monkeypatch):
+    # A nominal single-support state: eq. 2's model ZMP is inside the sole. Limits below its
+    # torques start the projection; where no motion within them keeps the sole (forced here),
+    # eq. 2 goes out as it is and the mux clips it.
+    from biped_control.tracking import computed_torque as ct
+    sc = build('walk', steps=2)
+    g = sc.gait
+    k = int(np.flatnonzero(g.stance == 2)[40])
+    upright = np.array([0.0, 0.0, 0.0, 1.0])
+    contact = {'left': False, 'right': True}
+    q = g.q[k] + np.radians(0.5)
+    tau_free = TrackingController(sc.gait).torque(g.t[k], q, g.qd[k], upright, contact).tau_nm
+    ctl = TrackingController(sc.gait)
+    ctl._effort_nm = np.maximum(0.9 * np.abs(tau_free), 0.5 * np.max(np.abs(tau_free)))
+    tau = ctl.torque(g.t[k], q, g.qd[k], upright, contact).tau_nm
+    assert ctl.feedback_scaled == 1 and ctl.torque_unlimited == 0
+    assert np.all(np.abs(tau) <= ctl._effort_nm + 1e-6) and not np.allclose(tau, tau_free)
+    solve = ct.feasible_correction
+    monkeypatch.setattr(ct, 'feasible_correction', lambda *a, **k: None if len(a) > 6 or 'torque'
+                        in k else solve(*a, **k))
+    tau = ctl.torque(g.t[k], q, g.qd[k], upright, contact).tau_nm
+    assert ctl.torque_unlimited == 1 and np.array_equal(tau, tau_free)

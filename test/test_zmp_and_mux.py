@@ -204,6 +204,30 @@ def test_feasible_correction_under_limits_that_cannot_hold_the_sole_is_none():
     assert feasible_correction(w_ff, jac, np.zeros(18), 0.1, 0.05, 30.0, tau) is not None
     tau = (np.full(18, 50.0), np.zeros((18, 18)), np.full(18, 10.0))  # and no a changes it
     assert feasible_correction(w_ff, jac, np.zeros(18), 0.1, 0.05, 30.0, tau) is None
+    jac[2, 0] = 20.0         # within the limits a_0 is in [-60, -40]: f_z in [-500, -100] N
+    tau = (np.full(18, 50.0), np.eye(18), np.full(18, 10.0))
+    assert feasible_correction(w_ff, jac, np.zeros(18), 0.1, 0.05, 30.0, tau) is None
+
+
+def test_least_distance_is_exact_near_and_far():
+    from biped_control.dynamics.zmp_feasible import least_distance
+    box = np.vstack([np.eye(2), -np.eye(2)])
+    for d in (1.0, 1e3, 1e6):
+        a = least_distance(np.array([d, 3.0]), box, np.ones(4))
+        assert np.allclose(a, [1.0, 1.0], atol=1e-9 * d)
+    assert least_distance(np.array([0.5, 0.0]), box, np.ones(4)).tolist() == [0.5, 0.0]
+    assert least_distance(np.zeros(2), np.array([[1.0, 0.0], [-1.0, 0.0]]),
+                          np.array([-1.0, -1.0])) is None           # x <= -1 and x >= 1
+    assert least_distance(np.zeros(2), np.zeros((1, 2)), np.array([-1.0])) is None
+
+
+def test_feasible_correction_with_no_floor_refuses_a_sole_left_unloaded():
+    from biped_control.dynamics.zmp_feasible import feasible_correction
+    rng = np.random.default_rng(5)
+    w_ff = np.array([0.0, 0.0, -100.0, 0.0, 0.0, 0.0])     # the feedforward lifts the sole
+    jac = rng.normal(size=(6, 18)) * np.array([5, 5, 20, 4, 4, 2])[:, None]
+    assert feasible_correction(w_ff, jac, np.zeros(18), 0.1, 0.05) is None      # f_z = 0
+    assert feasible_correction(w_ff, jac, np.zeros(18), 0.1, 0.05, 30.0) is not None
 
 
 def test_feasible_correction_moves_continuously_through_the_floor():
@@ -216,7 +240,7 @@ def test_feasible_correction_moves_continuously_through_the_floor():
                                0.05, 30.0) for fz in np.linspace(60.0, -60.0, 121)]
     assert all(a is not None for a in out)
     steps = [np.max(np.abs(b - a)) for a, b in zip(out, out[1:])]
-    assert max(steps) < 0.5     # 1 N of feedforward per step: no jump to another branch
+    assert max(steps) < 0.05    # 1 N of feedforward per step: no jump to another branch
 
 
 def test_feasible_correction_without_a_feasible_wrench_is_none():

@@ -53,13 +53,16 @@ def cop_inside(wrench: np.ndarray, half_length_m: float, half_width_m: float) ->
 
 def least_distance(target: np.ndarray, rows: np.ndarray,
                    bounds: np.ndarray) -> Optional[np.ndarray]:
-    """Return the a nearest to `target` (Euclidean) with rows a <= bounds, or None if none is.
+    """Return the a nearest to `target` (Euclidean) with rows a <= bounds, or None if no a is.
 
     A least-distance program, solved exactly through non-negative least squares (Lawson &
     Hanson, "Solving Least Squares Problems", 1974, ch. 23): with x = a - target it is
     min |x| subject to G x >= h, G = -rows, h = rows target - bounds, whose solution is read
     from the NNLS residual of [G^T; h^T] u = (0, ..., 0, 1), u >= 0. Rows are normalised
-    first (the feasible set is the same); zero rows are dropped.
+    first (the feasible set is the same), zero rows dropped, and h divided by its largest
+    entry, so that the residual the answer is divided by stays of order one however far the
+    target is. None also if the NNLS stops at its iteration limit or the answer misses a row by
+    more than round-off.
     """
     target = np.asarray(target, float)
     rows, bounds = np.asarray(rows, float), np.asarray(bounds, float)
@@ -69,16 +72,23 @@ def least_distance(target: np.ndarray, rows: np.ndarray,
         return None                                  # 0 <= bound < 0: no a meets that row
     unit, lim = rows[keep] / norms[keep, None], bounds[keep] / norms[keep]
     h = unit @ target - lim
-    if np.all(h <= 0.0):
+    scale = float(np.max(h, initial=0.0))
+    if scale <= 0.0:
         return target.copy()
-    e = np.vstack([-unit.T, h[None, :]])
+    e = np.vstack([-unit.T, h[None, :] / scale])
     f = np.zeros(len(target) + 1)
     f[-1] = 1.0
-    u, residual_norm = nnls(e, f, maxiter=50 * len(h))
-    r = e @ u - f
-    if residual_norm < 1e-12 or abs(r[-1]) < 1e-12:
+    try:
+        u, _ = nnls(e, f, maxiter=50 * len(h))
+    except RuntimeError:                             # scipy's iteration limit
         return None
-    return target - r[:-1] / r[-1]
+    r = e @ u - f
+    if abs(r[-1]) < 1e-9:
+        return None                                  # the rows are incompatible
+    a = target - scale * r[:-1] / r[-1]
+    if np.any(unit @ a - lim > 1e-9 * (1.0 + np.abs(lim) + scale)):
+        return None
+    return a
 
 
 def feasible_correction(wrench_ff: np.ndarray, wrench_jacobian: np.ndarray,
@@ -91,11 +101,12 @@ def feasible_correction(wrench_ff: np.ndarray, wrench_jacobian: np.ndarray,
     The wrench is w(a) = wrench_ff + wrench_jacobian a (force, torque at the sole centre, sole
     axes); the result minimises |a - correction|^2 subject to the four CoP edges, the normal
     force f_z(a) >= `min_force_n` and, with `torque` = (tau_ff, tau_jacobian, limit), the joint
-    torques |tau_ff + tau_jacobian a| <= limit (`least_distance`). With the floor the problem
+    torques |tau_ff + tau_jacobian a| <= limit (`least_distance`). With a floor > 0 the problem
     has a solution whenever the Jacobian can move f_z and the CoP (full rank), also where the
     feedforward alone lifts the sole (f_z <= 0), and the solution moves continuously with the
     state. None if no correction meets every row (e.g. an unloaded sole that no correction
-    loads, or torque limits that cannot hold the wrench).
+    loads, or torque limits that cannot hold the wrench), or if the nearest one leaves the sole
+    with next to no load (a floor of 0), where the CoP edges no longer place the CoP.
     """
     w_ff, w_jac = np.asarray(wrench_ff, float), np.asarray(wrench_jacobian, float)
     g = _edge_rows(half_length_m, half_width_m)
@@ -106,6 +117,6 @@ def feasible_correction(wrench_ff: np.ndarray, wrench_jacobian: np.ndarray,
         rows += [tau_jac, -tau_jac]
         bounds += [limit - tau_ff, limit + tau_ff]
     a = least_distance(correction, np.vstack(rows), np.concatenate(bounds))
-    if a is None or not w_ff[2] + w_jac[2] @ a > 0.0:
+    if a is None or not w_ff[2] + w_jac[2] @ a > 1e-6 * (1.0 + abs(float(w_ff[2]))):
         return None
     return a

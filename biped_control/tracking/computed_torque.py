@@ -10,34 +10,30 @@ State as on a real robot: joint angles and rates from the encoders, the base ori
 trunk IMU through the waist joints, the base twist from the stance-sole constraint (the stance foot
 does not move). The base position does not enter the dynamics.
 
-ZMP-feasible feedback (our addition, `zmp_margin_m`): the stance-foot model assumes the sole
-stays flat, but its ground reaction can only act inside the sole. In single support, when the
-model ZMP of the full law leaves the sole shrunk by the margin, the feedback acceleration
-Kp (q0 - q) + Kv (q0_dot - q_dot) is replaced by the nearest one (least squares over the 18
-joints) whose model ZMP is inside and whose model sole stays loaded, by at least
-`MIN_NORMAL_FORCE_N` (`zmp.feasible_correction`; torques and sole wrench are affine in the
-accelerations, `dynamics.stance_affine_dynamics`): it gives up only the directions the sole
-cannot take, so a bent swing knee is still corrected. In single support the projection also
-keeps the torques within the effort limits (the mux would clip them, and clipped torques no
-longer keep the real CoP where the model's is: after a 10 deg deviation the stance knee and hip
-saturated and the foot rocked from heel to toe). The floor makes the correction exist
-where the nominal's own accelerations would lift the sole (seen 4-18 ms after a 10 deg
-deviation): without it the law fell back to the feedforward alone, a torque step that set the
-stance foot flapping (bench/RESULTS.md, tracking baseline). `zmp_feasible_method='scale'` (the
-first version) scales the whole feedback by the largest factor in [0, 1] instead
-(`zmp.feasible_fraction`), also the fallback if no feasible correction exists. When feasible,
-this is eq. 2 unchanged; without it a 0.25 deg error at the stance knee demands an ankle torque
-that tips the foot (README).
+ZMP-feasible feedback (our addition, `zmp_margin_m`; docs/design.md): the stance-foot model
+assumes the sole stays flat, but its ground reaction can only act inside the sole. In single
+support, when the model ZMP of the full law leaves the sole shrunk by the margin, or P1 passes
+the effort limits, the feedback acceleration Kp (q0 - q) + Kv (q0_dot - q_dot) is replaced by
+the nearest one (least squares over the 18 joints) whose model ZMP is inside, whose model sole
+carries at least `MIN_NORMAL_FORCE_N` and whose P1 is within the effort limits
+(`zmp.feasible_correction`; torques and sole wrench are affine in the accelerations,
+`dynamics.stance_affine_dynamics`). It gives up only the directions the sole and the motors
+cannot take, so a bent swing knee is still corrected; the floor keeps a solution where the
+nominal's own accelerations would lift the sole, and the limits keep the torques the motors
+give consistent with the model's CoP (P1 only: the mux clips P1 + P2). Where the limits cannot
+hold the sole they are dropped (`torque_unlimited`). `zmp_feasible_method='scale'` scales the
+whole feedback by the largest factor in [0, 1] instead (`zmp.feasible_fraction`), also the
+fallback if no feasible correction exists. When feasible, this is eq. 2 unchanged; without it a
+0.25 deg error at the stance knee demands an ankle torque that tips the foot (README).
 
 Support: the nominal schedule says which foot stands. A stance foot that is not loaded (a late
 touchdown, or a foot lifted early) hands over to the loaded one. A planned double support whose
 landing sole is unloaded and still more than `landing_clearance_m` above the other sole's plane
 (kinematics) stays single support on the loaded foot: sharing the reaction with a foot in the
-air would push it down and lift the loaded one (both left the ground after deviations). In
-double support the ground reaction is shared between the feet by the nominal ZMP's place
-between them (`double_support.inverse_dynamics`), the feedback projected as in single support,
-with its own gains if configured (with the scaled feedback a command two control periods late
-made the closed chain oscillate after the model's base foot switched, bench/RESULTS.md).
+air would push it down and lift the loaded one. In double support the ground reaction is shared
+between the feet by the nominal ZMP's place between them (`double_support.inverse_dynamics`),
+the feedback projected as in single support (without the effort limits), with its own gains if
+configured.
 """
 
 from dataclasses import dataclass
@@ -64,7 +60,8 @@ ZMP_FEASIBLE_METHODS = ('project', 'scale')
 #: the nominal's place ('nominal').
 DOUBLE_SUPPORT_SHARES = ('feasible', 'nominal')
 #: The least normal force [N] the ZMP-feasible correction leaves the model's sole (or soles):
-#: the load above which a sole counts as loaded, i.e. the stance-foot model holds.
+#: the default load above which a sole counts as loaded (fixed: it does not follow the nodes'
+#: `contact_threshold_n` parameter).
 MIN_NORMAL_FORCE_N = CONTACT_THRESHOLD_N
 
 
@@ -251,15 +248,15 @@ class TrackingController:
         """Return the torques with the feedback limited so that the model ZMP stays in the sole.
 
         'project': the feedback acceleration nearest (least squares over the joints) to eq. 2's
-        whose model ZMP is inside and whose torques are within the effort limits, so that the
-        torques the motors can give keep the sole where the model has it (the same without the
-        limits if the limits cannot hold it; the mux clips then); 'scale' (or no such
-        correction): eq. 2's scaled as a whole.
+        whose model ZMP is inside and whose torques are within the effort limits (without the
+        limits where they cannot hold the sole); 'scale' (or no such correction): eq. 2's
+        scaled as a whole.
         """
         w_full = np.concatenate([full.force_sole_n, full.torque_sole_nm])
         half = self._sole_half_m
+        inside = cop_inside(w_full, *half)
         within = np.all(np.abs(full.tau_nm) <= self._effort_nm)
-        if cop_inside(w_full, *half) and (within or self.zmp_feasible_method != 'project'):
+        if inside and (within or self.zmp_feasible_method != 'project'):
             return full.tau_nm
         self.feedback_scaled += 1
         if self.zmp_feasible_method == 'project':
@@ -270,6 +267,8 @@ class TrackingController:
                                     (tau_ff, h_s, self._effort_nm))
             if a is None:
                 self.torque_unlimited += 1
+                if inside:
+                    return full.tau_nm          # only the limits were passed: the mux clips
                 a = feasible_correction(w_ff, w_jac, feedback, *half, MIN_NORMAL_FORCE_N)
             if a is not None:
                 return tau_ff + h_s @ a
