@@ -93,3 +93,4 @@
     posture_command_filter_s: 0.4  # posture: low-pass of the moment command (two stages) [s]
     posture_shift_limit_m: 0.12    # posture: |pelvis shift| per axis [m]
     posture_joint_offset_limit_deg: 15.0   # posture: |dq0| per joint [deg]
+    posture_anti_windup: true      # posture: hold the command while tracking cannot follow it

@@ -109,8 +109,11 @@ def test_the_rule_base_balances_without_learning():
 
 
 def test_the_scaled_rule_base_cannot_balance_without_learning():
+    # Frozen, under the SAM's exploration (the fair baseline, below): without the noise the
+    # x0.1 base's trial from near rest is marginal, and whether it holds 20,000 steps turned
+    # on the machine's floating-point rounding.
     res = cartpole.run_seed(CONFIG, 'scaled', seed=0, max_trials=2, learning=False,
-                            success_steps=20_000)
+                            success_steps=20_000, explore=True)
     assert res.trials_to_balance is None
 
 

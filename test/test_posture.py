@@ -68,6 +68,51 @@ def test_the_leak_returns_to_the_nominal_posture():
     assert np.abs(settle(law, np.zeros(2), q0, 6.0).dq_rad).max() < 1e-4
 
 
+def test_while_tracking_cannot_follow_the_command_is_held_out_and_the_leak_goes_on():
+    p = posture.PostureParams(time_constant_s=0.5, command_filter_s=0.05)
+    q0, moment = desc.standing_pose(), np.array([10.0, -10.0])
+    held, free = (posture.PostureCompensation(params, DT)
+                  for params in (p, posture.PostureParams(time_constant_s=0.5,
+                                                          command_filter_s=0.05,
+                                                          anti_windup=False)))
+    for law in (held, free):
+        settle(law, moment, q0, 0.2)
+    start = np.abs(held.shift_m)
+    assert np.all(start > 1e-3) and np.array_equal(held.shift_m, free.shift_m)
+    for _ in range(int(round(1.0 / DT))):
+        out_held = held.step(moment, q0, tracking_saturated=True)
+        out_free = free.step(moment, q0, tracking_saturated=True)
+    assert out_held.held and not out_free.held
+    # Held: the filter's last command fades and the leak brings the pelvis back; without
+    # the hold the same command goes on moving it.
+    assert np.all(np.abs(out_held.shift_m) < 0.5 * start)
+    assert np.all(np.abs(out_free.shift_m) > 2.0 * start)
+    # The hold ends with the saturation: the command integrates again.
+    out = settle(held, moment, q0, 0.5)
+    assert not out.held and np.all(np.abs(out.shift_m) > start)
+
+
+def test_the_hold_is_saturated_only_where_single_support_limits_the_feedback():
+    sc = scenarios.build('walk', steps=2)
+    g = sc.gait
+    ctl = TrackingController(g)
+    law = posture.PostureCompensation(posture.PostureParams(command_filter_s=0.05), DT)
+    quat = np.array([0.0, 0.0, 0.0, 1.0])
+    off = law.step(np.zeros(2), g.q[0])
+    rng = np.random.default_rng(3)
+    deviation = np.radians(rng.uniform(-10.0, 10.0, 18))
+    for code, contact in ((2, {'left': False, 'right': True}),
+                          (0, {'left': True, 'right': True})):
+        k = int(np.flatnonzero(g.stance == code)[20])
+        for dq, limited in ((np.zeros(18), False), (deviation, True)):
+            q = g.q[k] + dq
+            p1 = ctl.torque(g.t[k], q, g.qd[k], quat, contact)
+            assert p1.feedback_limited == limited, (code, limited)
+            _, saturated = posture.hold_torque_nm(ctl, off, g.t[k], q, g.qd[k], quat, contact,
+                                                  p1.tau_nm)
+            assert saturated == (limited and p1.support in ('left', 'right'))
+
+
 def test_the_offsets_move_the_pelvis_and_keep_both_soles():
     law = posture.PostureCompensation(posture.PostureParams(), DT)
     rm, data = dyn.RobotModel(), dyn.RobotModel().new_data()
@@ -132,7 +177,8 @@ def test_the_hold_is_h_s_times_the_offset_acceleration_in_single_support():
     quat = np.array([0.0, 0.0, 0.0, 1.0])
     p1 = ctl.torque(t, q, qd, quat, contact)
     assert p1.support == 'right'
-    p2 = posture.hold_torque_nm(ctl, off, t, q, qd, quat, contact, p1.tau_nm)
+    p2, saturated = posture.hold_torque_nm(ctl, off, t, q, qd, quat, contact, p1.tau_nm)
+    assert not saturated               # eq. 2 as it is: the tracking law follows the offsets
     gains = ctl.gains
     model = law.model_hold_torque_nm(off, q, 'right', gains.kp, gains.kv)
     assert np.abs(p2).max() > 1.0
@@ -178,3 +224,24 @@ def test_on_5_deg_frontal_ground_posture_with_the_feasible_share_walks_where_oth
     # (both feet's CoPs are then asked to sit 7.7 cm downhill, beyond the soles).
     assert closed_loop(None, slope).fell_at_s is not None
     assert closed_loop('posture', slope, share='nominal').fell_at_s is not None
+
+
+@pytest.mark.slow
+def test_a_held_out_half_step_walked_on_stands_with_the_anti_windup_and_falls_without():
+    # Seed 4 of the held-out set at 5 deg on the 3/2 deg slope, walked to the end of its walk:
+    # in the half-step the stance sole's CoP sits at its edge; a shift that goes on
+    # integrating that ZMP error overloads the limited feedback and the robot falls 0.1 s
+    # after the window (bench/heldout_full_walk.py counts the whole set).
+    slope = (3.0, 2.0)
+    sc = scenarios.build('paper_half_step', seed=4, deviation_max_deg=5.0,
+                         slope_sagittal_deg=slope[0], slope_frontal_deg=slope[1])
+    rules = yaml.safe_load(desc.config_path(comp.RULES_FILES['posture']).read_text())
+    fell = {}
+    for anti_windup in (True, False):
+        params = comp.CompensatorParams(posture=posture.PostureParams(anti_windup=anti_windup))
+        c = comp.from_config(rules, params, learning=False)
+        c.garic.explore = False
+        hook = CompensatorHook.for_trial(c, sc.gait)
+        fell[anti_windup] = run_trial(sc, slope=slope, compensator=hook,
+                                      duration_s=float(sc.gait.t[-1]) + 1.0).fell_at_s
+    assert fell[True] is None and fell[False] is not None, fell

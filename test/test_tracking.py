@@ -194,7 +194,7 @@ def test_effort_limits_alone_start_the_projection_and_are_dropped_where_they_can
     # A nominal single-support state: eq. 2's model ZMP is inside the sole. Limits below its
     # torques start the projection; where no motion within them keeps the sole (forced here),
     # eq. 2 goes out as it is and the mux clips it.
-    from biped_control.tracking import computed_torque as ct
+    from biped_control.tracking import feasible_feedback as ff
     sc = build('walk', steps=2)
     g = sc.gait
     k = int(np.flatnonzero(g.stance == 2)[40])
@@ -204,11 +204,12 @@ def test_effort_limits_alone_start_the_projection_and_are_dropped_where_they_can
     tau_free = TrackingController(sc.gait).torque(g.t[k], q, g.qd[k], upright, contact).tau_nm
     ctl = TrackingController(sc.gait)
     ctl._effort_nm = np.maximum(0.9 * np.abs(tau_free), 0.5 * np.max(np.abs(tau_free)))
-    tau = ctl.torque(g.t[k], q, g.qd[k], upright, contact).tau_nm
-    assert ctl.feedback_scaled == 1 and ctl.torque_unlimited == 0
+    out = ctl.torque(g.t[k], q, g.qd[k], upright, contact)
+    tau = out.tau_nm
+    assert ctl.feedback_scaled == 1 and ctl.torque_unlimited == 0 and out.feedback_limited
     assert np.all(np.abs(tau) <= ctl._effort_nm + 1e-6) and not np.allclose(tau, tau_free)
-    solve = ct.feasible_correction
-    monkeypatch.setattr(ct, 'feasible_correction', lambda *a, **k: None if len(a) > 6 or 'torque'
+    solve = ff.feasible_correction
+    monkeypatch.setattr(ff, 'feasible_correction', lambda *a, **k: None if len(a) > 6 or 'torque'
                         in k else solve(*a, **k))
     tau = ctl.torque(g.t[k], q, g.qd[k], upright, contact).tau_nm
     assert ctl.torque_unlimited == 1 and np.array_equal(tau, tau_free)

@@ -171,6 +171,7 @@ class ZmpCompensator:
         """Forget the previous step and return to the nominal posture (a new episode)."""
         if self.posture is not None:
             self.posture.reset()
+        self._tracking_saturated = False
         self._last_delta_m: Optional[np.ndarray] = None
         self._rate = np.zeros(2)
         self._restart_learner()
@@ -279,10 +280,11 @@ class ZmpCompensator:
         if self.posture is None:
             return CompensatorOutput(distribute(moment, stance), moment, delta_m, r,
                                      self.garic.r_hat, self.garic.v, failure)
-        offset = self.posture.step(moment, tracking.q_nominal_rad)
+        offset = self.posture.step(moment, tracking.q_nominal_rad, self._tracking_saturated)
         t = tracking
-        tau = hold_torque_nm(self.controller, offset, t.t_s, t.q_rad, t.qd_rad_s,
-                             t.trunk_quat_world_xyzw, t.in_contact, t.p1_nm)
+        tau, self._tracking_saturated = hold_torque_nm(
+            self.controller, offset, t.t_s, t.q_rad, t.qd_rad_s, t.trunk_quat_world_xyzw,
+            t.in_contact, t.p1_nm)
         return CompensatorOutput(dict(zip(JOINT_NAMES, tau.tolist())), moment, delta_m, r,
                                  self.garic.r_hat, self.garic.v, failure, offset)
 

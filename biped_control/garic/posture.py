@@ -30,6 +30,16 @@ using whole-body admittance control", ICRA 2019):
    in double support the closed-chain model of P1 applies, so the extra torque does not load
    the other foot with a wrench it cannot take, and under the limit the feedback stays
    projected into the sole for the offset reference too.
+4. Anti-windup (`anti_windup`, conditional integration): while the tracking law, in single
+   support, cannot follow the offset reference as eq. 2 would (its ZMP-feasible limit is
+   active: the sole's CoP or a motor is at its limit), the command is held out of the shift
+   (zero into the filter; the leak goes on). The measured ZMP then sits at the sole's edge,
+   its error no longer says what moment the sole could still give, and a shift that kept
+   integrating it asked the limited feedback for more than it had: on the held-out
+   half-steps at 5 deg, 14 of 20 fell by the walk's end without the hold, 8 with it
+   (tracking alone: 10; bench/heldout_full_walk.py). In double support the shift moves the
+   load between the feet, with the limit active where a frontal slope's lean needs it (5 deg
+   frontal needs 8 cm before the first step and falls if it is held there): it integrates.
 
 Limits: |s| <= `shift_limit_m` per axis; every |dq0| <= `joint_offset_limit_deg` and
 q0 + dq0 inside the URDF joint limits less `joint_limit_margin_deg`: where the legs' offsets
@@ -41,7 +51,7 @@ Pure numpy + Pinocchio, no ROS.
 """
 
 from dataclasses import dataclass
-from typing import Dict, Optional
+from typing import Dict, NamedTuple, Optional
 
 from biped_control.dynamics import robot_model as dyn
 from biped_control.tracking.computed_torque import TrackingController
@@ -67,6 +77,7 @@ class PostureParams:
     joint_limit_margin_deg: float = 2.0    # q0 + dq0 stays this far inside the URDF limits
     command_filter_s: float = 0.4          # low-pass of the moment command (two stages)
     damping_knee_nm: float = 3.0           # M_k: the damping falls as D / (1 + |M| / M_k)
+    anti_windup: bool = True               # hold the command while tracking cannot follow
 
     def __post_init__(self):
         """Reject values the law cannot run with."""
@@ -88,6 +99,7 @@ class PostureOffset:
     dqd_rad_s: np.ndarray        # (18,) its rate
     dqdd_rad_s2: np.ndarray      # (18,) its acceleration
     limited: bool                # the shift was scaled down by a limit this period
+    held: bool = False           # the command was held out of the shift (anti-windup)
 
 
 def effective_moment_nm(moment_nm: np.ndarray, params: PostureParams) -> np.ndarray:
@@ -171,16 +183,21 @@ class PostureCompensation:
                 jac_leg @ jac_leg.T + IK_DAMPING ** 2 * np.eye(6), rhs)
         return out
 
-    def step(self, moment_nm: np.ndarray, q0_rad: np.ndarray) -> PostureOffset:
+    def step(self, moment_nm: np.ndarray, q0_rad: np.ndarray,
+             tracking_saturated: bool = False) -> PostureOffset:
         """Advance the damping law one period under `moment_nm` and return the offsets.
 
-        The command passes two first-order stages of `command_filter_s` / 2 each, so that the
-        shift's acceleration is continuous; the offsets' rate and acceleration are those of
-        dq0 = L(q0) s: L s_dot + L_dot s and L s_ddot + 2 L_dot s_dot (the L_ddot s term, a
-        second difference of the kinematics, is left out).
+        `tracking_saturated`: the tracking law could not follow the last period's offset
+        reference (`PostureHold.saturated`); with `anti_windup` the command is then held out
+        (point 4 of the module's description). The command passes two first-order stages of
+        `command_filter_s` / 2 each, so that the shift's acceleration is continuous; the
+        offsets' rate and acceleration are those of dq0 = L(q0) s: L s_dot + L_dot s and
+        L s_ddot + 2 L_dot s_dot (the L_ddot s term, a second difference of the kinematics, is
+        left out).
         """
         p = self.params
-        moment = np.where(np.isfinite(moment_nm), moment_nm, 0.0)
+        held = bool(tracking_saturated and p.anti_windup)
+        moment = np.zeros(2) if held else np.where(np.isfinite(moment_nm), moment_nm, 0.0)
         alpha = self.dt / (0.5 * p.command_filter_s + self.dt)
         stage1 = self._stage1 + alpha * (moment - self._stage1)
         filtered = self.moment_nm + alpha * (stage1 - self.moment_nm)
@@ -205,7 +222,7 @@ class PostureCompensation:
         dqd = lmap @ rate + lmap_rate @ shift
         dqdd = lmap @ accel + 2.0 * lmap_rate @ rate
         self._dq, self._dqd = dq, dqd
-        return PostureOffset(shift.copy(), dq, dqd, dqdd, limited)
+        return PostureOffset(shift.copy(), dq, dqd, dqdd, limited, held)
 
     def _limit_scale(self, q0: np.ndarray, dq: np.ndarray) -> float:
         """Return the largest factor in [0, 1] that keeps every offset within its limits."""
@@ -235,9 +252,16 @@ class PostureCompensation:
         return h_s @ (kp * offset.dq_rad + kv * offset.dqd_rad_s + offset.dqdd_rad_s2)
 
 
+class PostureHold(NamedTuple):
+    """P2 that holds the offsets, and whether the tracking law could follow them as eq. 2 does."""
+
+    tau_nm: np.ndarray           # (18,) P2 [N m]
+    saturated: bool              # single support with the law's ZMP-feasible limit active
+
+
 def hold_torque_nm(controller: TrackingController, offset: PostureOffset, t_s: float,
                    q_rad: np.ndarray, qd_rad_s: np.ndarray, trunk_quat_world_xyzw: np.ndarray,
-                   in_contact: Dict[str, bool], p1_nm: np.ndarray) -> np.ndarray:
+                   in_contact: Dict[str, bool], p1_nm: np.ndarray) -> PostureHold:
     """Return P2 (18,) [N m]: eq. 2's torque for the reference q0 + dq0, less P1 for q0.
 
     `controller` is a copy of the tracking loop's core (same nominal, gains and limits) and
@@ -252,4 +276,5 @@ def hold_torque_nm(controller: TrackingController, offset: PostureOffset, t_s: f
     tau = out.tau_nm - np.asarray(p1_nm, float)
     tau = np.where(np.isfinite(tau), tau, 0.0)
     effort = np.asarray(desc.effort_limits_nm())
-    return np.clip(tau, -effort, effort)
+    saturated = out.feedback_limited and out.support in ('left', 'right')
+    return PostureHold(np.clip(tau, -effort, effort), saturated)

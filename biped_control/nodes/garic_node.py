@@ -88,9 +88,12 @@ GARIC_PARAMS = SHARED_PARAMS + TRACKING_LAW_PARAMS + (
               'Posture: |pelvis shift| per axis [m].', 0.001, 0.3),
     ParamSpec('posture_joint_offset_limit_deg', _POSTURE.joint_offset_limit_deg, 'float',
               'Posture: |reference offset| per joint [deg].', 0.1, 45.0),
+    ParamSpec('posture_anti_windup', _POSTURE.anti_windup, 'bool',
+              'Posture: hold the command out of the shift while the tracking law, in single '
+              'support, cannot follow the offsets (its ZMP-feasible limit is active).'),
 )
 COUNTERS = ('published', 'no_episode', 'no_stance', 'malformed', 'model_error', 'failures',
-            'trials')
+            'trials', 'posture_held')
 
 
 def rules_path(name: str) -> Path:
@@ -119,7 +122,8 @@ class GaricNode(Node):
                 time_constant_s=p['posture_time_constant_s'],
                 command_filter_s=p['posture_command_filter_s'],
                 shift_limit_m=p['posture_shift_limit_m'],
-                joint_offset_limit_deg=p['posture_joint_offset_limit_deg']))
+                joint_offset_limit_deg=p['posture_joint_offset_limit_deg'],
+                anti_windup=p['posture_anti_windup']))
         self.scenario = from_params(p)
         controller = (controller_from_params(self.scenario.gait, p)
                       if p['compensation'] == 'posture' else None)
@@ -262,6 +266,7 @@ class GaricNode(Node):
             self._answer_none(js.header.stamp, 'model_error')
             return
         self.counters['failures'] += int(out.failure)
+        self.counters['posture_held'] += int(out.offset is not None and out.offset.held)
         stamp = js.header.stamp
         self._answer(stamp_ns, [
             (self.pub_torque, rm.torque_msg(stamp, out.tau_nm)),

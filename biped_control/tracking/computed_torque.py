@@ -10,21 +10,10 @@ State as on a real robot: joint angles and rates from the encoders, the base ori
 trunk IMU through the waist joints, the base twist from the stance-sole constraint (the stance foot
 does not move). The base position does not enter the dynamics.
 
-ZMP-feasible feedback (our addition, `zmp_margin_m`; docs/design.md): the stance-foot model
-assumes the sole stays flat, but its ground reaction can only act inside the sole. In single
-support, when the model ZMP of the full law leaves the sole shrunk by the margin, or P1 passes
-the effort limits, the feedback acceleration Kp (q0 - q) + Kv (q0_dot - q_dot) is replaced by
-the nearest one (least squares over the 18 joints) whose model ZMP is inside, whose model sole
-carries at least `MIN_NORMAL_FORCE_N` and whose P1 is within the effort limits
-(`zmp.feasible_correction`; torques and sole wrench are affine in the accelerations,
-`dynamics.stance_affine_dynamics`). It gives up only the directions the sole and the motors
-cannot take, so a bent swing knee is still corrected; the floor keeps a solution where the
-nominal's own accelerations would lift the sole, and the limits keep the torques the motors
-give consistent with the model's CoP (P1 only: the mux clips P1 + P2). Where the limits cannot
-hold the sole they are dropped (`torque_unlimited`). `zmp_feasible_method='scale'` scales the
-whole feedback by the largest factor in [0, 1] instead (`zmp.feasible_fraction`), also the
-fallback if no feasible correction exists. When feasible, this is eq. 2 unchanged; without it a
-0.25 deg error at the stance knee demands an ankle torque that tips the foot (README).
+ZMP-feasible feedback (our addition, `zmp_margin_m`; `feasible_feedback.py`, docs/design.md):
+where eq. 2's model ZMP would leave the sole (or, in single support, P1 would pass the effort
+limits), its feedback is replaced by the nearest one the soles and motors can take; the output
+says so (`feedback_limited`).
 
 Support: the nominal schedule says which foot stands. A stance foot that is not loaded (a late
 touchdown, or a foot lifted early) hands over to the loaded one. A planned double support whose
@@ -41,28 +30,25 @@ from typing import Dict, Optional, Tuple
 
 from biped_control.dynamics import double_support as ds
 from biped_control.dynamics import robot_model as dyn
-from biped_control.dynamics.zmp_feasible import cop_inside, feasible_correction, feasible_fraction
+from biped_control.dynamics.zmp_feasible import cop_inside
 from biped_control.gait import footsteps as fs
 from biped_control.gait.nominal import NominalGait
 from biped_control.gait.step_recovery import RecoveryParams, StepRecovery
+from biped_control.tracking import feasible_feedback
 from biped_control.tracking.gains import TrackingGains
 from biped_control.tracking.reference import Reference, reference_at
 from biped_sim.model import description as desc
 from biped_sim.model.transforms import quat_from_rotation
-from biped_sim.physics.sole_wrench import CONTACT_THRESHOLD_N
 import numpy as np
 import pinocchio as pin
 
 
-ZMP_FEASIBLE_METHODS = ('project', 'scale')
+ZMP_FEASIBLE_METHODS = feasible_feedback.METHODS
 #: How double support shares the ground reaction: by the nominal ZMP's place between the feet,
 #: moved only as far as both feet's CoPs need to stay on their soles ('feasible'), or always by
 #: the nominal's place ('nominal').
 DOUBLE_SUPPORT_SHARES = ('feasible', 'nominal')
-#: The least normal force [N] the ZMP-feasible correction leaves the model's sole (or soles):
-#: the default load above which a sole counts as loaded (fixed: it does not follow the nodes'
-#: `contact_threshold_n` parameter).
-MIN_NORMAL_FORCE_N = CONTACT_THRESHOLD_N
+MIN_NORMAL_FORCE_N = feasible_feedback.MIN_NORMAL_FORCE_N
 
 
 @dataclass
@@ -72,6 +58,7 @@ class TrackingOutput:
     tau_nm: np.ndarray
     support: str                 # 'left', 'right', 'double' or 'none'
     reference: Reference
+    feedback_limited: bool = False   # the ZMP-feasible limit changed eq. 2's feedback
 
 
 class TrackingController:
@@ -173,6 +160,7 @@ class TrackingController:
             support = stance
         kp, kv = self.gains.for_support(support)
         qdd = ref.qdd + kp * (ref.q - q_joints) + kv * (ref.qd - qd_joints)
+        limited = feasible_feedback.LimitedFeedback(None)
         if support == 'none':
             tau = dyn.floating_inverse_dynamics(self.rm, self.data, q, v, qdd)
         elif support == 'double':
@@ -194,13 +182,21 @@ class TrackingController:
             if (self.zmp_margin_m is not None and self.zmp_feasible_method == 'project'
                     and not cop_inside(ds.total_wrench(wrenches, soles, stance, share),
                                        *self._sole_half_m)):
-                tau = self._zmp_feasible_double(q, v, ref.qdd, qdd - ref.qdd, share, stance, tau)
+                limited = feasible_feedback.double_support(
+                    self.rm, self.data, q, v, ref.qdd, qdd - ref.qdd, share, stance, tau,
+                    self._sole_half_m)
         else:
             full = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd, support)
             tau = full.tau_nm
             if self.zmp_margin_m is not None:
-                tau = self._zmp_feasible(q, v, ref.qdd, qdd - ref.qdd, full, support)
-        return TrackingOutput(tau, support, ref)
+                limited = feasible_feedback.single_support(
+                    self.rm, self.data, q, v, ref.qdd, qdd - ref.qdd, full, support,
+                    self._sole_half_m, self._effort_nm, self.zmp_feasible_method)
+        if limited.limited:
+            tau = limited.tau_nm
+            self.feedback_scaled += 1
+            self.torque_unlimited += int(limited.unlimited)
+        return TrackingOutput(tau, support, ref, limited.limited)
 
     def _recovered(self, ref: Reference, t_s: float, t_n: float, q: np.ndarray,
                    v: np.ndarray, support: str, stance: str) -> Reference:
@@ -242,58 +238,6 @@ class TrackingController:
         other = 'right' if stance == 'left' else 'left'
         base = self.data.oMf[self.rm.sole_frame[stance]]
         return float(base.actInv(self.data.oMf[self.rm.sole_frame[other]].translation)[2])
-
-    def _zmp_feasible(self, q, v, qdd_nominal, feedback, full: dyn.StanceDynamics,
-                      stance: str):
-        """Return the torques with the feedback limited so that the model ZMP stays in the sole.
-
-        'project': the feedback acceleration nearest (least squares over the joints) to eq. 2's
-        whose model ZMP is inside and whose torques are within the effort limits (without the
-        limits where they cannot hold the sole); 'scale' (or no such correction): eq. 2's
-        scaled as a whole.
-        """
-        w_full = np.concatenate([full.force_sole_n, full.torque_sole_nm])
-        half = self._sole_half_m
-        inside = cop_inside(w_full, *half)
-        within = np.all(np.abs(full.tau_nm) <= self._effort_nm)
-        if inside and (within or self.zmp_feasible_method != 'project'):
-            return full.tau_nm
-        self.feedback_scaled += 1
-        if self.zmp_feasible_method == 'project':
-            h_s, nle_s, w_jac, w0 = dyn.stance_affine_dynamics(self.rm, self.data, q, v, stance)
-            w_ff = w_jac @ qdd_nominal + w0
-            tau_ff = h_s @ qdd_nominal + nle_s
-            a = feasible_correction(w_ff, w_jac, feedback, *half, MIN_NORMAL_FORCE_N,
-                                    (tau_ff, h_s, self._effort_nm))
-            if a is None:
-                self.torque_unlimited += 1
-                if inside:
-                    return full.tau_nm          # only the limits were passed: the mux clips
-                a = feasible_correction(w_ff, w_jac, feedback, *half, MIN_NORMAL_FORCE_N)
-            if a is not None:
-                return tau_ff + h_s @ a
-        ff = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd_nominal, stance)
-        a = feasible_fraction(np.concatenate([ff.force_sole_n, ff.torque_sole_nm]), w_full,
-                              *half)
-        return ff.tau_nm + a * (full.tau_nm - ff.tau_nm)
-
-    def _zmp_feasible_double(self, q, v, qdd_nominal, feedback, share_point, base_from: str,
-                             tau_full: np.ndarray) -> np.ndarray:
-        """Return double-support torques with the feedback projected so both CoPs stay on.
-
-        Called when the full law's total wrench has its CoP about the share point outside the
-        sole. The shares' CoPs are the sole centres plus that common offset (`double_support`):
-        keeping it inside one sole (less the margin) keeps both. Without a feasible correction
-        the full law stays.
-        """
-        w_jac, w0 = ds.wrench_map(self.rm, self.data, q, v, base_from, share_point)
-        a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *self._sole_half_m,
-                                MIN_NORMAL_FORCE_N)
-        if a is None:
-            return tau_full
-        self.feedback_scaled += 1
-        return ds.inverse_dynamics(self.rm, self.data, q, v, qdd_nominal + a, share_point,
-                                   base_from=base_from)[0]
 
     @staticmethod
     def _support(ref: Reference, in_contact: Optional[Dict[str, bool]]):
