@@ -10,8 +10,8 @@ goes on through the walk's last two steps, its stop in double support and 1 s of
 (`cases.run` with `duration_s`), for each case (`fuzzy` and `garic` need a compensation mode;
 `garic` also `--weights`) and `recovery` setting. Per row: falls within the window (what the
 main job counts), falls by the end, trials that ended the window astray (a joint more than
-`cases.ASTRAY_DEG` from the nominal, no fall) and trials that end the run standing with every
-joint within `cases.ASTRAY_DEG` of the nominal.
+`cases.ASTRAY_DEG` from the nominal, no fall in the window) and trials that end the run
+standing with every joint within `cases.ASTRAY_DEG` of the nominal.
 """
 
 import argparse
@@ -85,7 +85,7 @@ def main() -> None:
           f'{SLOPE_DEG[0]:g}/{SLOPE_DEG[1]:g} deg, seeds 0-{args.seeds - 1} '
           f'({time.monotonic() - t0:.0f} s, {args.workers} workers):\n')
     print('| deviation | case | recovery | falls in the window | falls by the end '
-          '| ended the window astray | standing within 10° at the end |')
+          f'| ended the window astray | standing within {cases.ASTRAY_DEG:g}° at the end |')
     print('| --- | --- | --- | --- | --- | --- | --- |')
     for i, (d, c, m, r) in enumerate(rows):
         part = out[i * args.seeds:(i + 1) * args.seeds]

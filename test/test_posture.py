@@ -107,10 +107,37 @@ def test_the_hold_is_saturated_only_where_single_support_limits_the_feedback():
         for dq, limited in ((np.zeros(18), False), (deviation, True)):
             q = g.q[k] + dq
             p1 = ctl.torque(g.t[k], q, g.qd[k], quat, contact)
+            assert p1.support == {2: 'right', 0: 'double'}[code]
             assert p1.feedback_limited == limited, (code, limited)
             _, saturated = posture.hold_torque_nm(ctl, off, g.t[k], q, g.qd[k], quat, contact,
                                                   p1.tau_nm)
             assert saturated == (limited and p1.support in ('left', 'right'))
+
+
+def test_the_compensator_holds_the_period_after_a_saturated_one_and_forgets_it(monkeypatch):
+    sc = scenarios.build('walk', steps=2)
+    g = sc.gait
+    rules = yaml.safe_load(desc.config_path(comp.RULES_FILES['posture']).read_text())
+    c = comp.from_config(rules, learning=False, controller=TrackingController(g))
+    saturated = iter([True, False, True])
+    real = posture.hold_torque_nm
+    monkeypatch.setattr(comp, 'hold_torque_nm', lambda *a: posture.PostureHold(
+        real(*a).tau_nm, next(saturated)))
+    k = int(np.flatnonzero(g.stance == 2)[20])
+    forces = {'left': 0.0, 'right': 700.0}
+    quat = np.array([0.0, 0.0, 0.0, 1.0])
+
+    def held():
+        out = c.step_state(np.array([0.02, 0.01]), forces, g.t[k], g.q[k], g.qd[k], g.q[k],
+                           g.qd[k], quat, np.zeros(18))
+        return out.offset.held
+
+    assert [held(), held()] == [False, True]     # the second follows the saturated first
+    assert held() is False                       # the first's was not
+    c.start_trial()                              # the third's saturation is forgotten
+    monkeypatch.setattr(comp, 'hold_torque_nm', lambda *a: posture.PostureHold(
+        real(*a).tau_nm, False))
+    assert held() is False
 
 
 def test_the_offsets_move_the_pelvis_and_keep_both_soles():

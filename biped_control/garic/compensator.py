@@ -216,6 +216,7 @@ class ZmpCompensator:
         threshold = self.params.contact_threshold_n
         stance = stance_from_normal_forces(normal_forces_n, threshold)
         if stance is None:
+            self._tracking_saturated = False     # no sole: nothing of the last one holds
             return None
         contact = {side: f > threshold for side, f in normal_forces_n.items()}
         return self.step(zmp_error_m, sum(normal_forces_n.values()), stance, TrackingInputs(
@@ -280,7 +281,10 @@ class ZmpCompensator:
         if self.posture is None:
             return CompensatorOutput(distribute(moment, stance), moment, delta_m, r,
                                      self.garic.r_hat, self.garic.v, failure)
-        offset = self.posture.step(moment, tracking.q_nominal_rad, self._tracking_saturated)
+        # The tracking copy's saturation of the last period this stepped (consumed: a hold
+        # that raises leaves none behind).
+        saturated, self._tracking_saturated = self._tracking_saturated, False
+        offset = self.posture.step(moment, tracking.q_nominal_rad, saturated)
         t = tracking
         tau, self._tracking_saturated = hold_torque_nm(
             self.controller, offset, t.t_s, t.q_rad, t.qd_rad_s, t.trunk_quat_world_xyzw,

@@ -90,7 +90,8 @@ GARIC_PARAMS = SHARED_PARAMS + TRACKING_LAW_PARAMS + (
               'Posture: |reference offset| per joint [deg].', 0.1, 45.0),
     ParamSpec('posture_anti_windup', _POSTURE.anti_windup, 'bool',
               'Posture: hold the command out of the shift while the tracking law, in single '
-              'support, cannot follow the offsets (its ZMP-feasible limit is active).'),
+              'support, cannot follow the offsets (its ZMP-feasible limit is active; '
+              'never with zmp_feasible_feedback false).'),
 )
 COUNTERS = ('published', 'no_episode', 'no_stance', 'malformed', 'model_error', 'failures',
             'trials', 'posture_held')

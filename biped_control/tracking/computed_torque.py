@@ -48,7 +48,6 @@ ZMP_FEASIBLE_METHODS = feasible_feedback.METHODS
 #: moved only as far as both feet's CoPs need to stay on their soles ('feasible'), or always by
 #: the nominal's place ('nominal').
 DOUBLE_SUPPORT_SHARES = ('feasible', 'nominal')
-MIN_NORMAL_FORCE_N = feasible_feedback.MIN_NORMAL_FORCE_N
 
 
 @dataclass
@@ -58,7 +57,10 @@ class TrackingOutput:
     tau_nm: np.ndarray
     support: str                 # 'left', 'right', 'double' or 'none'
     reference: Reference
-    feedback_limited: bool = False   # the ZMP-feasible limit changed eq. 2's feedback
+    #: The ZMP-feasible limit was active: the model CoP left the sole or, in single support, P1
+    #: passed the effort limits (eq. 2 goes out unchanged only where no motion within the limits
+    #: holds the sole and the CoP was inside).
+    feedback_limited: bool = False
 
 
 class TrackingController:
@@ -160,7 +162,7 @@ class TrackingController:
             support = stance
         kp, kv = self.gains.for_support(support)
         qdd = ref.qdd + kp * (ref.q - q_joints) + kv * (ref.qd - qd_joints)
-        limited = feasible_feedback.LimitedFeedback(None)
+        limited = feasible_feedback.NOT_LIMITED
         if support == 'none':
             tau = dyn.floating_inverse_dynamics(self.rm, self.data, q, v, qdd)
         elif support == 'double':

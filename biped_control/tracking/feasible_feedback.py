@@ -18,12 +18,13 @@ ankle torque that tips the foot (README).
 
 In double support the feedback is projected the same way for the total wrench about the share
 point (without the effort limits: the shares depend on the ZMP, so the torques are not affine
-in the accelerations).
+in the accelerations; and always by projection, 'scale' is single support's only).
 
 Pure numpy + Pinocchio, no ROS.
 """
 
 from dataclasses import dataclass
+from typing import Optional
 
 from biped_control.dynamics import double_support as ds
 from biped_control.dynamics import robot_model as dyn
@@ -42,9 +43,14 @@ MIN_NORMAL_FORCE_N = CONTACT_THRESHOLD_N
 class LimitedFeedback:
     """The torques of one period and whether the feedback was limited to get them."""
 
-    tau_nm: np.ndarray
-    limited: bool = False        # eq. 2's feedback was not taken as it is
-    unlimited: bool = False      # ... and the effort limits could not hold the sole
+    tau_nm: Optional[np.ndarray]     # None: eq. 2's torques, as the caller has them
+    #: The limit was active: the model CoP left the sole or P1 passed the effort limits.
+    limited: bool = False
+    unlimited: bool = False          # ... and the effort limits could not hold the sole
+
+
+#: Eq. 2 as it is (no limit active).
+NOT_LIMITED = LimitedFeedback(None)
 
 
 def single_support(rm: dyn.RobotModel, data, q: np.ndarray, v: np.ndarray,
@@ -65,6 +71,10 @@ def single_support(rm: dyn.RobotModel, data, q: np.ndarray, v: np.ndarray,
         sole_half_m: (half length, half width) [m] the model ZMP must stay within.
         effort_nm: (18,) the motors' effort limits [N m].
         method: 'project' (the nearest feasible feedback) or 'scale' (eq. 2's, scaled).
+
+    Returns:
+        The torques (18,) [N m] and whether the limit was active (and the effort limits were
+        dropped) to get them.
     """
     w_full = np.concatenate([full.force_sole_n, full.torque_sole_nm])
     inside = cop_inside(w_full, *sole_half_m)
@@ -97,9 +107,23 @@ def double_support(rm: dyn.RobotModel, data, q: np.ndarray, v: np.ndarray,
     """Return double-support torques with the feedback projected so both CoPs stay on.
 
     For the full law's total wrench whose CoP about the share point is outside the sole. The
-    shares' CoPs are the sole centres plus that common offset (`double_support`): keeping it
-    inside one sole (less the margin) keeps both. Without a feasible correction the full law
-    (`tau_full`) stays.
+    shares' CoPs are the sole centres plus that common offset (`dynamics.double_support`):
+    keeping it inside one sole (less the margin) keeps both.
+
+    Args:
+        rm: the robot model.
+        data: its Pinocchio data.
+        q: Pinocchio configuration of the measured state.
+        v: its velocity.
+        qdd_nominal: (18,) the reference's joint accelerations [rad/s^2].
+        feedback: (18,) eq. 2's feedback acceleration [rad/s^2].
+        share_point: the point the ground reaction is shared about [m, world].
+        base_from: the foot the model's base is computed from ('left' or 'right').
+        tau_full: (18,) eq. 2's double-support torques [N m].
+        sole_half_m: (half length, half width) [m] the common CoP offset must stay within.
+
+    Returns:
+        The projected torques, limited; `tau_full`, not limited, without a feasible correction.
     """
     w_jac, w0 = ds.wrench_map(rm, data, q, v, base_from, share_point)
     a = feasible_correction(w_jac @ qdd_nominal + w0, w_jac, feedback, *sole_half_m,
