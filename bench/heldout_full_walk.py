@@ -1,7 +1,8 @@
 """The held-out half-steps walked to the end: do trials that stand at the window's end fall later.
 
     .venv/bin/python bench/heldout_full_walk.py [--seeds 20] [--deviations 10,5]
-        [--cases tracking,fuzzy] [--modes posture] [--recovery none,stepping] [--workers N]
+        [--cases tracking,fuzzy] [--modes posture] [--recovery none,stepping]
+        [--no-anti-windup] [--workers N]
 
 The paper evaluates one half-step (`paper_half_step`'s window, 0.75 s from the third liftoff),
 and so does the main job. The half-step is the third step of a 5-step walk; here each held-out
@@ -11,17 +12,19 @@ goes on through the walk's last two steps, its stop in double support and 1 s of
 `garic` also `--weights`) and `recovery` setting. Per row: falls within the window (what the
 main job counts), falls by the end, trials that ended the window astray (a joint more than
 `cases.ASTRAY_DEG` from the nominal, no fall in the window) and trials that end the run
-standing with every joint within `cases.ASTRAY_DEG` of the nominal.
+standing with every joint within `cases.ASTRAY_DEG` of the nominal. `--no-anti-windup` runs
+the posture law without its hold (`posture_anti_windup:=false`).
 """
 
 import argparse
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import time
 from typing import Optional
 
 from biped_control.gait import scenarios
 from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.study import cases
+from biped_control.study.jobs import EVAL_COMPENSATOR_SEED
 from biped_control.study.parallel import default_workers, map_ordered
 import numpy as np
 
@@ -40,6 +43,7 @@ class Trial:
     mode: Optional[str]
     recovery: str
     weights: Optional[str] = None
+    anti_windup: bool = True
 
 
 def run(trial: Trial):
@@ -49,8 +53,11 @@ def run(trial: Trial):
                          slope_sagittal_deg=SLOPE_DEG[0], slope_frontal_deg=SLOPE_DEG[1])
     recovery = RecoveryParams() if trial.recovery == 'stepping' else None
     rules = cases.load_rules(compensation=trial.mode) if trial.mode else {}
-    compensator = cases.make_compensator(trial.case, rules, 0, trial.weights,
-                                         compensation=trial.mode or 'posture')
+    compensator = cases.make_compensator(trial.case, rules, EVAL_COMPENSATOR_SEED,
+                                         trial.weights, compensation=trial.mode or 'posture')
+    if compensator is not None and compensator.posture is not None:
+        law = compensator.posture
+        law.params = replace(law.params, anti_windup=trial.anti_windup)
     duration = float(sc.gait.t[-1]) + STAND_S - sc.t_start_s
     r = cases.run(trial.case, sc, SLOPE_DEG, trial.seed, compensator, recovery=recovery,
                   duration_s=duration)
@@ -70,6 +77,8 @@ def main() -> None:
     ap.add_argument('--modes', default='posture', help='compensation modes of fuzzy / garic')
     ap.add_argument('--recovery', default='none,stepping')
     ap.add_argument('--weights', default=None, help="GARIC's weights file (case garic)")
+    ap.add_argument('--no-anti-windup', action='store_true',
+                    help='the posture law without its hold (posture_anti_windup false)')
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
     deviations = [float(d) for d in args.deviations.split(',')]
@@ -77,12 +86,13 @@ def main() -> None:
                for m in ((None,) if c == 'tracking' else args.modes.split(','))]
     rows = [(d, c, m, r) for d in deviations for c, m in configs
             for r in args.recovery.split(',')]
-    trials = [Trial(s, d, c, m, r, args.weights) for d, c, m, r in rows
+    trials = [Trial(s, d, c, m, r, args.weights, not args.no_anti_windup) for d, c, m, r in rows
               for s in range(args.seeds)]
     t0 = time.monotonic()
     out = list(map_ordered(run, trials, args.workers))
     print(f'paper_half_step walked to the end (+{STAND_S:g} s standing), slope '
-          f'{SLOPE_DEG[0]:g}/{SLOPE_DEG[1]:g} deg, seeds 0-{args.seeds - 1} '
+          f'{SLOPE_DEG[0]:g}/{SLOPE_DEG[1]:g} deg, seeds 0-{args.seeds - 1}'
+          f'{", no anti-windup" if args.no_anti_windup else ""} '
           f'({time.monotonic() - t0:.0f} s, {args.workers} workers):\n')
     print('| deviation | case | recovery | falls in the window | falls by the end '
           f'| ended the window astray | standing within {cases.ASTRAY_DEG:g}° at the end |')

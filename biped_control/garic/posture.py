@@ -35,11 +35,11 @@ using whole-body admittance control", ICRA 2019):
    active: the sole's CoP or a motor is at its limit), the command is held out of the shift
    (zero into the filter; the leak goes on). The measured ZMP then sits at the sole's edge,
    its error no longer says what moment the sole could still give, and a shift that kept
-   integrating it asked the limited feedback for more than it had: on the held-out
-   half-steps at 5 deg, 14 of 20 fell by the walk's end without the hold, 8 with it
-   (tracking alone: 10; bench/heldout_full_walk.py). In double support the shift moves the
-   load between the feet, with the limit active where a frontal slope's lean needs it (5 deg
-   frontal needs 8 cm before the first step and falls if it is held there): it integrates.
+   integrating it asked the limited feedback for more than it had: held-out half-steps then
+   fell in the steps after the window (bench/heldout_full_walk.py,
+   docs/posture_compensation.md). In double support the shift moves the load between the
+   feet, with the limit active where a frontal slope's lean needs it (5 deg frontal needs
+   8 cm before the first step and falls if it is held there): it integrates.
 
 Limits: |s| <= `shift_limit_m` per axis; every |dq0| <= `joint_offset_limit_deg` and
 q0 + dq0 inside the URDF joint limits less `joint_limit_margin_deg`: where the legs' offsets
