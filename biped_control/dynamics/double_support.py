@@ -17,6 +17,12 @@ import numpy as np
 import pinocchio as pin
 
 
+def _clip(x: float, lo: float, hi: float) -> float:
+    """Return float(np.clip(x, lo, hi)) of a scalar, NaN and -0.0 alike, at a tenth of the cost."""
+    x = float(x)
+    return lo if x < lo else hi if x > hi else x
+
+
 def split_ground_wrench(zmp_world_m: np.ndarray, sole_left_m: np.ndarray,
                         sole_right_m: np.ndarray, share_point_m: Optional[np.ndarray] = None
                         ) -> Tuple[float, np.ndarray, np.ndarray]:
@@ -33,7 +39,7 @@ def split_ground_wrench(zmp_world_m: np.ndarray, sole_left_m: np.ndarray,
     """
     share = zmp_world_m if share_point_m is None else np.asarray(share_point_m, dtype=float)
     seg = sole_left_m[:2] - sole_right_m[:2]
-    alpha = float(np.clip((share[:2] - sole_right_m[:2]) @ seg / (seg @ seg), 0.0, 1.0))
+    alpha = _clip((share[:2] - sole_right_m[:2]) @ seg / (seg @ seg), 0.0, 1.0)
     d = np.append(zmp_world_m[:2] - (alpha * sole_left_m[:2] + (1 - alpha) * sole_right_m[:2]),
                   0.0)
     return alpha, sole_left_m + d, sole_right_m + d
@@ -62,9 +68,9 @@ def feasible_share(zmp_world_m: np.ndarray, sole_left_m: np.ndarray, sole_right_
         a, b = sorted(((base[k] - half) / slope[k], (base[k] + half) / slope[k]))
         lo, hi = max(lo, a), min(hi, b)
     if lo <= hi:
-        return float(np.clip(alpha_wanted, lo, hi))
+        return _clip(alpha_wanted, lo, hi)
     seg = slope[:2]
-    return float(np.clip(base[:2] @ seg / max(seg @ seg, 1e-12), 0.0, 1.0))
+    return _clip(base[:2] @ seg / max(seg @ seg, 1e-12), 0.0, 1.0)
 
 
 def inverse_dynamics(rm: dyn.RobotModel, data: pin.Data, q: np.ndarray, v: np.ndarray,

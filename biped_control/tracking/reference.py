@@ -23,7 +23,8 @@ class Reference:
 def reference_at(gait: NominalGait, t_s: float) -> Reference:
     """Return the nominal sample at time `t_s` (held at rest after the gait's end)."""
     dt = gait.t[1] - gait.t[0]
-    k = int(np.clip(round((t_s - gait.t[0]) / dt), 0, gait.t.size - 1))
+    # Plain ints: np.clip on a scalar costs more than the rest of this function.
+    k = min(max(round((t_s - gait.t[0]) / dt), 0), gait.t.size - 1)
     after_end = t_s > gait.t[-1] + 1e-9
     zero = np.zeros(desc.NUM_JOINTS)
     return Reference(k, gait.q[k], zero if after_end else gait.qd[k],

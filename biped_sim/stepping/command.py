@@ -6,6 +6,7 @@ rejected with a reason and counted; accepted efforts are clipped to the URDF lim
 """
 
 from dataclasses import dataclass, field
+import math
 from typing import Dict, Optional, Sequence, Tuple
 
 from biped_sim.model.description import JOINT_NAMES
@@ -48,14 +49,15 @@ def efforts_by_joint(names: Sequence[str], efforts: Sequence[float], require_all
     unknown = [n for n in names if n not in known]
     if unknown:
         raise CommandRejected('unknown_joint', f'unknown joints {unknown}')
-    if len(set(names)) != len(names):
+    given = set(names)
+    if len(given) != len(names):
         raise CommandRejected('duplicate_joint', 'a joint is named twice')
     if require_all:
-        missing = [n for n in joint_names if n not in set(names)]
+        missing = [n for n in joint_names if n not in given]
         if missing:
             raise CommandRejected('missing_joint', f'missing joints, no effort for {missing}')
     values = dict(zip(names, (float(e) for e in efforts)))
-    bad = [n for n, e in values.items() if not np.isfinite(e)]
+    bad = [n for n, e in values.items() if not math.isfinite(e)]
     if bad:
         raise CommandRejected('non_finite', f'non-finite effort for {bad}')
     return values
