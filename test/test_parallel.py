@@ -55,39 +55,3 @@ def test_trials_in_two_workers_match_the_serial_run_bit_for_bit(tmp_path):
         assert len(a.t_s) > 100 and (a.case == 'tracking' or len(a.learning) > 0)
         bag_a, bag_b = from_bag(ja.bag), from_bag(jb.bag)
         assert np.array_equal(bag_a.zmp_error_m, bag_b.zmp_error_m) and len(bag_a.t_zmp_s)
-
-
-def test_the_serial_pool_runs_each_job_at_submit_and_keeps_its_error():
-    with parallel.open_pool(workers=1) as pool:
-        assert isinstance(pool, parallel.SerialExecutor)
-        assert pool.submit(math.sqrt, 9.0).result() == 3.0
-        failed = pool.submit(math.sqrt, -1.0)
-        assert failed.done()
-        with pytest.raises(ValueError, match='math domain'):
-            failed.result()
-    with pytest.raises(ValueError, match='workers'):
-        with parallel.open_pool(workers=0):
-            pass
-
-
-def test_the_main_job_submits_its_costliest_jobs_first(tmp_path):
-    from biped_control.study import experiment
-
-    class Recording(parallel.SerialExecutor):
-        def __init__(self):
-            self.order = []
-
-        def submit(self, fn, job):
-            self.order.append(job.name)
-            return super().submit(len, job.name)
-
-    def walk(name, mode, steps):
-        return TrialJob(tmp_path, name, 'fuzzy' if mode else 'tracking', mode, name, 'walk',
-                        {'steps': steps}, (0.0, 0.0), 0, None)
-    jobs = [walk('short', '', 1), walk('posture', 'posture', 2), walk('long', '', 10),
-            walk('skipped', '', 9)]
-    pool = Recording()
-    futures = experiment.submit_largest_first(pool, jobs, [True, True, True, False])
-    assert pool.order == ['long', 'posture', 'short']
-    assert sorted(futures) == [0, 1, 2] and futures[1].result() == len('posture')
-    assert experiment.job_cost(jobs[1]) > experiment.job_cost(jobs[0])

@@ -99,9 +99,9 @@ class Experiment:
 
         `video`, if given, is where the GIF of the slope walk goes (`VIDEO_OF`'s walk, rendered
         as it runs).
-        `executor`, if given, runs the jobs instead of a pool of `workers`: any
-        `concurrent.futures` executor (a process pool, a cluster's) whose processes see the
-        same `out`.
+        `executor`, if given, runs the jobs instead of a pool of `workers`: anything with an
+        order-keeping `map(fn, jobs)` (a `concurrent.futures` executor, a multiprocessing or
+        cluster pool) whose processes see the same `out`.
         """
         self.out = Path(out)
         self.s = settings
@@ -141,40 +141,22 @@ class Experiment:
         return jobs
 
     def execute(self) -> Outcome:
-        """Run everything and write the report.
-
-        The trainings and the cases that need no weights start together; the trained cases
-        join as their mode's weights are written. Each pool gets its jobs largest first
-        (`job_cost`), so that no worker is left with a long one at the end; the results are
-        taken in the order of `labels()`.
-        """
+        """Run everything and write the report."""
         t0 = time.monotonic()
         self.out.mkdir(parents=True, exist_ok=True)
         s = self.s
-        how: Dict[str, str] = {}
-        train_jobs = [TrainJob(self.out, s, m) for m in MODES]
+        weights, how = {}, {}
+        trained = parallel.map_ordered(run_job, [TrainJob(self.out, s, m) for m in MODES],
+                                       self.workers, self.executor)
+        for mode, (weights[mode], how[mode]) in zip(MODES, trained):
+            self.progress(f'GARIC weights ({mode}): {how[mode]} '
+                          f'({time.monotonic() - t0:.0f} s)')
         runs = labels()
-        per_label = [self.jobs(label, case, mode, {t.mode: t.weights for t in train_jobs})
-                     for label, case, mode in runs]
+        per_label = [self.jobs(label, case, mode, weights) for label, case, mode in runs]
         jobs = [j for js in per_label for j in js]
         if self.video is not None and not any(getattr(j, 'video', None) for j in jobs):
             raise ValueError(f'no walk {VIDEO_OF} to render the video from')
-        trained_case = [jobs_case(j) == 'garic' for j in jobs]
-        with parallel.open_pool(self.workers, self.executor) as pool:
-            trained = [pool.submit(run_job, t) for t in train_jobs]
-            futures = submit_largest_first(pool, jobs, [not t for t in trained_case])
-            for mode, future in zip(MODES, trained):
-                _, how[mode] = future.result()
-                self.progress(f'GARIC weights ({mode}): {how[mode]} '
-                              f'({time.monotonic() - t0:.0f} s)')
-            futures.update(submit_largest_first(pool, jobs, trained_case))
-            results = (futures[k].result() for k in range(len(jobs)))
-            outcome = self._collect(t0, runs, per_label, results, how)
-        return outcome
-
-    def _collect(self, t0: float, runs, per_label, results, how) -> Outcome:
-        """Aggregate the results (in the jobs' order), write the summary and the figures."""
-        s = self.s
+        results = parallel.map_ordered(run_job, jobs, self.workers, self.executor)
         cases: Dict[str, dict] = {}
         extra: Dict[str, dict] = {}
         held: Dict[str, List[study.TrialResult]] = {}
@@ -225,25 +207,3 @@ class Experiment:
         (self.out / 'summary.json').write_text(json.dumps(summary, indent=2), encoding='utf-8')
         (self.out / 'summary.md').write_text(markdown(summary), encoding='utf-8')
         return Outcome(summary, figures, list(self.bags))
-
-
-#: CPU per sim second of a case's trials, relative to tracking alone (`job_cost`; measured
-#: roughly: the posture mode runs the tracking law a second time for its holding torque).
-MODE_COST = {'': 1.0, 'additive': 1.3, 'posture': 2.0}
-
-
-def jobs_case(job) -> str:
-    """Return the case of a job's trials."""
-    return (job.trials[0] if isinstance(job, SharedWalkInJob) else job).case
-
-
-def job_cost(job) -> float:
-    """Return a job's estimated cost: its sim time weighted by its mode (`MODE_COST`)."""
-    first = job.trials[0] if isinstance(job, SharedWalkInJob) else job
-    return job.sim_s() * MODE_COST.get(first.mode, 2.0)
-
-
-def submit_largest_first(pool, jobs: List[object], chosen: List[bool]) -> Dict[int, object]:
-    """Submit the `chosen` jobs to `pool`, the costliest first; return index -> future."""
-    order = sorted((k for k, c in enumerate(chosen) if c), key=lambda k: -job_cost(jobs[k]))
-    return {k: pool.submit(run_job, jobs[k]) for k in order}

@@ -2,8 +2,7 @@
 
 A `TrialJob` is one recorded trial; a `SharedWalkInJob` runs trials that differ only in their
 deviation from one walk-in (`shared_walk_in.run_seeds`); a `TrainJob` trains one compensation
-mode. Any pool with an order-keeping `map` runs them (`parallel.map_ordered`), or any
-`concurrent.futures` executor (`parallel.open_pool`).
+mode. Any pool with an order-keeping `map` runs them (`parallel.map_ordered`).
 """
 
 from contextlib import ExitStack
@@ -46,11 +45,6 @@ class TrialJob:
     def bag(self) -> Path:
         """Return where the trial's bag goes."""
         return self.out / 'bags' / f'{self.name}_{self.label}'
-
-    def sim_s(self) -> float:
-        """Return the sim time the trial steps if nothing falls [s] (an estimate of its cost)."""
-        sc = scenarios.build(self.scenario, **self.build)
-        return sc.window_s[1] - sc.t_start_s
 
     def scenario_and_metadata(self) -> Tuple[scenarios.Scenario, Dict[str, object]]:
         """Return the trial's scenario and its bag's metadata (the old bag removed)."""
@@ -99,12 +93,6 @@ class SharedWalkInJob:
 
     trials: List[TrialJob]
 
-    def sim_s(self) -> float:
-        """Return the sim time the job steps if nothing falls [s]: one walk-in, every window."""
-        scs = [scenarios.build(t.scenario, **t.build) for t in self.trials]
-        return (scs[0].window_s[0] - scs[0].t_start_s
-                + sum(sc.window_s[1] - sc.window_s[0] for sc in scs))
-
     def run(self) -> List[study.TrialResult]:
         """Run the trials, record their bags; return their metrics."""
         first = self.trials[0]
@@ -137,14 +125,9 @@ class TrainJob:
     settings: object                  # `experiment.Settings`
     mode: str
 
-    @property
-    def weights(self) -> Path:
-        """Return where the mode's weights go."""
-        return self.out / f'garic_weights_{self.mode}.npz'
-
     def run(self) -> Tuple[Path, str]:
         """Train, or reuse the previous run's weights; return (path, what was done)."""
-        path = self.weights
+        path = self.out / f'garic_weights_{self.mode}.npz'
         if path.is_file() and not self.settings.retrain:
             return path, f'reused the weights of a previous run ({path}; --retrain to train anew)'
         s = self.settings
@@ -156,5 +139,5 @@ class TrainJob:
 
 
 def run_job(job):
-    """Run a job in whichever process gets it (a process pool pickles it)."""
+    """Run a job in whichever process gets it (`parallel.map_ordered` pickles it)."""
     return job.run()

@@ -4,12 +4,9 @@ Every trial builds its own simulator and controllers from a picklable job, so a 
 does not depend on the process that runs it nor on the trials before it: `map_ordered` with N
 workers returns what a serial loop returns, bit for bit (test/test_parallel.py). Any executor
 with the `concurrent.futures` interface can run the same jobs (a cluster's, for a large sweep).
-`open_pool` gives the same choice as an executor, for a caller that submits jobs as their inputs
-become known (the main job's trained weights) while other jobs run.
 """
 
-from concurrent.futures import Executor, Future, ProcessPoolExecutor
-from contextlib import contextmanager
+from concurrent.futures import Executor, ProcessPoolExecutor
 import multiprocessing
 import os
 from typing import Callable, Iterator, Optional, Sequence, TypeVar
@@ -33,48 +30,6 @@ def check_workers(workers: int) -> int:
     return workers
 
 
-class SerialExecutor(Executor):
-    """An executor that runs each call when it is submitted, in this process."""
-
-    def submit(self, fn, /, *args, **kwargs) -> Future:
-        """Run `fn(*args, **kwargs)` now; return its (done) future."""
-        future = Future()
-        try:
-            future.set_result(fn(*args, **kwargs))
-        except BaseException as err:       # the caller sees it at `result()`, as from a pool
-            future.set_exception(err)
-        return future
-
-
-def process_pool(workers: int) -> ProcessPoolExecutor:
-    """Return a pool of `workers` processes that start clean."""
-    # 'spawn': a worker starts clean (no PyBullet client or thread of the parent's inherited).
-    return ProcessPoolExecutor(max_workers=workers,
-                               mp_context=multiprocessing.get_context('spawn'))
-
-
-@contextmanager
-def open_pool(workers: int = 1, executor: Optional[Executor] = None) -> Iterator[Executor]:
-    """Yield `executor` if given, else `workers` processes (1: this process, serially).
-
-    A pool made here is shut down on leaving, its queued calls cancelled if an error leaves
-    (an error in a trial, Ctrl-C), without waiting for them.
-    """
-    if executor is not None:
-        yield executor
-        return
-    if check_workers(workers) == 1:
-        yield SerialExecutor()
-        return
-    pool = process_pool(workers)
-    try:
-        yield pool
-    except BaseException:
-        pool.shutdown(wait=True, cancel_futures=True)
-        raise
-    pool.shutdown(wait=True)
-
-
 def map_ordered(fn: Callable[[J], R], jobs: Sequence[J], workers: int = 1,
                 executor: Optional[Executor] = None) -> Iterator[R]:
     """Yield `fn(job)` for every job, in the order of `jobs`.
@@ -96,7 +51,9 @@ def map_ordered(fn: Callable[[J], R], jobs: Sequence[J], workers: int = 1,
         for job in jobs:
             yield fn(job)
         return
-    pool = process_pool(min(workers, len(jobs)))
+    # 'spawn': a worker starts clean (no PyBullet client or thread of the parent's inherited).
+    ctx = multiprocessing.get_context('spawn')
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=ctx)
     try:
         yield from pool.map(fn, jobs)
     finally:
