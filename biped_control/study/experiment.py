@@ -24,6 +24,7 @@ from biped_control.study import parallel
 from biped_control.study import report
 from biped_control.study.jobs import run_job, share_walk_ins, SharedWalkInJob, TrainJob, TrialJob
 from biped_control.study.summary import markdown
+from biped_sim.runtime import cpu_kernels
 import numpy as np
 
 
@@ -203,7 +204,8 @@ class Experiment:
                 figures.append(curve)
         summary = {'settings': {**asdict(s), 'slope_deg': list(s.slope_deg)},
                    'weights': how, 'cases': cases, 'extra': extra,
-                   'elapsed_s': round(time.monotonic() - t0, 1), 'workers': self.workers}
+                   'elapsed_s': round(time.monotonic() - t0, 1), 'workers': self.workers,
+                   'machine': cpu_kernels.provenance()}
         (self.out / 'summary.json').write_text(json.dumps(summary, indent=2), encoding='utf-8')
         (self.out / 'summary.md').write_text(markdown(summary), encoding='utf-8')
         return Outcome(summary, figures, list(self.bags))

@@ -27,6 +27,14 @@ def _workers(n: int) -> str:
     return f' with {n} worker processes' if n > 1 else ''
 
 
+def _machine(machine: Optional[dict]) -> str:
+    """Return ' on <cpu> (OpenBLAS <core> kernels, numpy <version>)', or '' if unrecorded."""
+    if not machine:
+        return ''
+    return (f" on {machine.get('cpu') or machine.get('machine')} (OpenBLAS "
+            f"{machine.get('openblas_core') or 'unknown'} kernels, numpy {machine.get('numpy')})")
+
+
 def markdown(summary: dict) -> str:
     """Return the report's summary.md text."""
     s = summary['settings']
@@ -36,7 +44,7 @@ def markdown(summary: dict) -> str:
              f"deviations uniform in +/- {s['deviation_max_deg']:g} deg on every joint. "
              f"Walks: {s['walk_steps']} steps. GARIC: {_weights(summary['weights'])}. "
              f"Run time {summary['elapsed_s']:.0f} s"
-             f"{_workers(summary.get('workers', 1))}.", '',
+             f"{_workers(summary.get('workers', 1))}{_machine(summary.get('machine'))}.", '',
              '| case | mean RMS ZMP error x [cm] | y [cm] | max [cm] | least margin [cm] '
              '| mean least margin [cm] | falls / trials | ended astray | walk flat [m] '
              '| walk slope [m] | walk 5 deg frontal [m] | walk 5 deg sagittal [m] |',
