@@ -1,6 +1,7 @@
 """The support polygon and the ZMP stability margin."""
 
 from biped_control.dynamics import support_polygon as sp
+from biped_sim.model.transforms import slope_rotation
 import numpy as np
 import pytest
 
@@ -35,3 +36,46 @@ def test_the_hull_is_counter_clockwise_and_drops_inner_points():
     assert len(hull) == 4
     area = 0.5 * sum(a[0] * b[1] - a[1] * b[0] for a, b in zip(hull, np.roll(hull, -1, 0)))
     assert area == pytest.approx(1.0)
+
+
+def _cross(u, v):
+    return float(u[0] * v[1] - u[1] * v[0])
+
+
+def _numpy_margin(p, polygon):
+    """Return the margin in numpy's arithmetic on (2,) arrays (the reference)."""
+    def seg(a, b):
+        ab = b - a
+        t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-18), 0.0, 1.0)
+        return float(np.linalg.norm(p - (a + t * ab)))
+    edges = list(zip(polygon, np.roll(polygon, -1, axis=0)))
+    dist = min(seg(a, b) for a, b in edges)
+    return dist if all(_cross(b - a, p - a) >= 0.0 for a, b in edges) else -dist
+
+
+def _numpy_hull(points):
+    """Return the monotone chain in numpy's arithmetic (the reference)."""
+    pts = sorted(map(tuple, np.asarray(points, float)))
+
+    def half(seq):
+        out = []
+        for p in seq:
+            while len(out) >= 2 and _cross(np.subtract(out[-1], out[-2]),
+                                           np.subtract(p, out[-2])) <= 0.0:
+                out.pop()
+            out.append(p)
+        return out[:-1]
+    return np.array(half(pts) + half(reversed(pts)))
+
+
+def test_the_plain_float_margin_is_numpys_arithmetic_bit_for_bit():
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        soles = [(np.append(rng.normal(0.0, 0.1, 2), 0.0), slope_rotation(*rng.normal(0, 5, 2))
+                  @ np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]]))
+                 for a in rng.normal(0.0, 0.3, rng.integers(1, 3))]
+        corners = np.vstack([sp.sole_corners_xy(p, r, 0.22, 0.12) for p, r in soles])
+        hull = sp.convex_hull(corners)
+        assert np.array_equal(hull, _numpy_hull(corners))
+        zmp = rng.normal(0.0, 0.15, 2)
+        assert sp.margin_m(zmp, hull) == _numpy_margin(zmp, hull)

@@ -6,6 +6,7 @@ positive inside and negative outside. Unlike the error to a time-indexed nominal
 is not distorted by a touchdown that comes early or late.
 """
 
+import math
 from typing import Iterable, Tuple
 
 import numpy as np
@@ -19,42 +20,48 @@ def sole_corners_xy(position_m: np.ndarray, rotation: np.ndarray, length_m: floa
     return (np.asarray(position_m, float) + local @ np.asarray(rotation, float).T)[:, :2]
 
 
-def _cross(u: np.ndarray, v: np.ndarray) -> float:
-    """Return the z component of the cross product of two plane vectors."""
-    return float(u[0] * v[1] - u[1] * v[0])
+def _turn(o: Tuple[float, float], a: Tuple[float, float], b: Tuple[float, float]) -> float:
+    """Return the z of (a - o) x (b - o): > 0 if o -> a -> b turns counter-clockwise."""
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:
     """Return the convex hull's vertices (K, 2), counter-clockwise (Andrew's monotone chain)."""
-    pts = sorted(map(tuple, np.asarray(points, float)))
+    pts = sorted((float(x), float(y)) for x, y in np.asarray(points, float))
     if len(pts) < 3:
         return np.array(pts)
 
     def half(seq):
         out = []
         for p in seq:
-            while len(out) >= 2 and _cross(np.subtract(out[-1], out[-2]),
-                                           np.subtract(p, out[-2])) <= 0.0:
+            while len(out) >= 2 and _turn(out[-2], out[-1], p) <= 0.0:
                 out.pop()
             out.append(p)
         return out[:-1]
     return np.array(half(pts) + half(reversed(pts)))
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    ab = b - a
-    t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-18), 0.0, 1.0)
-    return float(np.linalg.norm(p - (a + t * ab)))
+# Plain floats below, the same arithmetic as numpy's on (2,) arrays (bit for bit): the study
+# takes the margin of every control period, and numpy's per-call cost was most of its time.
+def _segment_distance(p: Tuple[float, float], a: Tuple[float, float],
+                      b: Tuple[float, float]) -> float:
+    """Return the distance [m] of point p to the segment a-b."""
+    abx, aby = b[0] - a[0], b[1] - a[1]
+    t = ((p[0] - a[0]) * abx + (p[1] - a[1]) * aby) / max(abx * abx + aby * aby, 1e-18)
+    t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t       # np.clip's, -0.0 and NaN alike
+    dx, dy = p[0] - (a[0] + t * abx), p[1] - (a[1] + t * aby)
+    return math.sqrt(dx * dx + dy * dy)
 
 
 def margin_m(point_xy: np.ndarray, polygon: np.ndarray) -> float:
     """Return the signed distance [m] of a point to a convex polygon (CCW): + inside, - out."""
-    p = np.asarray(point_xy, float)
-    if not np.all(np.isfinite(p)) or len(polygon) < 3:
+    p = tuple(float(v) for v in np.asarray(point_xy, float))
+    if not all(math.isfinite(v) for v in p) or len(polygon) < 3:
         return float('nan')
-    edges = list(zip(polygon, np.roll(polygon, -1, axis=0)))
+    corners = [(float(x), float(y)) for x, y in np.asarray(polygon, float)]
+    edges = list(zip(corners, corners[1:] + corners[:1]))
     dist = min(_segment_distance(p, a, b) for a, b in edges)
-    inside = all(_cross(b - a, p - a) >= 0.0 for a, b in edges)
+    inside = all(_turn(a, b, p) >= 0.0 for a, b in edges)
     return dist if inside else -dist
 
 
