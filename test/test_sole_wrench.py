@@ -53,3 +53,41 @@ def test_slope_rises_along_plus_x_and_plus_y():
     assert rot[2, 0] == pytest.approx(np.sin(np.radians(3.0)))
     assert rot[:, 1][2] > 0
     assert np.degrees(np.arccos(rot[2, 2])) == pytest.approx(np.hypot(3.0, 2.0), rel=0.01)
+
+
+class _FakeClient:
+    """Bullet's two calls `sole_wrench_from_contacts` makes, with given answers."""
+
+    def __init__(self, contacts, pos, quat):
+        self.contacts, self.link = contacts, (None, None, None, None, pos, quat)
+
+    def getContactPoints(self, *args):  # noqa: N802 (Bullet's name)
+        return self.contacts
+
+    def getLinkState(self, *args, **kwargs):  # noqa: N802
+        return self.link
+
+
+def test_the_plain_float_contact_sums_are_the_numpy_paths_bit_for_bit(monkeypatch):
+    from biped_sim.physics import contact_model
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        def unit():
+            v = rng.normal(size=3)
+            return tuple(v / np.linalg.norm(v))
+        # Bullet's fields: ..., 6 position on B, 7 normal on B, 8 distance, 9 normal force,
+        # 10 / 11 first friction force / direction, 12 / 13 the second's.
+        contacts = [(0, 0, 1, 2, -1, None, tuple(rng.normal(0, 0.1, 3)), unit(), 0.0,
+                     float(rng.uniform(0, 400)), float(rng.normal(0, 30)), unit(),
+                     float(rng.normal(0, 30)), unit())
+                    for _ in range(rng.integers(1, 5))]
+        quat = unit() + (1.0,)
+        quat = tuple(np.array(quat) / np.linalg.norm(quat))
+        client = _FakeClient(contacts, tuple(rng.normal(0, 0.1, 3)), quat)
+        plain = contact_model.sole_wrench_from_contacts(client, 0, 1, 2, 3)
+        with monkeypatch.context() as m:
+            m.setattr(contact_model, 'PLAIN_SUM_MAX_POINTS', 0)
+            numpy_path = contact_model.sole_wrench_from_contacts(client, 0, 1, 2, 3)
+        assert np.array_equal(plain, numpy_path)
+    assert np.array_equal(contact_model.sole_wrench_from_contacts(
+        _FakeClient([], (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)), 0, 1, 2, 3), np.zeros(6))

@@ -32,6 +32,11 @@ def configure_contacts(client: BulletClient, robot_id: int, ground_id: int,
                                   contactDamping=config.sole_damping_n_s_m)
 
 
+#: Up to this many contact points numpy's sums are sequential, as the plain-float sums of
+#: `sole_wrench_from_contacts` (Bullet keeps at most 4 for a box on a plane); more take numpy's.
+PLAIN_SUM_MAX_POINTS = 7
+
+
 def sole_wrench_from_contacts(client: BulletClient, robot_id: int, ground_id: int,
                               foot_link: int, sole_link: int) -> np.ndarray:
     """Return the ground's wrench on a foot now, (force, torque) in its sole frame (6,).
@@ -41,12 +46,44 @@ def sole_wrench_from_contacts(client: BulletClient, robot_id: int, ground_id: in
     contacts = client.getContactPoints(robot_id, ground_id, foot_link, -1)
     if not contacts:
         return np.zeros(6)
-    # contactNormalOnB points from the ground (B) to the foot (A); the friction directions
-    # with their forces give the ground's tangential force on A.
-    pts = np.array([cp[6] for cp in contacts])
-    dirs = np.array([(cp[7], cp[11], cp[13]) for cp in contacts])      # (N, 3, 3)
-    mags = np.array([(cp[9], cp[10], cp[12]) for cp in contacts])     # (N, 3)
-    forces = np.einsum('nk,nkj->nj', mags, dirs)
     pos, quat = client.getLinkState(robot_id, sole_link, computeForwardKinematics=1)[4:6]
-    force, torque = contact_wrench_in_sole(pts, forces, np.array(pos), rotation_from_quat(quat))
-    return np.concatenate([force, torque])
+    rot = rotation_from_quat(quat)
+    if len(contacts) > PLAIN_SUM_MAX_POINTS:
+        # contactNormalOnB points from the ground (B) to the foot (A); the friction directions
+        # with their forces give the ground's tangential force on A.
+        pts = np.array([cp[6] for cp in contacts])
+        dirs = np.array([(cp[7], cp[11], cp[13]) for cp in contacts])      # (N, 3, 3)
+        mags = np.array([(cp[9], cp[10], cp[12]) for cp in contacts])     # (N, 3)
+        forces = np.einsum('nk,nkj->nj', mags, dirs)
+        force, torque = contact_wrench_in_sole(pts, forces, np.array(pos), rot)
+        return np.concatenate([force, torque])
+    force_w, torque_w = _contact_sums(contacts, pos)
+    rot_t = rot.T
+    return np.concatenate([rot_t @ np.array(force_w), rot_t @ np.array(torque_w)])
+
+
+def _contact_sums(contacts, origin) -> tuple:
+    """Return (force, torque about `origin`) [world] of Bullet's contact points, as plain floats.
+
+    The arithmetic of the numpy path (`contact_wrench_in_sole` after the einsum), bit for bit,
+    in that order; numpy's per-call cost on arrays of four points was most of the simulator's
+    Python time per step.
+    """
+    ox, oy, oz = origin
+    force = torque = None
+    for cp in contacts:
+        (px, py, pz), (nx, ny, nz), fn = cp[6], cp[7], cp[9]
+        fa, (ax, ay, az), fb, (bx, by, bz) = cp[10], cp[11], cp[12], cp[13]
+        # Normal, then the two friction directions (the einsum's order).
+        fx = fn * nx + fa * ax + fb * bx
+        fy = fn * ny + fa * ay + fb * by
+        fz = fn * nz + fa * az + fb * bz
+        lx, ly, lz = px - ox, py - oy, pz - oz
+        f = (fx, fy, fz)
+        t = (ly * fz - lz * fy, lz * fx - lx * fz, lx * fy - ly * fx)
+        if force is None:
+            force, torque = f, t
+        else:
+            force = (force[0] + f[0], force[1] + f[1], force[2] + f[2])
+            torque = (torque[0] + t[0], torque[1] + t[1], torque[2] + t[2])
+    return force, torque
