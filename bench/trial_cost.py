@@ -40,6 +40,12 @@ def timed(owner, name: str, label: str, totals: Counter):
 
     The tracking law called with an offset reference is the posture compensator's holding
     torque (`posture.hold_torque_nm`): it counts as `HOLD`.
+
+    Args:
+        owner: the class whose method is wrapped.
+        name: the method's name.
+        label: the column its time adds to.
+        totals: label -> seconds, summed over the calls.
     """
     inner = getattr(owner, name)
 

@@ -80,7 +80,9 @@ def test_the_plain_float_contact_sums_are_the_numpy_paths_bit_for_bit(monkeypatc
         contacts = [(0, 0, 1, 2, -1, None, tuple(rng.normal(0, 0.1, 3)), unit(), 0.0,
                      float(rng.uniform(0, 400)), float(rng.normal(0, 30)), unit(),
                      float(rng.normal(0, 30)), unit())
-                    for _ in range(rng.integers(1, 5))]
+                    for _ in range(rng.integers(1, contact_model.PLAIN_SUM_MAX_POINTS + 1))]
+        if rng.random() < 0.2:                    # a contact that carries nothing
+            contacts[0] = contacts[0][:9] + (0.0, 0.0, contacts[0][11], -0.0, contacts[0][13])
         quat = unit() + (1.0,)
         quat = tuple(np.array(quat) / np.linalg.norm(quat))
         client = _FakeClient(contacts, tuple(rng.normal(0, 0.1, 3)), quat)
@@ -88,6 +90,6 @@ def test_the_plain_float_contact_sums_are_the_numpy_paths_bit_for_bit(monkeypatc
         with monkeypatch.context() as m:
             m.setattr(contact_model, 'PLAIN_SUM_MAX_POINTS', 0)
             numpy_path = contact_model.sole_wrench_from_contacts(client, 0, 1, 2, 3)
-        assert np.array_equal(plain, numpy_path)
+        assert plain.tobytes() == numpy_path.tobytes()          # signed zeros too
     assert np.array_equal(contact_model.sole_wrench_from_contacts(
         _FakeClient([], (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)), 0, 1, 2, 3), np.zeros(6))

@@ -18,7 +18,7 @@ import pinocchio as pin
 
 
 def _clip(x: float, lo: float, hi: float) -> float:
-    """Return float(np.clip(x, lo, hi)) of a scalar, NaN and -0.0 alike, at a tenth of the cost."""
+    """Return float(np.clip(x, lo, hi)) for lo <= hi (a NaN or -0.0 x too), at a tenth the cost."""
     x = float(x)
     return lo if x < lo else hi if x > hi else x
 

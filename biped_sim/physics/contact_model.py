@@ -4,7 +4,7 @@ Also the reading of a sole's contact points as the wrench a force/torque sensor 
 (`sole_wrench_from_contacts`).
 """
 
-from typing import Sequence
+from typing import Sequence, Tuple
 
 from biped_sim.model.transforms import rotation_from_quat
 from biped_sim.physics.sole_wrench import contact_wrench_in_sole
@@ -62,28 +62,30 @@ def sole_wrench_from_contacts(client: BulletClient, robot_id: int, ground_id: in
     return np.concatenate([rot_t @ np.array(force_w), rot_t @ np.array(torque_w)])
 
 
-def _contact_sums(contacts, origin) -> tuple:
+def _contact_sums(contacts: Sequence[tuple], origin: Sequence[float]
+                  ) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]:
     """Return (force, torque about `origin`) [world] of Bullet's contact points, as plain floats.
 
     The arithmetic of the numpy path (`contact_wrench_in_sole` after the einsum), bit for bit,
-    in that order; numpy's per-call cost on arrays of four points was most of the simulator's
-    Python time per step.
+    signed zeros included (numpy's einsum and sums start from +0.0); numpy's per-call cost on
+    arrays of four points was most of the simulator's Python time per step.
+
+    Args:
+        contacts: Bullet's `getContactPoints` tuples (6: position on the ground, 7: its normal,
+            9: normal force, 10 / 11 and 12 / 13: the friction forces and directions).
+        origin: the sole frame's origin [m, world], which the torque is taken about.
     """
     ox, oy, oz = origin
-    force = torque = None
+    force = torque = (0.0, 0.0, 0.0)
     for cp in contacts:
         (px, py, pz), (nx, ny, nz), fn = cp[6], cp[7], cp[9]
         fa, (ax, ay, az), fb, (bx, by, bz) = cp[10], cp[11], cp[12], cp[13]
-        # Normal, then the two friction directions (the einsum's order).
-        fx = fn * nx + fa * ax + fb * bx
-        fy = fn * ny + fa * ay + fb * by
-        fz = fn * nz + fa * az + fb * bz
+        # Normal, then the two friction directions (the einsum's order, from +0.0).
+        fx = 0.0 + fn * nx + fa * ax + fb * bx
+        fy = 0.0 + fn * ny + fa * ay + fb * by
+        fz = 0.0 + fn * nz + fa * az + fb * bz
         lx, ly, lz = px - ox, py - oy, pz - oz
-        f = (fx, fy, fz)
-        t = (ly * fz - lz * fy, lz * fx - lx * fz, lx * fy - ly * fx)
-        if force is None:
-            force, torque = f, t
-        else:
-            force = (force[0] + f[0], force[1] + f[1], force[2] + f[2])
-            torque = (torque[0] + t[0], torque[1] + t[1], torque[2] + t[2])
+        force = (force[0] + fx, force[1] + fy, force[2] + fz)
+        torque = (torque[0] + (ly * fz - lz * fy), torque[1] + (lz * fx - lx * fz),
+                  torque[2] + (lx * fy - ly * fx))
     return force, torque

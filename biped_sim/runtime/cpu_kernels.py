@@ -10,7 +10,9 @@ on x86-64 CPUs with AVX2 and FMA:
 - ``OPENBLAS_CORETYPE=Haswell``: the AVX2 kernels, which OpenBLAS also picks for AMD's Zen CPUs
   (the same numbers, bit for bit, as its own choice on the EPYC); an AVX-512 CPU would pick
   others.
-- ``NPY_DISABLE_CPU_FEATURES``: numpy's AVX-512 loops off (an AVX2 CPU has none to turn off).
+- ``NPY_DISABLE_CPU_FEATURES``: numpy's AVX-512 loop groups off (an AVX2 CPU has none to turn
+  off). numpy's other loops follow its X86_V3 group (AVX2, FMA, BMI1/2, F16C, LZCNT, MOVBE): a
+  virtual CPU that hides one of these runs numpy's baseline loops, whatever is pinned here.
 
 A variable that is already set is left as it is; on other CPUs nothing is set, and nothing once
 numpy is loaded (a script that imports numpy before this package, as the benchmarks do, runs
@@ -33,12 +35,17 @@ PINNED = {'OPENBLAS_CORETYPE': 'Haswell',
 
 
 def cpu_flags(cpuinfo_path: str = '/proc/cpuinfo') -> frozenset:
-    """Return the first CPU's feature flags (empty where /proc/cpuinfo does not exist)."""
+    """Return the first CPU's feature flags (empty where they cannot be read).
+
+    Args:
+        cpuinfo_path: the file to read them from (Linux's format).
+    """
     try:
-        with open(cpuinfo_path, encoding='utf-8') as f:
+        with open(cpuinfo_path, encoding='utf-8', errors='replace') as f:
             for line in f:
-                if line.startswith('flags'):
-                    return frozenset(line.split(':', 1)[1].split())
+                name, sep, value = line.partition(':')
+                if sep and name.strip() == 'flags':
+                    return frozenset(value.split())
     except OSError:
         pass
     return frozenset()
@@ -46,10 +53,16 @@ def cpu_flags(cpuinfo_path: str = '/proc/cpuinfo') -> frozenset:
 
 def pin(environ: MutableMapping[str, str] = os.environ, machine: str = '',
         flags: Optional[frozenset] = None) -> Dict[str, str]:
-    """Set `PINNED` in `environ` where unset, on an x86-64 CPU with AVX2 and FMA.
+    """Set `PINNED` in `environ` where unset, on an x86-64 CPU with AVX2 and FMA; return it.
 
-    Returns what was set (empty: another CPU, numpy already loaded, or every variable already
-    set). `machine` and `flags` default to this machine's (`platform.machine()`, `cpu_flags()`).
+    Nothing is set on another CPU, once numpy is loaded, or for a variable already set; numpy's
+    list of features to disable is left out where the user names the ones to enable
+    (``NPY_ENABLE_CPU_FEATURES``: numpy refuses to load with both).
+
+    Args:
+        environ: the environment to set (the process's by default).
+        machine: the CPU architecture (default `platform.machine()`).
+        flags: the CPU's feature flags (default `cpu_flags()`).
     """
     if environ is os.environ and 'numpy' in sys.modules:
         return {}             # too late for this process: its workers must not differ from it
@@ -60,6 +73,8 @@ def pin(environ: MutableMapping[str, str] = os.environ, machine: str = '',
     if not {'avx2', 'fma'} <= flags:
         return {}
     set_now = {k: v for k, v in PINNED.items() if k not in environ}
+    if environ.get('NPY_ENABLE_CPU_FEATURES'):
+        set_now.pop('NPY_DISABLE_CPU_FEATURES', None)
     environ.update(set_now)
     return set_now
 
