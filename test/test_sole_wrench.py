@@ -68,7 +68,17 @@ class _FakeClient:
         return self.link
 
 
-def test_the_plain_float_contact_sums_are_the_numpy_paths_bit_for_bit(monkeypatch):
+def _numpy_wrench(contacts, pos, quat):
+    """Return the sole wrench in numpy's arithmetic on (N, 3) arrays (the reference)."""
+    pts = np.array([cp[6] for cp in contacts])
+    dirs = np.array([(cp[7], cp[11], cp[13]) for cp in contacts])      # (N, 3, 3)
+    mags = np.array([(cp[9], cp[10], cp[12]) for cp in contacts])     # (N, 3)
+    forces = np.einsum('nk,nkj->nj', mags, dirs)
+    force, torque = contact_wrench_in_sole(pts, forces, np.array(pos), rotation_from_quat(quat))
+    return np.concatenate([force, torque])
+
+
+def test_the_plain_float_contact_sums_are_numpys_arithmetic_bit_for_bit():
     from biped_sim.physics import contact_model
     rng = np.random.default_rng(3)
     for _ in range(300):
@@ -80,16 +90,15 @@ def test_the_plain_float_contact_sums_are_the_numpy_paths_bit_for_bit(monkeypatc
         contacts = [(0, 0, 1, 2, -1, None, tuple(rng.normal(0, 0.1, 3)), unit(), 0.0,
                      float(rng.uniform(0, 400)), float(rng.normal(0, 30)), unit(),
                      float(rng.normal(0, 30)), unit())
-                    for _ in range(rng.integers(1, contact_model.PLAIN_SUM_MAX_POINTS + 1))]
+                    for _ in range(rng.integers(1, 8))]     # Bullet keeps at most 4
         if rng.random() < 0.2:                    # a contact that carries nothing
             contacts[0] = contacts[0][:9] + (0.0, 0.0, contacts[0][11], -0.0, contacts[0][13])
         quat = unit() + (1.0,)
         quat = tuple(np.array(quat) / np.linalg.norm(quat))
-        client = _FakeClient(contacts, tuple(rng.normal(0, 0.1, 3)), quat)
-        plain = contact_model.sole_wrench_from_contacts(client, 0, 1, 2, 3)
-        with monkeypatch.context() as m:
-            m.setattr(contact_model, 'PLAIN_SUM_MAX_POINTS', 0)
-            numpy_path = contact_model.sole_wrench_from_contacts(client, 0, 1, 2, 3)
-        assert plain.tobytes() == numpy_path.tobytes()          # signed zeros too
+        pos = tuple(rng.normal(0, 0.1, 3))
+        plain = contact_model.sole_wrench_from_contacts(_FakeClient(contacts, pos, quat),
+                                                        0, 1, 2, 3)
+        reference = _numpy_wrench(contacts, pos, quat)
+        assert plain.tobytes() == reference.tobytes()          # signed zeros too
     assert np.array_equal(contact_model.sole_wrench_from_contacts(
         _FakeClient([], (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0)), 0, 1, 2, 3), np.zeros(6))

@@ -12,15 +12,9 @@ from typing import Optional, Tuple
 
 from biped_control.dynamics import robot_model as dyn
 from biped_sim.model import description as desc
-from biped_sim.model.transforms import cross3
+from biped_sim.model.transforms import clip_scalar, cross3
 import numpy as np
 import pinocchio as pin
-
-
-def _clip(x: float, lo: float, hi: float) -> float:
-    """Return float(np.clip(x, lo, hi)) for lo <= hi (a NaN or -0.0 x too), at a tenth the cost."""
-    x = float(x)
-    return lo if x < lo else hi if x > hi else x
 
 
 def split_ground_wrench(zmp_world_m: np.ndarray, sole_left_m: np.ndarray,
@@ -39,7 +33,7 @@ def split_ground_wrench(zmp_world_m: np.ndarray, sole_left_m: np.ndarray,
     """
     share = zmp_world_m if share_point_m is None else np.asarray(share_point_m, dtype=float)
     seg = sole_left_m[:2] - sole_right_m[:2]
-    alpha = _clip((share[:2] - sole_right_m[:2]) @ seg / (seg @ seg), 0.0, 1.0)
+    alpha = clip_scalar((share[:2] - sole_right_m[:2]) @ seg / (seg @ seg), 0.0, 1.0)
     d = np.append(zmp_world_m[:2] - (alpha * sole_left_m[:2] + (1 - alpha) * sole_right_m[:2]),
                   0.0)
     return alpha, sole_left_m + d, sole_right_m + d
@@ -68,9 +62,9 @@ def feasible_share(zmp_world_m: np.ndarray, sole_left_m: np.ndarray, sole_right_
         a, b = sorted(((base[k] - half) / slope[k], (base[k] + half) / slope[k]))
         lo, hi = max(lo, a), min(hi, b)
     if lo <= hi:
-        return _clip(alpha_wanted, lo, hi)
+        return clip_scalar(alpha_wanted, lo, hi)
     seg = slope[:2]
-    return _clip(base[:2] @ seg / max(seg @ seg, 1e-12), 0.0, 1.0)
+    return clip_scalar(base[:2] @ seg / max(seg @ seg, 1e-12), 0.0, 1.0)
 
 
 def inverse_dynamics(rm: dyn.RobotModel, data: pin.Data, q: np.ndarray, v: np.ndarray,

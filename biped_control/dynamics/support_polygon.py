@@ -9,6 +9,7 @@ is not distorted by a touchdown that comes early or late.
 import math
 from typing import Iterable, Tuple
 
+from biped_sim.model.transforms import clip_scalar
 import numpy as np
 
 
@@ -48,7 +49,7 @@ def _segment_distance(p: Tuple[float, float], a: Tuple[float, float],
     """Return the distance [m] of point p to the segment a-b."""
     abx, aby = b[0] - a[0], b[1] - a[1]
     t = ((p[0] - a[0]) * abx + (p[1] - a[1]) * aby) / max(abx * abx + aby * aby, 1e-18)
-    t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t       # np.clip's, -0.0 and NaN alike
+    t = clip_scalar(t, 0.0, 1.0)
     dx, dy = p[0] - (a[0] + t * abx), p[1] - (a[1] + t * aby)
     return math.sqrt(dx * dx + dy * dy)
 

@@ -1,4 +1,4 @@
-"""Small rotation helpers (quaternions are x, y, z, w as in ROS and PyBullet)."""
+"""Small rotation and vector helpers (quaternions are x, y, z, w as in ROS and PyBullet)."""
 
 from typing import Sequence
 
@@ -66,3 +66,15 @@ def cross3(a: Sequence[float], b: Sequence[float]) -> np.ndarray:
     a0, a1, a2 = a
     b0, b1, b2 = b
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def clip_scalar(x: float, lo: float, hi: float) -> float:
+    """Return float(np.clip(x, lo, hi)) for lo <= hi (a NaN or -0.0 x too), at a tenth the cost.
+
+    Args:
+        x: the value.
+        lo: the lower bound.
+        hi: the upper bound (>= lo).
+    """
+    x = float(x)
+    return lo if x < lo else hi if x > hi else x

@@ -7,7 +7,6 @@ Also the reading of a sole's contact points as the wrench a force/torque sensor 
 from typing import Sequence, Tuple
 
 from biped_sim.model.transforms import rotation_from_quat
-from biped_sim.physics.sole_wrench import contact_wrench_in_sole
 import numpy as np
 from pybullet_utils.bullet_client import BulletClient
 
@@ -32,11 +31,6 @@ def configure_contacts(client: BulletClient, robot_id: int, ground_id: int,
                                   contactDamping=config.sole_damping_n_s_m)
 
 
-#: Up to this many contact points numpy's sums are sequential, as the plain-float sums of
-#: `sole_wrench_from_contacts` (Bullet keeps at most 4 for a box on a plane); more take numpy's.
-PLAIN_SUM_MAX_POINTS = 7
-
-
 def sole_wrench_from_contacts(client: BulletClient, robot_id: int, ground_id: int,
                               foot_link: int, sole_link: int) -> np.ndarray:
     """Return the ground's wrench on a foot now, (force, torque) in its sole frame (6,).
@@ -47,18 +41,8 @@ def sole_wrench_from_contacts(client: BulletClient, robot_id: int, ground_id: in
     if not contacts:
         return np.zeros(6)
     pos, quat = client.getLinkState(robot_id, sole_link, computeForwardKinematics=1)[4:6]
-    rot = rotation_from_quat(quat)
-    if len(contacts) > PLAIN_SUM_MAX_POINTS:
-        # contactNormalOnB points from the ground (B) to the foot (A); the friction directions
-        # with their forces give the ground's tangential force on A.
-        pts = np.array([cp[6] for cp in contacts])
-        dirs = np.array([(cp[7], cp[11], cp[13]) for cp in contacts])      # (N, 3, 3)
-        mags = np.array([(cp[9], cp[10], cp[12]) for cp in contacts])     # (N, 3)
-        forces = np.einsum('nk,nkj->nj', mags, dirs)
-        force, torque = contact_wrench_in_sole(pts, forces, np.array(pos), rot)
-        return np.concatenate([force, torque])
+    rot_t = rotation_from_quat(quat).T
     force_w, torque_w = _contact_sums(contacts, pos)
-    rot_t = rot.T
     return np.concatenate([rot_t @ np.array(force_w), rot_t @ np.array(torque_w)])
 
 
@@ -66,9 +50,12 @@ def _contact_sums(contacts: Sequence[tuple], origin: Sequence[float]
                   ) -> Tuple[Tuple[float, float, float], Tuple[float, float, float]]:
     """Return (force, torque about `origin`) [world] of Bullet's contact points, as plain floats.
 
-    The arithmetic of the numpy path (`contact_wrench_in_sole` after the einsum), bit for bit,
-    signed zeros included (numpy's einsum and sums start from +0.0); numpy's per-call cost on
-    arrays of four points was most of the simulator's Python time per step.
+    contactNormalOnB points from the ground (B) to the foot (A); the friction directions with
+    their forces give the ground's tangential force on A. The arithmetic, in its order, is
+    numpy's on (N, 3) arrays (`sole_wrench.contact_wrench_in_sole` after an einsum), bit for bit
+    and signed zeros included, for the up to 4 points Bullet keeps for a box on a plane (numpy's
+    sums turn pairwise from 8); numpy's per-call cost on so few points was most of the
+    simulator's Python time per step.
 
     Args:
         contacts: Bullet's `getContactPoints` tuples (6: position on the ground, 7: its normal,
