@@ -254,6 +254,13 @@ def test_on_5_deg_frontal_ground_posture_with_the_feasible_share_walks_where_oth
 
 
 @pytest.mark.slow
+def test_on_7_deg_frontal_ground_posture_walks_with_the_share_kept_off_the_unloaded_foot():
+    # The feasible share loads the downhill foot alone; counted out once unloaded, the uphill
+    # foot was given the nominal share back every other period and the robot fell at 1.4 s.
+    assert closed_loop('posture', (0.0, -7.0)).fell_at_s is None
+
+
+@pytest.mark.slow
 def test_a_held_out_half_step_walked_on_stands_with_the_anti_windup_and_falls_without():
     # Seed 4 of the held-out set at 5 deg on the 3/2 deg slope, walked to the end of its walk:
     # in the half-step the stance sole's CoP sits at its edge; a shift that goes on

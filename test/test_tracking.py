@@ -63,6 +63,18 @@ def test_a_landing_sole_still_in_the_air_keeps_single_support():
     assert ctl.sole_height_m(q, 'right') == pytest.approx(0.05, abs=0.005)  # the gait's lift
 
 
+def test_the_feasible_share_holds_while_the_foot_it_unloads_stays_on_the_ground():
+    # On 7 deg frontal ground the feasible share puts the load on the downhill foot. Counted
+    # out by its load alone, the unloaded uphill foot made the next period share by the nominal
+    # again, which loaded it: the measured ZMP jumped every period between the downhill sole's
+    # edge and the middle of the feet (9 cm) and the robot fell at 1.4 s even with posture.
+    log = run_trial(build('walk', steps=2), slope=(0.0, 7.0), duration_s=0.3)
+    zmp_y = log.zmp_error_m[:, 1]
+    assert np.all(np.isfinite(zmp_y))
+    jumps = np.abs(np.diff(zmp_y)) > 0.01        # 149 of 150 periods with the load's switch
+    assert jumps.sum() <= 5 and not jumps[50:].any(), np.flatnonzero(jumps)
+
+
 def test_projected_feedback_corrects_the_swing_knee_that_scaling_holds():
     # 2 deg on the slope: the ground-clearance lift bends the swing knee by ~17 deg. The scaled
     # feedback (every joint's share cut to keep the ZMP in the sole) leaves it there; the

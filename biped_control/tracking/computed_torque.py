@@ -171,11 +171,9 @@ class TrackingController:
                      + (1.0 - ref.left_share) * soles['right'].translation)
             tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
                                                 base_from=stance)
-            if (self.double_support_share == 'feasible'
-                    and (in_contact is None or all(in_contact.values()))):
-                # Only with both soles loaded: a share moved onto a landing foot that is not
-                # yet loaded asked for 1e5 N m (seed 13 at 2 deg).
-                alpha = self._feasible_share(wrenches, soles, stance, ref.left_share)
+            if self.double_support_share == 'feasible':
+                alpha = self._feasible_share(wrenches, soles, stance, ref.left_share,
+                                             in_contact)
                 if alpha != ref.left_share:
                     share = (alpha * soles['left'].translation
                              + (1.0 - alpha) * soles['right'].translation)
@@ -217,22 +215,34 @@ class TrackingController:
             qd0, qdd0 = np.zeros_like(qd0), np.zeros_like(qdd0)
         return Reference(ref.index, q0, qd0, qdd0, ref.stance_code, share, zmp)
 
-    def _feasible_share(self, wrenches: dict, soles: dict, stance: str,
-                        alpha_nominal: float) -> float:
+    def _feasible_share(self, wrenches: dict, soles: dict, stance: str, alpha_nominal: float,
+                        in_contact: Optional[Dict[str, bool]]) -> float:
         """Return the nominal left share, moved only as far as both CoPs need to stay on.
 
         `wrenches` are the feet's shares of the full law's ground reaction in the measured
         state; their total (whatever the share) gives the ZMP: where the body stands off the
         nominal (a frontal slope) the share follows it. (From the nominal accelerations alone
         the posture mode fell on 5 deg frontal ground at 2.0 s.)
+
+        A sole that carries no load may lose share but never gain any over the nominal's: a
+        share moved onto a landing foot not yet loaded asked for 1e5 N m (seed 13 at 2 deg,
+        3 mm up at the planned touchdown). Moving share off it stays allowed: with the
+        nominal share whenever a foot was unloaded, the share switched every period on 7 deg
+        frontal ground between the feasible one (which unloads the uphill foot) and the
+        nominal (which loads it again), and the robot fell.
         """
         sole = soles[stance]
         w = ds.total_wrench(wrenches, soles, stance, sole.translation)   # stance sole axes
         if not w[2] > 1e-6:
             return alpha_nominal
         zmp = sole.translation + sole.rotation @ np.array([-w[4] / w[2], w[3] / w[2], 0.0])
-        return ds.feasible_share(zmp, soles['left'].translation, soles['right'].translation,
-                                 sole.rotation, alpha_nominal, *self._sole_half_m)
+        alpha = ds.feasible_share(zmp, soles['left'].translation, soles['right'].translation,
+                                  sole.rotation, alpha_nominal, *self._sole_half_m)
+        if in_contact is not None and not in_contact.get('left', True):
+            alpha = min(alpha, alpha_nominal)
+        if in_contact is not None and not in_contact.get('right', True):
+            alpha = max(alpha, alpha_nominal)
+        return alpha
 
     def sole_height_m(self, q: np.ndarray, stance: str) -> float:
         """Return how far the other sole is above the `stance` sole's plane [m] (Pinocchio q)."""

@@ -1,0 +1,90 @@
+"""The 10-step walk on ground inclined in either direction, per case.
+
+    .venv/bin/python bench/slope_sweep.py [--slopes "s,f s,f ..."] [--steps 10]
+        [--cases tracking,fuzzy] [--weights report/garic_weights_posture.npz] [--workers N]
+
+Each slope is a pair (sagittal, frontal) [deg] (positive: uphill ahead, downhill to the right,
+as `slope_sagittal_deg` / `slope_frontal_deg`); the robot starts at rest in the nominal's first
+posture on the slope, as in the main job. `fuzzy` and `garic` run the posture compensation
+(`garic` with the weights file; learning off). Prints, per slope and case, the RMS ZMP error
+of the walk [cm] and the least stability margin [cm], or the time of a fall.
+"""
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+import time
+from typing import Optional
+
+from biped_control.gait import scenarios
+from biped_control.study import cases
+from biped_control.study.parallel import default_workers, map_ordered
+
+#: Each direction alone, both signs, up to where every case falls, and a few combinations.
+DEFAULT_SLOPES = ('3,0 -3,0 5,0 -5,0 6,0 -6,0 7,0 0,3 0,-3 0,5 0,-5 0,6 0,-6 0,7 0,-7 0,8 '
+                  '4,3 -4,-3 3,-6 -3,6')
+
+
+@dataclass(frozen=True)
+class Walk:
+    """One walk of the sweep."""
+
+    case: str
+    slope_deg: tuple
+    steps: int
+    weights: Optional[str] = None
+
+
+def run(walk: Walk):
+    """Return (fell at [s] or None, RMS ZMP error x, y [m], least margin [m]) of one walk."""
+    sc = scenarios.build('walk', steps=walk.steps, slope_sagittal_deg=walk.slope_deg[0],
+                         slope_frontal_deg=walk.slope_deg[1])
+    compensator = None
+    if walk.case != 'tracking':
+        compensator = cases.make_compensator(
+            walk.case, cases.load_rules(compensation='posture'), 0,
+            Path(walk.weights) if walk.weights else None, compensation='posture')
+    r = cases.run(walk.case, sc, walk.slope_deg, 0, compensator)
+    return r.fell_at_s, r.rms_zmp_m, r.min_margin_m
+
+
+def cell(out) -> str:
+    """Return a table cell: 'falls at t s' or 'x / y (margin)' [cm]."""
+    fell, rms, margin = out
+    if fell is not None:
+        return f'falls at {fell:.2f} s'
+    return f'{100 * rms[0]:.2f} / {100 * rms[1]:.2f} ({100 * margin:.2f})'
+
+
+def main() -> None:
+    """Print the table."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--slopes', default=DEFAULT_SLOPES,
+                    help='space-separated sagittal,frontal pairs [deg]')
+    ap.add_argument('--steps', type=int, default=10)
+    ap.add_argument('--cases', default='tracking,fuzzy')
+    ap.add_argument('--weights', help="trained GARIC's weights: adds the case 'garic'")
+    ap.add_argument('--workers', type=int, default=default_workers())
+    args = ap.parse_args()
+    slopes = [tuple(float(v) for v in pair.split(',')) for pair in args.slopes.split()]
+    if any(len(s) != 2 for s in slopes):
+        ap.error('--slopes takes sagittal,frontal pairs, e.g. "3,0 0,5"')
+    names = args.cases.split(',') + (['garic'] if args.weights else [])
+    unknown = sorted(set(names) - set(cases.CASES))
+    if unknown:
+        ap.error(f'unknown case(s) {unknown}: expected some of {cases.CASES}')
+    walks = [Walk(c, s, args.steps, args.weights if c == 'garic' else None)
+             for s in slopes for c in names]
+    t0 = time.monotonic()
+    out = list(map_ordered(run, walks, args.workers))
+    print(f'{args.steps}-step walks, posture compensation ({time.monotonic() - t0:.0f} s, '
+          f'{args.workers} workers); RMS ZMP error x / y [cm] (least margin [cm]):\n')
+    print('| sagittal / frontal [deg] | ' + ' | '.join(names) + ' |')
+    print('| --- |' + ' --- |' * len(names))
+    for i, s in enumerate(slopes):
+        row = out[i * len(names):(i + 1) * len(names)]
+        print(f'| {s[0]:g} / {s[1]:g} | ' + ' | '.join(cell(o) for o in row) + ' |')
+
+
+if __name__ == '__main__':
+    main()
