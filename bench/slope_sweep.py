@@ -1,17 +1,21 @@
 """The 10-step walk on ground inclined in either direction, per case.
 
     .venv/bin/python bench/slope_sweep.py [--slopes "s,f s,f ..."] [--steps 10]
-        [--cases tracking,fuzzy] [--weights report/garic_weights_posture.npz] [--workers N]
+        [--cases tracking,fuzzy] [--weights report/garic_weights_posture.npz]
+        [--share feasible|feasible_off_unloaded|nominal] [--workers N]
 
 Each slope is a pair (sagittal, frontal) [deg] (positive: uphill ahead, downhill to the right,
 as `slope_sagittal_deg` / `slope_frontal_deg`); the robot starts at rest in the nominal's first
 posture on the slope, as in the main job. `fuzzy` and `garic` run the posture compensation
-(`garic` with the weights file; learning off). Prints, per slope and case, the RMS ZMP error
-of the walk [cm] and the least stability margin [cm], or the time of a fall.
+(`garic` with the weights file; learning off). `--share` is the tracking law's
+`double_support_share` (for P1 and the compensator's copy of the law). Prints, per slope and
+case, the RMS ZMP error of the walk [cm] and the least stability margin [cm], or the time of a
+fall.
 """
 
 import argparse
 from dataclasses import dataclass
+import math
 from pathlib import Path
 import time
 from typing import Optional
@@ -19,8 +23,10 @@ from typing import Optional
 from biped_control.gait import scenarios
 from biped_control.study import cases
 from biped_control.study.parallel import default_workers, map_ordered
+from biped_control.tracking.computed_torque import DOUBLE_SUPPORT_SHARES
 
-#: Each direction alone, both signs, up to where every case falls, and a few combinations.
+#: Each direction alone, both signs, up to where the posture mode falls uphill and frontally,
+#: and a few combinations.
 DEFAULT_SLOPES = ('3,0 -3,0 5,0 -5,0 6,0 -6,0 7,0 0,3 0,-3 0,5 0,-5 0,6 0,-6 0,7 0,-7 0,8 '
                   '4,3 -4,-3 3,-6 -3,6')
 
@@ -33,6 +39,7 @@ class Walk:
     slope_deg: tuple
     steps: int
     weights: Optional[str] = None
+    share: str = 'feasible'
 
 
 def run(walk: Walk):
@@ -44,7 +51,8 @@ def run(walk: Walk):
         compensator = cases.make_compensator(
             walk.case, cases.load_rules(compensation='posture'), 0,
             Path(walk.weights) if walk.weights else None, compensation='posture')
-    r = cases.run(walk.case, sc, walk.slope_deg, 0, compensator)
+    r = cases.run(walk.case, sc, walk.slope_deg, 0, compensator,
+                  double_support_share=walk.share)
     return r.fell_at_s, r.rms_zmp_m, r.min_margin_m
 
 
@@ -64,21 +72,32 @@ def main() -> None:
     ap.add_argument('--steps', type=int, default=10)
     ap.add_argument('--cases', default='tracking,fuzzy')
     ap.add_argument('--weights', help="trained GARIC's weights: adds the case 'garic'")
+    ap.add_argument('--share', default='feasible', choices=DOUBLE_SUPPORT_SHARES,
+                    help="the tracking law's double_support_share")
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
-    slopes = [tuple(float(v) for v in pair.split(',')) for pair in args.slopes.split()]
-    if any(len(s) != 2 for s in slopes):
-        ap.error('--slopes takes sagittal,frontal pairs, e.g. "3,0 0,5"')
-    names = args.cases.split(',') + (['garic'] if args.weights else [])
+    try:
+        slopes = [tuple(float(v) for v in pair.split(',')) for pair in args.slopes.split()]
+    except ValueError:
+        slopes = []
+    if not slopes or any(len(s) != 2 or not all(map(math.isfinite, s)) for s in slopes):
+        ap.error(f'--slopes takes sagittal,frontal pairs [deg], e.g. "3,0 0,5", '
+                 f'not {args.slopes!r}')
+    if args.steps < 1:
+        ap.error('--steps must be at least 1')
+    names = list(dict.fromkeys(args.cases.split(',') + (['garic'] if args.weights else [])))
     unknown = sorted(set(names) - set(cases.CASES))
     if unknown:
         ap.error(f'unknown case(s) {unknown}: expected some of {cases.CASES}')
-    walks = [Walk(c, s, args.steps, args.weights if c == 'garic' else None)
+    if 'garic' in names and not (args.weights and Path(args.weights).is_file()):
+        ap.error(f"case 'garic' needs --weights, an existing file (not {args.weights!r})")
+    walks = [Walk(c, s, args.steps, args.weights if c == 'garic' else None, args.share)
              for s in slopes for c in names]
     t0 = time.monotonic()
     out = list(map_ordered(run, walks, args.workers))
-    print(f'{args.steps}-step walks, posture compensation ({time.monotonic() - t0:.0f} s, '
-          f'{args.workers} workers); RMS ZMP error x / y [cm] (least margin [cm]):\n')
+    print(f'{args.steps}-step walks, posture compensation, double_support_share {args.share} '
+          f'({time.monotonic() - t0:.0f} s, {args.workers} workers); RMS ZMP error x / y [cm] '
+          f'(least margin [cm]):\n')
     print('| sagittal / frontal [deg] | ' + ' | '.join(names) + ' |')
     print('| --- |' + ' --- |' * len(names))
     for i, s in enumerate(slopes):

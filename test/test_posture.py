@@ -255,9 +255,10 @@ def test_on_5_deg_frontal_ground_posture_with_the_feasible_share_walks_where_oth
 
 @pytest.mark.slow
 def test_on_7_deg_frontal_ground_posture_walks_with_the_share_kept_off_the_unloaded_foot():
-    # The feasible share loads the downhill foot alone; counted out once unloaded, the uphill
-    # foot was given the nominal share back every other period and the robot fell at 1.4 s.
-    assert closed_loop('posture', (0.0, -7.0)).fell_at_s is None
+    # The feasible share loads the downhill foot alone; with 'feasible' the unloaded uphill
+    # foot gets the nominal share back, the share switches every period and the robot falls.
+    assert closed_loop('posture', (0.0, 7.0), share='feasible_off_unloaded').fell_at_s is None
+    assert closed_loop('posture', (0.0, 7.0)).fell_at_s is not None
 
 
 @pytest.mark.slow

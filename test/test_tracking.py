@@ -1,5 +1,7 @@
 """Computed-torque tracking (P1 alone) against the PyBullet simulation, without ROS."""
 
+import itertools
+
 from biped_control.gait.scenarios import build
 from biped_control.study.trials import run_trial
 from biped_control.tracking.computed_torque import TrackingController
@@ -63,16 +65,56 @@ def test_a_landing_sole_still_in_the_air_keeps_single_support():
     assert ctl.sole_height_m(q, 'right') == pytest.approx(0.05, abs=0.005)  # the gait's lift
 
 
-def test_the_feasible_share_holds_while_the_foot_it_unloads_stays_on_the_ground():
-    # On 7 deg frontal ground the feasible share puts the load on the downhill foot. Counted
-    # out by its load alone, the unloaded uphill foot made the next period share by the nominal
-    # again, which loaded it: the measured ZMP jumped every period between the downhill sole's
-    # edge and the middle of the feet (9 cm) and the robot fell at 1.4 s even with posture.
-    log = run_trial(build('walk', steps=2), slope=(0.0, 7.0), duration_s=0.3)
-    zmp_y = log.zmp_error_m[:, 1]
-    assert np.all(np.isfinite(zmp_y))
-    jumps = np.abs(np.diff(zmp_y)) > 0.01        # 149 of 150 periods with the load's switch
-    assert jumps.sum() <= 5 and not jumps[50:].any(), np.flatnonzero(jumps)
+def test_off_unloaded_a_sole_may_lose_share_but_gains_none(monkeypatch):
+    from biped_control.dynamics import double_support as ds
+    from biped_control.dynamics import robot_model as dyn
+    g = build('walk', steps=2).gait
+    k = 10                                       # the standing start: both soles down
+    assert g.stance[k] == 0
+    alphas = []
+    inverse_dynamics = ds.inverse_dynamics
+
+    def spy(rm, data, q, v, qdd, share, base_from=None):
+        soles = dyn.sole_placements(rm, rm.new_data(), q)
+        left, right = soles['left'].translation, soles['right'].translation
+        alphas.append(float((share - right) @ (left - right) / ((left - right) @ (left - right))))
+        return inverse_dynamics(rm, data, q, v, qdd, share, base_from=base_from)
+
+    monkeypatch.setattr(ds, 'inverse_dynamics', spy)
+    upright = np.array([0.0, 0.0, 0.0, 1.0])
+    nominal = reference_at(g, g.t[k]).left_share
+    assert 0.0 < nominal < 1.0
+    for share, wanted, unloaded in itertools.product(
+            ('feasible', 'feasible_off_unloaded'), (0.0, 1.0), (None, 'left', 'right')):
+        monkeypatch.setattr(ds, 'feasible_share', lambda *a, w=wanted, **kw: w)
+        contact = {'left': unloaded != 'left', 'right': unloaded != 'right'}
+        alphas.clear()
+        ctl = TrackingController(g, double_support_share=share)
+        assert ctl.torque(g.t[k], g.q[k], np.zeros(18), upright, contact).support == 'double'
+        if unloaded is not None and share == 'feasible':
+            expected = nominal                   # only with both soles loaded
+        else:
+            gains = (unloaded == 'left' and wanted > nominal
+                     or unloaded == 'right' and wanted < nominal)
+            expected = nominal if gains else wanted
+        assert alphas[-1] == pytest.approx(expected, abs=1e-9), (share, wanted, unloaded)
+
+
+def test_off_unloaded_the_share_does_not_switch_with_the_uphill_foots_load():
+    # On 7 deg frontal ground the feasible share puts the load on the downhill foot. With
+    # 'feasible' the unloaded uphill foot gets the nominal share back the next period, which
+    # loads it again: the measured ZMP jumps 9 cm every period, between the downhill sole's
+    # edge and the middle of the feet, and the posture mode falls at 1.4 s.
+    jumps = {}
+    for share in ('feasible', 'feasible_off_unloaded'):
+        log = run_trial(build('walk', steps=2), slope=(0.0, 7.0), duration_s=0.3,
+                        double_support_share=share)
+        zmp_y = log.zmp_error_m[:, 1]
+        assert np.all(np.isfinite(zmp_y))
+        jumps[share] = np.abs(np.diff(zmp_y)) > 0.01
+    assert jumps['feasible'][50:].all()            # the default's switch, every period
+    off = jumps['feasible_off_unloaded']
+    assert off.sum() <= 5 and not off[50:].any(), np.flatnonzero(off)
 
 
 def test_projected_feedback_corrects_the_swing_knee_that_scaling_holds():

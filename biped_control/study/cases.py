@@ -101,21 +101,25 @@ def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
         compensator: Optional[comp.ZmpCompensator], bag: Optional[BagWriter] = None,
         pushes: Sequence[Push] = (), recovery: Optional[RecoveryParams] = None,
         observer: Optional[Callable] = None,
-        duration_s: Optional[float] = None) -> TrialResult:
+        duration_s: Optional[float] = None,
+        double_support_share: str = 'feasible') -> TrialResult:
     """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it.
 
     The trial runs to the end of the scenario's window, or for `duration_s` of sim time (the
     metrics stay the window's; `fell_at_s` is a fall's time anywhere in the run).
     `pushes` (sim time since the trial's start) act as /biped_sim/push does on the graph;
     `recovery` turns on balance recovery by stepping (the graph's `recovery: stepping`);
-    `observer(sim)` is called after every period (`video.FrameGrabber`).
+    `observer(sim)` is called after every period (`video.FrameGrabber`);
+    `double_support_share` is the tracking law's, for P1 and the compensator's copy of the law
+    alike (the shared key both nodes read).
     """
     hook = (None if compensator is None
-            else CompensatorHook.for_trial(compensator, sc.gait, recovery))
+            else CompensatorHook.for_trial(compensator, sc.gait, recovery, double_support_share))
     rec = Recorder(hook, bag)
     rec.add_pushes(pushes)
     log = run_trial(sc, slope=tuple(slope), duration_s=duration_s, compensator=rec,
-                    pushes=pushes, recovery=recovery, observer=observer)
+                    pushes=pushes, recovery=recovery, observer=observer,
+                    double_support_share=double_support_share)
     result = measure(case, seed, sc, rec, log.fell_at_s)
     result.recovery_steps = tuple(log.recovery_steps)
     return result

@@ -32,15 +32,17 @@ class CompensatorHook:
 
     @classmethod
     def for_trial(cls, compensator: ZmpCompensator, gait: NominalGait,
-                  recovery: Optional[RecoveryParams] = None) -> 'CompensatorHook':
+                  recovery: Optional[RecoveryParams] = None,
+                  double_support_share: str = 'feasible') -> 'CompensatorHook':
         """Return a hook for a new trial of `gait` (the compensator starts a trial).
 
         In posture mode the compensator gets its copy of the tracking core: `run_trial`'s law
-        with the default gains and limits, for the same nominal, and the same `recovery` (its
-        footsteps must move with the tracking law's).
+        with the default gains and limits, for the same nominal, the same `recovery` (its
+        footsteps must move with the tracking law's) and `double_support_share`.
         """
         if compensator.posture is not None:
-            compensator.controller = TrackingController(gait, recovery=recovery)
+            compensator.controller = TrackingController(
+                gait, recovery=recovery, double_support_share=double_support_share)
         compensator.start_trial()
         return cls(compensator)
 

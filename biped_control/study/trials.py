@@ -96,8 +96,9 @@ class TrialLoop:
         render frames). `zmp_margin_m` is the tracking's ZMP-feasible feedback margin (None:
         eq. 2 as it is), `landing_clearance_m` its late-touchdown rule (None: a planned double
         support is shared), `zmp_feasible_method` how the feedback is limited ('project' or
-        'scale'), `double_support_share` how double support shares the reaction ('feasible' or
-        'nominal'; the compensator's copy of the tracking core uses the defaults). `pushes` act
+        'scale'), `double_support_share` how double support shares the reaction
+        (`computed_torque.DOUBLE_SUPPORT_SHARES`; the compensator's copy of the tracking core
+        keeps its own: `cases.run` sets both). `pushes` act
         on the robot as the simulator node's /biped_sim/push does (their times are sim time
         since the trial's start, as /clock's in the node's first episode). `recovery` turns on
         balance recovery by stepping (`gait.step_recovery`) in the tracking law.

@@ -21,8 +21,8 @@ landing sole is unloaded and still more than `landing_clearance_m` above the oth
 (kinematics) stays single support on the loaded foot: sharing the reaction with a foot in the
 air would push it down and lift the loaded one. In double support the ground reaction is shared
 between the feet by the nominal ZMP's place between them (`double_support.inverse_dynamics`),
-the feedback projected as in single support (without the effort limits), with its own gains if
-configured.
+moved as far as both CoPs need to stay on their soles (`double_support_share`), the feedback
+projected as in single support (without the effort limits), with its own gains if configured.
 """
 
 from dataclasses import dataclass
@@ -45,9 +45,10 @@ import pinocchio as pin
 
 ZMP_FEASIBLE_METHODS = feasible_feedback.METHODS
 #: How double support shares the ground reaction: by the nominal ZMP's place between the feet,
-#: moved only as far as both feet's CoPs need to stay on their soles ('feasible'), or always by
-#: the nominal's place ('nominal').
-DOUBLE_SUPPORT_SHARES = ('feasible', 'nominal')
+#: moved only as far as both feet's CoPs need to stay on their soles while both are loaded
+#: ('feasible'); moved so always, but never onto an unloaded sole ('feasible_off_unloaded'); or
+#: always by the nominal's place ('nominal'). bench/RESULTS.md, "Slopes", weighs the first two.
+DOUBLE_SUPPORT_SHARES = ('feasible', 'feasible_off_unloaded', 'nominal')
 
 
 @dataclass
@@ -171,7 +172,9 @@ class TrackingController:
                      + (1.0 - ref.left_share) * soles['right'].translation)
             tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
                                                 base_from=stance)
-            if self.double_support_share == 'feasible':
+            if self.double_support_share == 'feasible_off_unloaded' or (
+                    self.double_support_share == 'feasible'
+                    and (in_contact is None or all(in_contact.values()))):
                 alpha = self._feasible_share(wrenches, soles, stance, ref.left_share,
                                              in_contact)
                 if alpha != ref.left_share:
@@ -224,12 +227,13 @@ class TrackingController:
         nominal (a frontal slope) the share follows it. (From the nominal accelerations alone
         the posture mode fell on 5 deg frontal ground at 2.0 s.)
 
-        A sole that carries no load may lose share but never gain any over the nominal's: a
-        share moved onto a landing foot not yet loaded asked for 1e5 N m (seed 13 at 2 deg,
-        3 mm up at the planned touchdown). Moving share off it stays allowed: with the
-        nominal share whenever a foot was unloaded, the share switched every period on 7 deg
-        frontal ground between the feasible one (which unloads the uphill foot) and the
-        nominal (which loads it again), and the robot fell.
+        A sole that carries no load (`in_contact`; None: both do) may lose share but never
+        gain any over the nominal's: moved onto a landing foot not yet loaded, the share asks
+        for 1.5e5 N m (seed 13 at 2 deg, 3 mm up at the planned touchdown). With 'feasible'
+        the law does not come here while a sole is unloaded: it shares by the nominal, which
+        presses the foot down (what pushes towards the stance side and a steep uphill stop
+        need) but on 7 deg frontal ground loads the uphill foot the feasible share unloads, a
+        switch every period ('feasible_off_unloaded' walks there).
         """
         sole = soles[stance]
         w = ds.total_wrench(wrenches, soles, stance, sole.translation)   # stance sole axes
@@ -238,9 +242,9 @@ class TrackingController:
         zmp = sole.translation + sole.rotation @ np.array([-w[4] / w[2], w[3] / w[2], 0.0])
         alpha = ds.feasible_share(zmp, soles['left'].translation, soles['right'].translation,
                                   sole.rotation, alpha_nominal, *self._sole_half_m)
-        if in_contact is not None and not in_contact.get('left', True):
+        if in_contact is not None and not in_contact.get('left', False):
             alpha = min(alpha, alpha_nominal)
-        if in_contact is not None and not in_contact.get('right', True):
+        if in_contact is not None and not in_contact.get('right', False):
             alpha = max(alpha, alpha_nominal)
         return alpha
 

@@ -35,8 +35,10 @@ TRACKING_LAW_PARAMS = (
               'the loaded one keeps single support (0: always share) [m].', 0.0, 0.1),
     ParamSpec('double_support_share', 'feasible', 'str',
               "How double support shares the ground reaction between the feet: 'nominal' (by "
-              "the nominal ZMP's place between them) or 'feasible' (that share, moved only as "
-              "far as both feet's CoPs need to stay on their soles).",
+              "the nominal ZMP's place between them), 'feasible' (that share, moved only as "
+              "far as both feet's CoPs need to stay on their soles, while both are loaded) or "
+              "'feasible_off_unloaded' (moved so always, but never onto an unloaded sole: "
+              'steep frontal slopes).',
               choices=DOUBLE_SUPPORT_SHARES),
     ParamSpec('recovery', 'none', 'str',
               "Balance recovery: 'stepping' moves the next footholds where the capture point "
