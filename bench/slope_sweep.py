@@ -95,7 +95,8 @@ def main() -> None:
              for s in slopes for c in names]
     t0 = time.monotonic()
     out = list(map_ordered(run, walks, args.workers))
-    print(f'{args.steps}-step walks, posture compensation, double_support_share {args.share} '
+    print(f'{args.steps}-step walks, compensators in posture mode, double_support_share '
+          f'{args.share} '
           f'({time.monotonic() - t0:.0f} s, {args.workers} workers); RMS ZMP error x / y [cm] '
           f'(least margin [cm]):\n')
     print('| sagittal / frontal [deg] | ' + ' | '.join(names) + ' |')

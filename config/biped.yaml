@@ -36,7 +36,9 @@
     landing_clearance_m: 0.01      # planned double support, landing sole unloaded and higher
                                    # than this above the other: stay single (0: always share)
     double_support_share: feasible # nominal: share by the nominal ZMP; feasible: moved as far
-                                   # as both feet's CoPs need to stay on their soles
+                                   # as both feet's CoPs need to stay on their soles while
+                                   # both are loaded; feasible_off_unloaded: also while one
+                                   # is not, never towards it (steep frontal slopes)
     recovery: none                 # stepping: move the next footholds after a push (off for
                                    # the paper's reproduction)
     recovery_step_threshold_m: 0.03  # capture-point error the sole cannot absorb [m]

@@ -46,7 +46,7 @@ import pinocchio as pin
 ZMP_FEASIBLE_METHODS = feasible_feedback.METHODS
 #: How double support shares the ground reaction: by the nominal ZMP's place between the feet,
 #: moved only as far as both feet's CoPs need to stay on their soles while both are loaded
-#: ('feasible'); moved so always, but never onto an unloaded sole ('feasible_off_unloaded'); or
+#: ('feasible'); moved so always, but never towards an unloaded sole ('feasible_off_unloaded'); or
 #: always by the nominal's place ('nominal'). bench/RESULTS.md, "Slopes", weighs the first two.
 DOUBLE_SUPPORT_SHARES = ('feasible', 'feasible_off_unloaded', 'nominal')
 
@@ -172,11 +172,15 @@ class TrackingController:
                      + (1.0 - ref.left_share) * soles['right'].translation)
             tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
                                                 base_from=stance)
-            if self.double_support_share == 'feasible_off_unloaded' or (
-                    self.double_support_share == 'feasible'
-                    and (in_contact is None or all(in_contact.values()))):
+            off_unloaded = self.double_support_share == 'feasible_off_unloaded'
+            # 'feasible' shares by the nominal while a sole is unloaded: that presses the foot
+            # down (pushes towards the stance side, a steep uphill stop need it) but switches
+            # every period where the feasible share itself unloads the uphill foot (7 deg
+            # frontal ground), which 'feasible_off_unloaded' walks.
+            if off_unloaded or (self.double_support_share == 'feasible'
+                                and (in_contact is None or all(in_contact.values()))):
                 alpha = self._feasible_share(wrenches, soles, stance, ref.left_share,
-                                             in_contact)
+                                             in_contact if off_unloaded else None)
                 if alpha != ref.left_share:
                     share = (alpha * soles['left'].translation
                              + (1.0 - alpha) * soles['right'].translation)
@@ -228,12 +232,8 @@ class TrackingController:
         the posture mode fell on 5 deg frontal ground at 2.0 s.)
 
         A sole that carries no load (`in_contact`; None: both do) may lose share but never
-        gain any over the nominal's: moved onto a landing foot not yet loaded, the share asks
-        for 1.5e5 N m (seed 13 at 2 deg, 3 mm up at the planned touchdown). With 'feasible'
-        the law does not come here while a sole is unloaded: it shares by the nominal, which
-        presses the foot down (what pushes towards the stance side and a steep uphill stop
-        need) but on 7 deg frontal ground loads the uphill foot the feasible share unloads, a
-        switch every period ('feasible_off_unloaded' walks there).
+        gain any over the nominal's: moved onto a landing foot not yet loaded, the share asked
+        for 1.5e5 N m (seed 13 at 2 deg, 3 mm up at the planned touchdown, bench/RESULTS.md).
         """
         sole = soles[stance]
         w = ds.total_wrench(wrenches, soles, stance, sole.translation)   # stance sole axes

@@ -37,8 +37,8 @@ TRACKING_LAW_PARAMS = (
               "How double support shares the ground reaction between the feet: 'nominal' (by "
               "the nominal ZMP's place between them), 'feasible' (that share, moved only as "
               "far as both feet's CoPs need to stay on their soles, while both are loaded) or "
-              "'feasible_off_unloaded' (moved so always, but never onto an unloaded sole: "
-              'steep frontal slopes).',
+              "'feasible_off_unloaded' (moved so always, but never towards an unloaded "
+              'sole: steep frontal slopes; both nodes must have the same).',
               choices=DOUBLE_SUPPORT_SHARES),
     ParamSpec('recovery', 'none', 'str',
               "Balance recovery: 'stepping' moves the next footholds where the capture point "
