@@ -23,7 +23,8 @@ from typing import Optional
 from biped_control.gait import scenarios
 from biped_control.study import cases
 from biped_control.study.parallel import default_workers, map_ordered
-from biped_control.tracking.computed_torque import DOUBLE_SUPPORT_SHARES
+from biped_control.tracking.computed_torque import (DEFAULT_DOUBLE_SUPPORT_SHARE,
+                                                    DOUBLE_SUPPORT_SHARES)
 
 #: Each direction alone, both signs, up to where the posture mode falls uphill and frontally,
 #: and a few combinations.
@@ -39,7 +40,7 @@ class Walk:
     slope_deg: tuple
     steps: int
     weights: Optional[str] = None
-    share: str = 'feasible'
+    share: str = DEFAULT_DOUBLE_SUPPORT_SHARE
 
 
 def run(walk: Walk):
@@ -72,7 +73,7 @@ def main() -> None:
     ap.add_argument('--steps', type=int, default=10)
     ap.add_argument('--cases', default='tracking,fuzzy')
     ap.add_argument('--weights', help="trained GARIC's weights: adds the case 'garic'")
-    ap.add_argument('--share', default='feasible', choices=DOUBLE_SUPPORT_SHARES,
+    ap.add_argument('--share', default=DEFAULT_DOUBLE_SUPPORT_SHARE, choices=DOUBLE_SUPPORT_SHARES,
                     help="the tracking law's double_support_share")
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()

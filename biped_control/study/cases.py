@@ -19,6 +19,7 @@ from biped_control.garic import weights as garic_weights
 from biped_control.study.garic_trials import CompensatorHook, LOG_COLUMNS
 from biped_control.study.recording import Recorder
 from biped_control.study.trials import run_trial
+from biped_control.tracking.computed_torque import DEFAULT_DOUBLE_SUPPORT_SHARE
 from biped_sim.model.description import compensation_joints, config_path, JOINT_NAMES
 from biped_sim.physics.push import Push
 from biped_sim.ros.bag import BagWriter
@@ -102,7 +103,7 @@ def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
         pushes: Sequence[Push] = (), recovery: Optional[RecoveryParams] = None,
         observer: Optional[Callable] = None,
         duration_s: Optional[float] = None,
-        double_support_share: str = 'feasible') -> TrialResult:
+        double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE) -> TrialResult:
     """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it.
 
     The trial runs to the end of the scenario's window, or for `duration_s` of sim time (the

@@ -16,7 +16,8 @@ from biped_control.dynamics.measured_zmp import zmp_xy_or_nan, ZmpEstimator
 from biped_control.gait import nominal
 from biped_control.gait.scenarios import Scenario
 from biped_control.gait.step_recovery import RecoveryParams
-from biped_control.tracking.computed_torque import TrackingController
+from biped_control.tracking.computed_torque import (DEFAULT_DOUBLE_SUPPORT_SHARE,
+                                                    TrackingController)
 from biped_control.tracking.gains import TrackingGains
 from biped_control.tracking.reference import reference_at
 from biped_control.tracking.torque_mux import MuxInputError, TorqueMux
@@ -80,7 +81,7 @@ class TrialLoop:
                  zmp_margin_m: Optional[float] = 0.01,
                  landing_clearance_m: Optional[float] = 0.01,
                  zmp_feasible_method: str = 'project',
-                 double_support_share: str = 'feasible',
+                 double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE,
                  compensator: Optional[Callable] = None,
                  pushes: Sequence[Push] = (),
                  recovery: Optional[RecoveryParams] = None):

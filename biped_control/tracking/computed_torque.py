@@ -49,6 +49,7 @@ ZMP_FEASIBLE_METHODS = feasible_feedback.METHODS
 #: ('feasible'); moved so always, but never towards an unloaded sole ('feasible_off_unloaded'); or
 #: always by the nominal's place ('nominal'). bench/RESULTS.md, "Slopes", weighs the first two.
 DOUBLE_SUPPORT_SHARES = ('feasible', 'feasible_off_unloaded', 'nominal')
+DEFAULT_DOUBLE_SUPPORT_SHARE = DOUBLE_SUPPORT_SHARES[0]
 
 
 @dataclass
@@ -71,7 +72,7 @@ class TrackingController:
                  zmp_margin_m: Optional[float] = 0.01,
                  landing_clearance_m: Optional[float] = 0.01,
                  zmp_feasible_method: str = 'project',
-                 double_support_share: str = 'feasible',
+                 double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE,
                  recovery: Optional[RecoveryParams] = None):
         """Keep the nominal and build the Pinocchio model.
 

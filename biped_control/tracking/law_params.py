@@ -9,7 +9,8 @@ from typing import Any, Dict, Optional
 
 from biped_control.gait.nominal import NominalGait
 from biped_control.gait.step_recovery import RECOVERY_MODES, RecoveryParams
-from biped_control.tracking.computed_torque import (DOUBLE_SUPPORT_SHARES, TrackingController,
+from biped_control.tracking.computed_torque import (DEFAULT_DOUBLE_SUPPORT_SHARE,
+                                                    DOUBLE_SUPPORT_SHARES, TrackingController,
                                                     ZMP_FEASIBLE_METHODS)
 from biped_control.tracking.gains import TrackingGains
 from biped_sim.ros.param_specs import ParamSpec
@@ -33,7 +34,7 @@ TRACKING_LAW_PARAMS = (
     ParamSpec('landing_clearance_m', 0.01, 'float',
               'In a planned double support, an unloaded landing sole higher than this above '
               'the loaded one keeps single support (0: always share) [m].', 0.0, 0.1),
-    ParamSpec('double_support_share', 'feasible', 'str',
+    ParamSpec('double_support_share', DEFAULT_DOUBLE_SUPPORT_SHARE, 'str',
               "How double support shares the ground reaction between the feet: 'nominal' (by "
               "the nominal ZMP's place between them), 'feasible' (that share, moved only as "
               "far as both feet's CoPs need to stay on their soles, while both are loaded) or "
