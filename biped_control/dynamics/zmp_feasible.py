@@ -10,7 +10,7 @@ import numpy as np
 from scipy.optimize import nnls
 
 
-def _edge_rows(half_length_m: float, half_width_m: float) -> np.ndarray:
+def cop_edge_rows(half_length_m: float, half_width_m: float) -> np.ndarray:
     """Return G (4, 6): the CoP is inside the rectangle iff G w <= 0 (w = force, torque).
 
     Rows: -tau_y <= hl f_z, tau_y <= hl f_z, tau_x <= hw f_z, -tau_x <= hw f_z.
@@ -35,7 +35,7 @@ def feasible_fraction(wrench_from: np.ndarray, wrench_to: np.ndarray, half_lengt
     d = np.asarray(wrench_to, float) - w0
     if not w0[2] > 0.0:
         return 0.0
-    g = _edge_rows(half_length_m, half_width_m)
+    g = cop_edge_rows(half_length_m, half_width_m)
     g0, g1 = g @ w0, g @ d
     if np.any(g0 > 0.0):
         return 0.0
@@ -109,7 +109,7 @@ def feasible_correction(wrench_ff: np.ndarray, wrench_jacobian: np.ndarray,
     with next to no load (a floor of 0), where the CoP edges no longer place the CoP.
     """
     w_ff, w_jac = np.asarray(wrench_ff, float), np.asarray(wrench_jacobian, float)
-    g = _edge_rows(half_length_m, half_width_m)
+    g = cop_edge_rows(half_length_m, half_width_m)
     rows = [g @ w_jac, -w_jac[2][None, :]]
     bounds = [-(g @ w_ff), [w_ff[2] - min_force_n]]
     if torque is not None:

@@ -20,21 +20,18 @@ touchdown, or a foot lifted early) hands over to the loaded one. A planned doubl
 landing sole is unloaded and still more than `landing_clearance_m` above the other sole's plane
 (kinematics) stays single support on the loaded foot: sharing the reaction with a foot in the
 air would push it down and lift the loaded one. In double support the ground reaction is shared
-between the feet by the nominal ZMP's place between them (`double_support.inverse_dynamics`),
-moved as far as both CoPs need to stay on their soles (`double_support_share`), the feedback
-projected as in single support (without the effort limits), with its own gains if configured.
+between the feet as `double_support_share` says (`double_support_law`), the feedback projected
+as in single support (without the effort limits), with its own gains if configured.
 """
 
 from dataclasses import dataclass
 from typing import Dict, Optional, Tuple
 
-from biped_control.dynamics import double_support as ds
 from biped_control.dynamics import robot_model as dyn
-from biped_control.dynamics.zmp_feasible import cop_inside
 from biped_control.gait import footsteps as fs
 from biped_control.gait.nominal import NominalGait
 from biped_control.gait.step_recovery import RecoveryParams, StepRecovery
-from biped_control.tracking import feasible_feedback
+from biped_control.tracking import double_support_law, feasible_feedback
 from biped_control.tracking.gains import TrackingGains
 from biped_control.tracking.reference import Reference, reference_at
 from biped_sim.model import description as desc
@@ -44,12 +41,9 @@ import pinocchio as pin
 
 
 ZMP_FEASIBLE_METHODS = feasible_feedback.METHODS
-#: How double support shares the ground reaction: by the nominal ZMP's place between the feet,
-#: moved only as far as both feet's CoPs need to stay on their soles while both are loaded
-#: ('feasible'); moved so always, but never towards an unloaded sole ('feasible_off_unloaded'); or
-#: always by the nominal's place ('nominal'). bench/RESULTS.md, "Slopes", weighs the first two.
-DOUBLE_SUPPORT_SHARES = ('feasible', 'feasible_off_unloaded', 'nominal')
-DEFAULT_DOUBLE_SUPPORT_SHARE = DOUBLE_SUPPORT_SHARES[0]
+#: How double support shares the ground reaction (`double_support_law`).
+DOUBLE_SUPPORT_SHARES = double_support_law.SHARES
+DEFAULT_DOUBLE_SUPPORT_SHARE = double_support_law.DEFAULT_SHARE
 
 
 @dataclass
@@ -73,14 +67,17 @@ class TrackingController:
                  landing_clearance_m: Optional[float] = 0.01,
                  zmp_feasible_method: str = 'project',
                  double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE,
-                 recovery: Optional[RecoveryParams] = None):
+                 recovery: Optional[RecoveryParams] = None,
+                 double_support_min_load_n: float = double_support_law.DEFAULT_MIN_LOAD_N):
         """Keep the nominal and build the Pinocchio model.
 
         `zmp_margin_m`: the ZMP-feasible feedback keeps the model ZMP this far inside the sole
         edges; None applies eq. 2 as it is. `landing_clearance_m`: an unloaded landing sole
         higher than this above the loaded sole's plane keeps single support (None: a planned
-        double support is always shared). `recovery`: balance recovery by stepping with these
-        parameters (`gait.step_recovery`; None: the nominal's footsteps, always).
+        double support is always shared). `double_support_share` and
+        `double_support_min_load_n`: how double support shares the reaction
+        (`double_support_law`). `recovery`: balance recovery by stepping with these parameters
+        (`gait.step_recovery`; None: the nominal's footsteps, always).
         """
         self.gait = gait
         self.gains = gains
@@ -97,9 +94,14 @@ class TrackingController:
             raise ValueError(f'double_support_share must be one of {DOUBLE_SUPPORT_SHARES}, '
                              f'not {double_support_share!r}')
         self.double_support_share = double_support_share
+        if not (np.isfinite(double_support_min_load_n) and double_support_min_load_n >= 0.0):
+            raise ValueError('double_support_min_load_n must be a finite force >= 0 N, '
+                             f'not {double_support_min_load_n!r}')
+        self.double_support_min_load_n = float(double_support_min_load_n)
         self.feedback_scaled = 0             # control periods with a limited (projected/scaled) PD
         # ... of them, single support projected without the effort limits (too small to hold it)
         self.torque_unlimited = 0
+        self.redistributed = 0               # double-support periods with the split moved
         self._effort_nm = np.asarray(desc.effort_limits_nm(), float)
         self.rm = dyn.RobotModel()
         self.data = self.rm.new_data()
@@ -168,31 +170,12 @@ class TrackingController:
         if support == 'none':
             tau = dyn.floating_inverse_dynamics(self.rm, self.data, q, v, qdd)
         elif support == 'double':
-            soles = dyn.sole_placements(self.rm, self.data, q)
-            share = (ref.left_share * soles['left'].translation
-                     + (1.0 - ref.left_share) * soles['right'].translation)
-            tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
-                                                base_from=stance)
-            off_unloaded = self.double_support_share == 'feasible_off_unloaded'
-            # 'feasible' shares by the nominal while a sole is unloaded: that presses the foot
-            # down (pushes towards the stance side, a steep uphill stop need it) but switches
-            # every period where the feasible share itself unloads the uphill foot (7 deg
-            # frontal ground), which 'feasible_off_unloaded' walks.
-            if off_unloaded or (self.double_support_share == 'feasible'
-                                and (in_contact is None or all(in_contact.values()))):
-                alpha = self._feasible_share(wrenches, soles, stance, ref.left_share,
-                                             in_contact if off_unloaded else None)
-                if alpha != ref.left_share:
-                    share = (alpha * soles['left'].translation
-                             + (1.0 - alpha) * soles['right'].translation)
-                    tau, wrenches = ds.inverse_dynamics(self.rm, self.data, q, v, qdd, share,
-                                                        base_from=stance)
-            if (self.zmp_margin_m is not None and self.zmp_feasible_method == 'project'
-                    and not cop_inside(ds.total_wrench(wrenches, soles, stance, share),
-                                       *self._sole_half_m)):
-                limited = feasible_feedback.double_support(
-                    self.rm, self.data, q, v, ref.qdd, qdd - ref.qdd, share, stance, tau,
-                    self._sole_half_m)
+            tau, limited, moved = double_support_law.torque(
+                self.rm, self.data, q, v, ref.qdd, qdd, ref.left_share, stance, in_contact,
+                self.double_support_share, self._sole_half_m,
+                self.zmp_margin_m is not None and self.zmp_feasible_method == 'project',
+                self.double_support_min_load_n)
+            self.redistributed += int(moved)
         else:
             full = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd, support)
             tau = full.tau_nm
@@ -222,32 +205,6 @@ class TrackingController:
         if t_n > self.gait.t[-1] + 1e-9:
             qd0, qdd0 = np.zeros_like(qd0), np.zeros_like(qdd0)
         return Reference(ref.index, q0, qd0, qdd0, ref.stance_code, share, zmp)
-
-    def _feasible_share(self, wrenches: dict, soles: dict, stance: str, alpha_nominal: float,
-                        in_contact: Optional[Dict[str, bool]]) -> float:
-        """Return the nominal left share, moved only as far as both CoPs need to stay on.
-
-        `wrenches` are the feet's shares of the full law's ground reaction in the measured
-        state; their total (whatever the share) gives the ZMP: where the body stands off the
-        nominal (a frontal slope) the share follows it. (From the nominal accelerations alone
-        the posture mode fell on 5 deg frontal ground at 2.0 s.)
-
-        A sole that carries no load (`in_contact`; None: both do) may lose share but never
-        gain any over the nominal's: moved onto a landing foot not yet loaded, the share asked
-        for 1.5e5 N m (seed 13 at 2 deg, 3 mm up at the planned touchdown, bench/RESULTS.md).
-        """
-        sole = soles[stance]
-        w = ds.total_wrench(wrenches, soles, stance, sole.translation)   # stance sole axes
-        if not w[2] > 1e-6:
-            return alpha_nominal
-        zmp = sole.translation + sole.rotation @ np.array([-w[4] / w[2], w[3] / w[2], 0.0])
-        alpha = ds.feasible_share(zmp, soles['left'].translation, soles['right'].translation,
-                                  sole.rotation, alpha_nominal, *self._sole_half_m)
-        if in_contact is not None and not in_contact.get('left', False):
-            alpha = min(alpha, alpha_nominal)
-        if in_contact is not None and not in_contact.get('right', False):
-            alpha = max(alpha, alpha_nominal)
-        return alpha
 
     def sole_height_m(self, q: np.ndarray, stance: str) -> float:
         """Return how far the other sole is above the `stance` sole's plane [m] (Pinocchio q)."""

@@ -47,6 +47,8 @@ class LimitedFeedback:
     #: The limit was active: the model CoP left the sole or P1 passed the effort limits.
     limited: bool = False
     unlimited: bool = False          # ... and the effort limits could not hold the sole
+    #: Double support: the soles' wrenches the torques hold them with (None: not computed).
+    wrenches: Optional[dict] = None
 
 
 #: Eq. 2 as it is (no limit active).
@@ -130,5 +132,6 @@ def double_support(rm: dyn.RobotModel, data, q: np.ndarray, v: np.ndarray,
                             MIN_NORMAL_FORCE_N)
     if a is None:
         return LimitedFeedback(tau_full)
-    return LimitedFeedback(ds.inverse_dynamics(rm, data, q, v, qdd_nominal + a, share_point,
-                                               base_from=base_from)[0], True)
+    tau, wrenches = ds.inverse_dynamics(rm, data, q, v, qdd_nominal + a, share_point,
+                                        base_from=base_from)
+    return LimitedFeedback(tau, True, wrenches=wrenches)

@@ -12,6 +12,7 @@ from biped_control.gait.step_recovery import RECOVERY_MODES, RecoveryParams
 from biped_control.tracking.computed_torque import (DEFAULT_DOUBLE_SUPPORT_SHARE,
                                                     DOUBLE_SUPPORT_SHARES, TrackingController,
                                                     ZMP_FEASIBLE_METHODS)
+from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N
 from biped_control.tracking.gains import TrackingGains
 from biped_sim.ros.param_specs import ParamSpec
 
@@ -37,10 +38,15 @@ TRACKING_LAW_PARAMS = (
     ParamSpec('double_support_share', DEFAULT_DOUBLE_SUPPORT_SHARE, 'str',
               "How double support shares the ground reaction between the feet: 'nominal' (by "
               "the nominal ZMP's place between them), 'feasible' (that share, moved only as "
-              "far as both feet's CoPs need to stay on their soles, while both are loaded) or "
+              "far as both feet's CoPs need to stay on their soles, while both are loaded), "
               "'feasible_off_unloaded' (moved so always, but never towards an unloaded "
-              'sole: steep frontal slopes; both nodes must have the same).',
-              choices=DOUBLE_SUPPORT_SHARES),
+              "sole: steep frontal slopes) or 'distributed' (as 'feasible_off_unloaded', then "
+              'each sole kept at double_support_min_load_n where the ZMP allows). Both nodes '
+              'must have the same.', choices=DOUBLE_SUPPORT_SHARES),
+    ParamSpec('double_support_min_load_n', DEFAULT_MIN_LOAD_N, 'float',
+              "With double_support_share 'distributed': the least normal force each sole "
+              'keeps in double support where the ZMP allows (its nominal share, if less) [N].',
+              0.0, 300.0),
     ParamSpec('recovery', 'none', 'str',
               "Balance recovery: 'stepping' moves the next footholds where the capture point "
               "goes when the stance sole cannot hold it (gait/step_recovery.py); 'none' walks "
@@ -74,4 +80,5 @@ def controller_from_params(gait: NominalGait, p: Dict[str, Any]) -> TrackingCont
     return TrackingController(gait, gains_from_params(p),
                               p['zmp_margin_m'] if p['zmp_feasible_feedback'] else None,
                               p['landing_clearance_m'] or None, p['zmp_feasible_method'],
-                              p['double_support_share'], recovery_from_params(p))
+                              p['double_support_share'], recovery_from_params(p),
+                              p['double_support_min_load_n'])
