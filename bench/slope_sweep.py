@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/slope_sweep.py [--slopes "s,f s,f ..."] [--steps 10]
         [--cases tracking,fuzzy] [--weights report/garic_weights_posture.npz]
-        [--share feasible|feasible_off_unloaded|nominal] [--workers N]
+        [--share feasible|nominal|distributed] [--workers N]
 
 Each slope is a pair (sagittal, frontal) [deg] (positive: uphill ahead, downhill to the right,
 as `slope_sagittal_deg` / `slope_frontal_deg`); the robot starts at rest in the nominal's first

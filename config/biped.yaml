@@ -37,8 +37,10 @@
                                    # than this above the other: stay single (0: always share)
     double_support_share: feasible # nominal: share by the nominal ZMP; feasible: moved as far
                                    # as both feet's CoPs need to stay on their soles while
-                                   # both are loaded; feasible_off_unloaded: also while one
-                                   # is not, never towards it (steep frontal slopes)
+                                   # both are loaded; distributed: also while one is not,
+                                   # never towards it unless it is coming down, and each
+                                   # sole kept at a least load (steep frontal slopes)
+    double_support_min_load_n: 80.0  # distributed: that least load, where the ZMP allows [N]
     recovery: none                 # stepping: move the next footholds after a push (off for
                                    # the paper's reproduction)
     recovery_step_threshold_m: 0.03  # capture-point error the sole cannot absorb [m]

@@ -212,7 +212,7 @@ def test_the_hold_is_h_s_times_the_offset_acceleration_in_single_support():
     assert p2 == pytest.approx(model, abs=1e-6 * np.abs(model).max())
 
 
-def closed_loop(compensation, slope, steps=4, share='feasible'):
+def closed_loop(compensation, slope, steps=4, share='feasible', min_load_n=80.0):
     sc = scenarios.build('walk', steps=steps, slope_sagittal_deg=slope[0],
                          slope_frontal_deg=slope[1])
     hook = None
@@ -224,7 +224,9 @@ def closed_loop(compensation, slope, steps=4, share='feasible'):
         hook = CompensatorHook.for_trial(c, sc.gait)
         if c.controller is not None:         # the holding torque's copy of the law
             c.controller.double_support_share = share
-    return run_trial(sc, slope=slope, compensator=hook, double_support_share=share)
+            c.controller.double_support_min_load_n = min_load_n
+    return run_trial(sc, slope=slope, compensator=hook, double_support_share=share,
+                     double_support_min_load_n=min_load_n)
 
 
 def closed_loop_rms(compensation, slope=(4.0, 3.0), steps=4):
@@ -254,11 +256,18 @@ def test_on_5_deg_frontal_ground_posture_with_the_feasible_share_walks_where_oth
 
 
 @pytest.mark.slow
-def test_on_7_deg_frontal_ground_posture_walks_with_the_share_kept_off_the_unloaded_foot():
-    # The feasible share loads the downhill foot alone; with 'feasible' the unloaded uphill
-    # foot gets the nominal share back, the share switches every period and the robot falls.
-    assert closed_loop('posture', (0.0, 7.0), share='feasible_off_unloaded').fell_at_s is None
+def test_the_distributed_share_walks_steep_frontal_ground_and_the_steep_uphill_stop():
+    # 7 deg frontal: the feasible share loads the downhill foot alone; with 'feasible' the
+    # unloaded uphill foot gets the nominal share back, the share switches every period and the
+    # robot falls. 'distributed' keeps the share off a sole resting unloaded on the ground.
     assert closed_loop('posture', (0.0, 7.0)).fell_at_s is not None
+    assert closed_loop('posture', (0.0, 7.0), share='distributed').fell_at_s is None
+    # The stop of the 10-step walk 6 deg uphill: without the least load the landed foot's load
+    # switches every period and the torques grow to 1e6 N m; with it the foot keeps 80 N. (The
+    # first line is a contrast: a law that stands there without the floor may drop it.)
+    uphill = (6.0, 0.0)
+    assert closed_loop('posture', uphill, 10, 'distributed', min_load_n=0.0).fell_at_s
+    assert closed_loop('posture', uphill, 10, 'distributed').fell_at_s is None
 
 
 @pytest.mark.slow

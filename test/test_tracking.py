@@ -65,7 +65,7 @@ def test_a_landing_sole_still_in_the_air_keeps_single_support():
     assert ctl.sole_height_m(q, 'right') == pytest.approx(0.05, abs=0.005)  # the gait's lift
 
 
-def test_off_unloaded_a_sole_may_lose_share_but_gains_none(monkeypatch):
+def test_distributed_a_sole_on_the_ground_may_lose_share_but_gains_none(monkeypatch):
     from biped_control.dynamics import double_support as ds
     from biped_control.dynamics import robot_model as dyn
     g = build('walk', steps=2).gait
@@ -84,36 +84,41 @@ def test_off_unloaded_a_sole_may_lose_share_but_gains_none(monkeypatch):
     upright = np.array([0.0, 0.0, 0.0, 1.0])
     nominal = reference_at(g, g.t[k]).left_share
     assert 0.0 < nominal < 1.0
-    for share, wanted, unloaded in itertools.product(
-            ('feasible', 'feasible_off_unloaded'), (0.0, 1.0), (None, 'left', 'right')):
+    for share, wanted, unloaded, up_m in itertools.product(
+            ('feasible', 'distributed'), (0.0, 1.0), (None, 'left', 'right'), (0.0, 0.005)):
         monkeypatch.setattr(ds, 'feasible_share', lambda *a, w=wanted, **kw: w)
+        # The unloaded sole resting on the ground, or 5 mm up (within the landing clearance).
+        monkeypatch.setattr(TrackingController, 'sole_height_m', lambda *a, h=up_m: h)
         contact = {'left': unloaded != 'left', 'right': unloaded != 'right'}
         alphas.clear()
         ctl = TrackingController(g, double_support_share=share)
         assert ctl.torque(g.t[k], g.q[k], np.zeros(18), upright, contact).support == 'double'
-        if unloaded is not None and share == 'feasible':
-            expected = nominal                   # only with both soles loaded
+        if unloaded is not None and (share == 'feasible' or up_m > 0.002):
+            expected = nominal                   # pressed down by the nominal share
         else:
             gains = (unloaded == 'left' and wanted > nominal
                      or unloaded == 'right' and wanted < nominal)
             expected = nominal if gains else wanted
-        assert alphas[-1] == pytest.approx(expected, abs=1e-9), (share, wanted, unloaded)
+        assert alphas[-1] == pytest.approx(expected, abs=1e-9), (share, wanted, unloaded, up_m)
+        # With the share all on one foot, 'distributed' gives the other its least load (the
+        # standing robot's ZMP is between the feet); the nominal share needs nothing moved.
+        assert ctl.redistributed == int(share == 'distributed' and expected != nominal)
 
 
-def test_off_unloaded_the_share_does_not_switch_with_the_uphill_foots_load():
+def test_distributed_the_share_does_not_switch_with_the_uphill_foots_load():
     # On 7 deg frontal ground the feasible share puts the load on the downhill foot. With
     # 'feasible' the unloaded uphill foot gets the nominal share back the next period, which
     # loads it again: the measured ZMP jumps 9 cm every period, between the downhill sole's
     # edge and the middle of the feet, and the posture mode falls at 1.4 s.
     jumps = {}
-    for share in ('feasible', 'feasible_off_unloaded'):
+    for share in ('feasible', 'distributed'):
         log = run_trial(build('walk', steps=2), slope=(0.0, 7.0), duration_s=0.3,
                         double_support_share=share)
         zmp_y = log.zmp_error_m[:, 1]
         assert np.all(np.isfinite(zmp_y))
         jumps[share] = np.abs(np.diff(zmp_y)) > 0.01
     assert jumps['feasible'][50:].all()            # the default's switch, every period
-    off = jumps['feasible_off_unloaded']
+    off = jumps['distributed']
     assert off.sum() <= 5 and not off[50:].any(), np.flatnonzero(off)
 
 

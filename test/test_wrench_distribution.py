@@ -49,8 +49,28 @@ def test_the_split_moves_load_onto_the_sole_under_the_zmp_and_keeps_the_total():
     for s in new:
         assert np.all(np.abs(cop(new[s])) <= np.array(HALF) + 1e-9)
         assert new[s][0][2] >= 80.0 - 1e-6
-        assert np.all(dw[s][[0, 1, 5]] == 0.0)       # only f_z and the CoP move
+        assert np.allclose(dw[s][[0, 1, 5]], 0.0, atol=1e-6)   # only f_z and the CoP move
     assert new['right'][0][2] > new['left'][0][2]
+
+
+@pytest.mark.parametrize('axis', [0, 1])
+def test_soles_a_tenth_of_a_degree_out_of_parallel_still_share_and_two_degrees_not(axis):
+    # Only normal forces and CoPs move: with the soles tilted apart, moving load would need an
+    # internal shear too; up to about 0.2 deg the error it leaves in the total is tenths of a
+    # newton and counts as none, beyond that the split stays as the law has it.
+    w = common_offset_split(np.array([0.0, -0.09, 0.0]), FLAT, 0.5)
+    found = {}
+    for tilt_deg in (0.1, 2.0):
+        rot = pin.exp3(np.radians(tilt_deg) * np.eye(3)[axis])
+        tilted = dict(FLAT, right=pin.SE3(rot, FLAT['right'].translation))
+        w_t = dict(w, right=(rot.T @ w['right'][0], rot.T @ w['right'][1]))   # same world wrench
+        dw = wd.redistribute(w_t, tilted, {'left': 80.0, 'right': 80.0}, *HALF, 0.7)
+        found[tilt_deg] = dw is not None
+        if dw is not None:
+            new = moved(w_t, dw)
+            assert np.allclose(world_total(new, tilted), world_total(w_t, tilted), atol=1.0)
+            assert min(new[s][0][2] for s in new) >= 80.0 - 1e-6
+    assert found == {0.1: True, 2.0: False}
 
 
 def test_an_admissible_split_stays_and_an_impossible_one_is_refused():

@@ -8,7 +8,8 @@ torques from one period to the next. Here the split is moved instead, by the lea
 two sole wrenches that keeps the total wrench (so the motion the law asks for) and brings each
 sole to a least normal force with its CoP on the sole: an internal force between the feet,
 which the closed chain carries without moving. Where no such split exists (the ZMP at the edge
-of the feet's hull, or less total load than the floors), the split is kept as it is.
+of the feet's hull, less total load than the floors, soles more than about 0.2 deg out of
+parallel), the split is kept as it is.
 
 Pure numpy + Pinocchio; the least-distance program is `zmp_feasible.least_distance`.
 """
@@ -89,8 +90,11 @@ def redistribute(wrenches: Dict[str, Tuple[np.ndarray, np.ndarray]], soles: Dict
     scale = np.tile(np.r_[1.0, 1.0 / MOMENT_ARM_M, 1.0 / MOMENT_ARM_M], 2)   # metric: S w
     # The changes that move no total wrench, orthonormal in the metric: S dw = basis z.
     _, sv, vt = np.linalg.svd(t / scale[None, :])
-    # Soles a fraction of a degree apart couple the components by round-off only: treat what
-    # moves the total by less than 1e-3 of the largest as internal (a 0.1 N error at most).
+    # Soles a fraction of a degree out of parallel couple a sole's normal force to the other's
+    # tangential axes: what moves the total by less than 1e-3 of the largest counts as
+    # internal (tenths of a newton of error here). Beyond about 0.2 deg moving load needs an
+    # internal shear, which this split does not use (allowed, frontal slopes fell at 3-9 s):
+    # no split is found and the law's stays.
     rank = int(np.sum(sv > 1e-3 * sv[0]))
     basis = vt[rank:].T
     if basis.shape[1] == 0:

@@ -20,6 +20,7 @@ from biped_control.study.garic_trials import CompensatorHook, LOG_COLUMNS
 from biped_control.study.recording import Recorder
 from biped_control.study.trials import run_trial
 from biped_control.tracking.computed_torque import DEFAULT_DOUBLE_SUPPORT_SHARE
+from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N
 from biped_sim.model.description import compensation_joints, config_path, JOINT_NAMES
 from biped_sim.physics.push import Push
 from biped_sim.ros.bag import BagWriter
@@ -103,7 +104,8 @@ def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
         pushes: Sequence[Push] = (), recovery: Optional[RecoveryParams] = None,
         observer: Optional[Callable] = None,
         duration_s: Optional[float] = None,
-        double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE) -> TrialResult:
+        double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE,
+        double_support_min_load_n: float = DEFAULT_MIN_LOAD_N) -> TrialResult:
     """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it.
 
     The trial runs to the end of the scenario's window, or for `duration_s` of sim time (the
@@ -111,16 +113,18 @@ def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
     `pushes` (sim time since the trial's start) act as /biped_sim/push does on the graph;
     `recovery` turns on balance recovery by stepping (the graph's `recovery: stepping`);
     `observer(sim)` is called after every period (`video.FrameGrabber`);
-    `double_support_share` is the tracking law's, for P1 and the compensator's copy of the law
-    alike (the shared key both nodes read).
+    `double_support_share` and `double_support_min_load_n` are the tracking law's, for P1 and
+    the compensator's copy of the law alike (the shared keys both nodes read).
     """
     hook = (None if compensator is None
-            else CompensatorHook.for_trial(compensator, sc.gait, recovery, double_support_share))
+            else CompensatorHook.for_trial(compensator, sc.gait, recovery, double_support_share,
+                                           double_support_min_load_n))
     rec = Recorder(hook, bag)
     rec.add_pushes(pushes)
     log = run_trial(sc, slope=tuple(slope), duration_s=duration_s, compensator=rec,
                     pushes=pushes, recovery=recovery, observer=observer,
-                    double_support_share=double_support_share)
+                    double_support_share=double_support_share,
+                    double_support_min_load_n=double_support_min_load_n)
     result = measure(case, seed, sc, rec, log.fell_at_s)
     result.recovery_steps = tuple(log.recovery_steps)
     return result

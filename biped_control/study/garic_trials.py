@@ -14,6 +14,7 @@ from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.garic.compensator import CompensatorOutput, ZmpCompensator
 from biped_control.tracking.computed_torque import (DEFAULT_DOUBLE_SUPPORT_SHARE,
                                                     TrackingController)
+from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N
 from biped_sim.physics.sole_wrench import ZmpEstimate
 import numpy as np
 
@@ -34,17 +35,20 @@ class CompensatorHook:
     @classmethod
     def for_trial(cls, compensator: ZmpCompensator, gait: NominalGait,
                   recovery: Optional[RecoveryParams] = None,
-                  double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE
+                  double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE,
+                  double_support_min_load_n: float = DEFAULT_MIN_LOAD_N
                   ) -> 'CompensatorHook':
         """Return a hook for a new trial of `gait` (the compensator starts a trial).
 
         In posture mode the compensator gets its copy of the tracking core: `run_trial`'s law
         with the default gains and limits, for the same nominal, the same `recovery` (its
-        footsteps must move with the tracking law's) and `double_support_share`.
+        footsteps must move with the tracking law's), `double_support_share` and
+        `double_support_min_load_n`.
         """
         if compensator.posture is not None:
             compensator.controller = TrackingController(
-                gait, recovery=recovery, double_support_share=double_support_share)
+                gait, recovery=recovery, double_support_share=double_support_share,
+                double_support_min_load_n=double_support_min_load_n)
         compensator.start_trial()
         return cls(compensator)
 

@@ -18,6 +18,7 @@ from biped_control.gait.scenarios import Scenario
 from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.tracking.computed_torque import (DEFAULT_DOUBLE_SUPPORT_SHARE,
                                                     TrackingController)
+from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N
 from biped_control.tracking.gains import TrackingGains
 from biped_control.tracking.reference import reference_at
 from biped_control.tracking.torque_mux import MuxInputError, TorqueMux
@@ -84,7 +85,8 @@ class TrialLoop:
                  double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE,
                  compensator: Optional[Callable] = None,
                  pushes: Sequence[Push] = (),
-                 recovery: Optional[RecoveryParams] = None):
+                 recovery: Optional[RecoveryParams] = None,
+                 double_support_min_load_n: float = DEFAULT_MIN_LOAD_N):
         """Build the controllers' steps and the simulation core; the robot at its start.
 
         Per control period the state goes through the nodes' own steps in the graph's order:
@@ -97,9 +99,9 @@ class TrialLoop:
         render frames). `zmp_margin_m` is the tracking's ZMP-feasible feedback margin (None:
         eq. 2 as it is), `landing_clearance_m` its late-touchdown rule (None: a planned double
         support is shared), `zmp_feasible_method` how the feedback is limited ('project' or
-        'scale'), `double_support_share` how double support shares the reaction
-        (`computed_torque.DOUBLE_SUPPORT_SHARES`; the compensator's copy of the tracking core
-        keeps its own: `cases.run` sets both). `pushes` act
+        'scale'), `double_support_share` and `double_support_min_load_n` how double support
+        shares the reaction (`tracking.double_support_law`; the compensator's copy of the
+        tracking core keeps its own: `cases.run` sets the share of both). `pushes` act
         on the robot as the simulator node's /biped_sim/push does (their times are sim time
         since the trial's start, as /clock's in the node's first episode). `recovery` turns on
         balance recovery by stepping (`gait.step_recovery`) in the tracking law.
@@ -108,7 +110,8 @@ class TrialLoop:
         self.contact_threshold_n = contact_threshold_n
         self.extra_torque, self.observer, self.compensator = extra_torque, observer, compensator
         self.ctl = TrackingController(scenario.gait, gains, zmp_margin_m, landing_clearance_m,
-                                      zmp_feasible_method, double_support_share, recovery)
+                                      zmp_feasible_method, double_support_share, recovery,
+                                      double_support_min_load_n)
         self.zmp_core = ZmpEstimator(contact_threshold_n)
         self.mux = TorqueMux()
         self.sim = BipedPhysics(SimConfig(slope_sagittal_deg=slope[0],

@@ -160,9 +160,16 @@ class TrackingController:
             ref = Reference(ref.index, ref.q + offset[0], ref.qd + offset[1],
                             ref.qdd + offset[2], ref.stance_code, ref.left_share,
                             ref.zmp_nominal_m)
-        if (support == 'double' and self.landing_clearance_m is not None
-                and in_contact is not None and sum(map(bool, in_contact.values())) == 1
-                and self.sole_height_m(q, stance) > self.landing_clearance_m):
+        # How far the unloaded sole of a planned double support is above the loaded one's plane
+        # (only where a rule needs it: the kinematics cost).
+        height_m = None
+        if (support == 'double' and in_contact is not None
+                and sum(map(bool, in_contact.values())) == 1
+                and (self.landing_clearance_m is not None
+                     or self.double_support_share == 'distributed')):
+            height_m = self.sole_height_m(q, stance)
+        if (height_m is not None and self.landing_clearance_m is not None
+                and height_m > self.landing_clearance_m):
             support = stance
         kp, kv = self.gains.for_support(support)
         qdd = ref.qdd + kp * (ref.q - q_joints) + kv * (ref.qd - qd_joints)
@@ -170,11 +177,12 @@ class TrackingController:
         if support == 'none':
             tau = dyn.floating_inverse_dynamics(self.rm, self.data, q, v, qdd)
         elif support == 'double':
+            landing = height_m is not None and height_m > double_support_law.LANDING_HEIGHT_M
             tau, limited, moved = double_support_law.torque(
                 self.rm, self.data, q, v, ref.qdd, qdd, ref.left_share, stance, in_contact,
                 self.double_support_share, self._sole_half_m,
                 self.zmp_margin_m is not None and self.zmp_feasible_method == 'project',
-                self.double_support_min_load_n)
+                self.double_support_min_load_n, landing)
             self.redistributed += int(moved)
         else:
             full = dyn.stance_inverse_dynamics(self.rm, self.data, q, v, qdd, support)

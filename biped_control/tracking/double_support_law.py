@@ -6,15 +6,18 @@ eq. 2's feedback projected so that the common offset stays on a sole (`feasible_
 `double_support_share` picks the share:
 
 - 'nominal': the nominal ZMP's place between the feet.
-- 'feasible': that share, moved only as far as both CoPs need to stay on their soles, while both
-  soles are loaded; the nominal's while one is not, which presses it down. Where the feasible
-  share itself unloads the uphill foot (7 deg frontal ground) it switches every period.
-- 'feasible_off_unloaded': moved so always, but never towards an unloaded sole.
-- 'distributed': as 'feasible_off_unloaded', and then the split moved to the nearest one in
-  which each sole carries at least `min_load_n` (or its nominal share, if less) with its CoP
-  on it (`dynamics.wrench_distribution`): an internal force between the feet, which the
-  closed chain carries without moving. It presses a landing foot down as 'feasible' does, by
-  a floor instead of a share, and keeps an uphill foot from unloading as far as the ZMP lets.
+- 'feasible' (the default): that share, moved only as far as both CoPs need to stay on their
+  soles, while both soles are loaded; the nominal's while one is not, which presses it down.
+  Where the feasible share itself unloads the uphill foot (7 deg frontal ground) this switches
+  every period: the share unloads the foot, the nominal's loads it again.
+- 'distributed': the feasible share also while a sole is unloaded, but never towards it (it may
+  lose share, never gain any over the nominal's), except a sole still above the ground (more
+  than `LANDING_HEIGHT_M` over the loaded sole's plane: a foot coming down), which gets its
+  nominal share and is pressed down as with 'feasible'. Then the split is moved to the nearest
+  one in which each sole carries at least `min_load_n` (its nominal share, if less) with its
+  CoP on it, where the ZMP allows one (`dynamics.wrench_distribution`): an internal force
+  between the feet, which the closed chain carries without moving. Nothing then switches with
+  the measured contact of a sole that stands on the ground.
 
 bench/RESULTS.md, "Slopes", weighs them.
 """
@@ -30,11 +33,14 @@ from biped_control.tracking import feasible_feedback
 from biped_sim.model import description as desc
 import numpy as np
 
-SHARES = ('feasible', 'feasible_off_unloaded', 'nominal', 'distributed')
+SHARES = ('feasible', 'nominal', 'distributed')
 DEFAULT_SHARE = SHARES[0]
 #: The least normal force [N] 'distributed' leaves each sole where the ZMP allows: well above
 #: the 30 N at which a sole counts as loaded, a ninth of the robot's weight.
 DEFAULT_MIN_LOAD_N = 80.0
+#: How far above the loaded sole's plane an unloaded sole is still coming down [m]: a sole
+#: resting on the ground reads a fraction of a millimetre.
+LANDING_HEIGHT_M = 0.002
 #: The friction pyramid the redistributed split keeps (below the simulated ground's 1.0).
 FRICTION = 0.7
 #: The sole's half-sizes [m]: the redistributed CoPs may use the whole sole, the projection's
@@ -45,7 +51,7 @@ SOLE_HALF_M = tuple(x / 2 for x in desc.sole_size_m())
 def torque(rm: dyn.RobotModel, data, q: np.ndarray, v: np.ndarray, qdd_nominal: np.ndarray,
            qdd: np.ndarray, left_share: float, stance: str,
            in_contact: Optional[Dict[str, bool]], share_rule: str, sole_half_m,
-           project: bool, min_load_n: float = DEFAULT_MIN_LOAD_N
+           project: bool, min_load_n: float = DEFAULT_MIN_LOAD_N, landing: bool = False
            ) -> Tuple[np.ndarray, feasible_feedback.LimitedFeedback, bool]:
     """Return (torques (18,), the feedback's limit, whether the split was redistributed).
 
@@ -63,16 +69,18 @@ def torque(rm: dyn.RobotModel, data, q: np.ndarray, v: np.ndarray, qdd_nominal: 
         sole_half_m: (half length, half width) [m] the CoPs are kept within.
         project: project the feedback (the ZMP-feasible feedback is on).
         min_load_n: 'distributed': each sole's least normal force [N].
+        landing: 'distributed': the unloaded sole is more than `LANDING_HEIGHT_M` above the
+            loaded one's plane (a foot still coming down).
     """
     soles = dyn.sole_placements(rm, data, q)
     share = (left_share * soles['left'].translation
              + (1.0 - left_share) * soles['right'].translation)
     tau, wrenches = ds.inverse_dynamics(rm, data, q, v, qdd, share, base_from=stance)
-    off_unloaded = share_rule in ('feasible_off_unloaded', 'distributed')
     # 'feasible' shares by the nominal while a sole is unloaded: that presses the foot down
     # (pushes towards the stance side, a steep uphill stop need it) but switches every period
-    # where the feasible share itself unloads the uphill foot (7 deg frontal ground), which
-    # 'feasible_off_unloaded' walks.
+    # where the feasible share itself unloads the uphill foot (7 deg frontal ground).
+    # 'distributed' presses only a sole above the ground (a landing foot).
+    off_unloaded = share_rule == 'distributed' and not landing
     if off_unloaded or (share_rule == 'feasible'
                         and (in_contact is None or all(in_contact.values()))):
         alpha = feasible_share(wrenches, soles, stance, left_share,
@@ -95,7 +103,7 @@ def torque(rm: dyn.RobotModel, data, q: np.ndarray, v: np.ndarray, qdd_nominal: 
         tau, moved = wd.redistributed_torque(rm, data, q, tau, wrenches, soles, floors,
                                              *SOLE_HALF_M, FRICTION)
         if moved and limited.limited:
-            limited = dataclasses.replace(limited, tau_nm=tau)
+            limited = dataclasses.replace(limited, tau_nm=tau, wrenches=None)
     return tau, limited, moved
 
 

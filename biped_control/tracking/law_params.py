@@ -38,11 +38,11 @@ TRACKING_LAW_PARAMS = (
     ParamSpec('double_support_share', DEFAULT_DOUBLE_SUPPORT_SHARE, 'str',
               "How double support shares the ground reaction between the feet: 'nominal' (by "
               "the nominal ZMP's place between them), 'feasible' (that share, moved only as "
-              "far as both feet's CoPs need to stay on their soles, while both are loaded), "
-              "'feasible_off_unloaded' (moved so always, but never towards an unloaded "
-              "sole: steep frontal slopes) or 'distributed' (as 'feasible_off_unloaded', then "
-              'each sole kept at double_support_min_load_n where the ZMP allows). Both nodes '
-              'must have the same.', choices=DOUBLE_SUPPORT_SHARES),
+              "far as both feet's CoPs need to stay on their soles, while both are loaded) or "
+              "'distributed' (moved so also with a sole unloaded, never towards it unless it "
+              'is still coming down, then each sole kept at double_support_min_load_n where '
+              'the ZMP allows: steep frontal slopes). Both nodes must have the same.',
+              choices=DOUBLE_SUPPORT_SHARES),
     ParamSpec('double_support_min_load_n', DEFAULT_MIN_LOAD_N, 'float',
               "With double_support_share 'distributed': the least normal force each sole "
               'keeps in double support where the ZMP allows (its nominal share, if less) [N].',
