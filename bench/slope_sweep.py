@@ -23,8 +23,7 @@ from typing import Optional
 from biped_control.gait import scenarios
 from biped_control.study import cases
 from biped_control.study.parallel import default_workers, map_ordered
-from biped_control.tracking.computed_torque import (DEFAULT_DOUBLE_SUPPORT_SHARE,
-                                                    DOUBLE_SUPPORT_SHARES)
+from biped_control.tracking.double_support_law import DEFAULT_SHARE, SHARES
 
 #: Each direction alone, both signs, up to where the posture mode falls uphill and frontally,
 #: and a few combinations.
@@ -40,7 +39,7 @@ class Walk:
     slope_deg: tuple
     steps: int
     weights: Optional[str] = None
-    share: str = DEFAULT_DOUBLE_SUPPORT_SHARE
+    share: str = DEFAULT_SHARE
 
 
 def run(walk: Walk):
@@ -73,7 +72,7 @@ def main() -> None:
     ap.add_argument('--steps', type=int, default=10)
     ap.add_argument('--cases', default='tracking,fuzzy')
     ap.add_argument('--weights', help="trained GARIC's weights: adds the case 'garic'")
-    ap.add_argument('--share', default=DEFAULT_DOUBLE_SUPPORT_SHARE, choices=DOUBLE_SUPPORT_SHARES,
+    ap.add_argument('--share', default=DEFAULT_SHARE, choices=SHARES,
                     help="the tracking law's double_support_share")
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
@@ -97,8 +96,8 @@ def main() -> None:
     t0 = time.monotonic()
     out = list(map_ordered(run, walks, args.workers))
     print(f'{args.steps}-step walks, compensators in posture mode, double_support_share '
-          f'{args.share} '
-          f'({time.monotonic() - t0:.0f} s, {args.workers} workers); RMS ZMP error x / y [cm] '
+          f'{args.share} ({time.monotonic() - t0:.0f} s, {args.workers} workers); '
+          'RMS ZMP error x / y [cm] '
           f'(least margin [cm]):\n')
     print('| sagittal / frontal [deg] | ' + ' | '.join(names) + ' |')
     print('| --- |' + ' --- |' * len(names))

@@ -80,8 +80,7 @@ def redistribute(wrenches: Dict[str, Tuple[np.ndarray, np.ndarray]], soles: Dict
         to no total wrench. None where no admissible split exists (the split stays).
     """
     mid = 0.5 * (soles['left'].translation + soles['right'].translation)
-    # Only the normal forces and the CoPs move (f_z, m_x, m_y of each sole): an internal
-    # tangential force or yaw moment would balance nothing but round-off.
+    # Only the normal forces and the CoPs move (f_z, m_x, m_y of each sole).
     t = np.hstack([wrench_to_world(soles[s].rotation, soles[s].translation, mid)[:, PRESSURE]
                    for s in SIDES])
     w0 = np.concatenate([np.concatenate(wrenches[s]) for s in SIDES])

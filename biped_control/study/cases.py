@@ -19,8 +19,7 @@ from biped_control.garic import weights as garic_weights
 from biped_control.study.garic_trials import CompensatorHook, LOG_COLUMNS
 from biped_control.study.recording import Recorder
 from biped_control.study.trials import run_trial
-from biped_control.tracking.computed_torque import DEFAULT_DOUBLE_SUPPORT_SHARE
-from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N
+from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N, DEFAULT_SHARE
 from biped_sim.model.description import compensation_joints, config_path, JOINT_NAMES
 from biped_sim.physics.push import Push
 from biped_sim.ros.bag import BagWriter
@@ -104,7 +103,7 @@ def run(case: str, sc: scenarios.Scenario, slope: Sequence[float], seed: int,
         pushes: Sequence[Push] = (), recovery: Optional[RecoveryParams] = None,
         observer: Optional[Callable] = None,
         duration_s: Optional[float] = None,
-        double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE,
+        double_support_share: str = DEFAULT_SHARE,
         double_support_min_load_n: float = DEFAULT_MIN_LOAD_N) -> TrialResult:
     """Run one trial of `sc` under a case's controllers, record it (also to `bag`), measure it.
 

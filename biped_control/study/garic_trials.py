@@ -12,9 +12,8 @@ from typing import Dict, List, Optional
 from biped_control.gait.nominal import NominalGait
 from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.garic.compensator import CompensatorOutput, ZmpCompensator
-from biped_control.tracking.computed_torque import (DEFAULT_DOUBLE_SUPPORT_SHARE,
-                                                    TrackingController)
-from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N
+from biped_control.tracking.computed_torque import TrackingController
+from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N, DEFAULT_SHARE
 from biped_sim.physics.sole_wrench import ZmpEstimate
 import numpy as np
 
@@ -35,7 +34,7 @@ class CompensatorHook:
     @classmethod
     def for_trial(cls, compensator: ZmpCompensator, gait: NominalGait,
                   recovery: Optional[RecoveryParams] = None,
-                  double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE,
+                  double_support_share: str = DEFAULT_SHARE,
                   double_support_min_load_n: float = DEFAULT_MIN_LOAD_N
                   ) -> 'CompensatorHook':
         """Return a hook for a new trial of `gait` (the compensator starts a trial).

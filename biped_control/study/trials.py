@@ -16,9 +16,8 @@ from biped_control.dynamics.measured_zmp import zmp_xy_or_nan, ZmpEstimator
 from biped_control.gait import nominal
 from biped_control.gait.scenarios import Scenario
 from biped_control.gait.step_recovery import RecoveryParams
-from biped_control.tracking.computed_torque import (DEFAULT_DOUBLE_SUPPORT_SHARE,
-                                                    TrackingController)
-from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N
+from biped_control.tracking.computed_torque import TrackingController
+from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N, DEFAULT_SHARE
 from biped_control.tracking.gains import TrackingGains
 from biped_control.tracking.reference import reference_at
 from biped_control.tracking.torque_mux import MuxInputError, TorqueMux
@@ -82,7 +81,7 @@ class TrialLoop:
                  zmp_margin_m: Optional[float] = 0.01,
                  landing_clearance_m: Optional[float] = 0.01,
                  zmp_feasible_method: str = 'project',
-                 double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE,
+                 double_support_share: str = DEFAULT_SHARE,
                  compensator: Optional[Callable] = None,
                  pushes: Sequence[Push] = (),
                  recovery: Optional[RecoveryParams] = None,
@@ -101,7 +100,7 @@ class TrialLoop:
         support is shared), `zmp_feasible_method` how the feedback is limited ('project' or
         'scale'), `double_support_share` and `double_support_min_load_n` how double support
         shares the reaction (`tracking.double_support_law`; the compensator's copy of the
-        tracking core keeps its own: `cases.run` sets the share of both). `pushes` act
+        tracking core keeps its own: `cases.run` sets both in both). `pushes` act
         on the robot as the simulator node's /biped_sim/push does (their times are sim time
         since the trial's start, as /clock's in the node's first episode). `recovery` turns on
         balance recovery by stepping (`gait.step_recovery`) in the tracking law.

@@ -41,9 +41,6 @@ import pinocchio as pin
 
 
 ZMP_FEASIBLE_METHODS = feasible_feedback.METHODS
-#: How double support shares the ground reaction (`double_support_law`).
-DOUBLE_SUPPORT_SHARES = double_support_law.SHARES
-DEFAULT_DOUBLE_SUPPORT_SHARE = double_support_law.DEFAULT_SHARE
 
 
 @dataclass
@@ -66,7 +63,7 @@ class TrackingController:
                  zmp_margin_m: Optional[float] = 0.01,
                  landing_clearance_m: Optional[float] = 0.01,
                  zmp_feasible_method: str = 'project',
-                 double_support_share: str = DEFAULT_DOUBLE_SUPPORT_SHARE,
+                 double_support_share: str = double_support_law.DEFAULT_SHARE,
                  recovery: Optional[RecoveryParams] = None,
                  double_support_min_load_n: float = double_support_law.DEFAULT_MIN_LOAD_N):
         """Keep the nominal and build the Pinocchio model.
@@ -90,8 +87,8 @@ class TrackingController:
             raise ValueError(f'zmp_feasible_method must be one of {ZMP_FEASIBLE_METHODS}, '
                              f'not {zmp_feasible_method!r}')
         self.zmp_feasible_method = zmp_feasible_method
-        if double_support_share not in DOUBLE_SUPPORT_SHARES:
-            raise ValueError(f'double_support_share must be one of {DOUBLE_SUPPORT_SHARES}, '
+        if double_support_share not in double_support_law.SHARES:
+            raise ValueError(f'double_support_share must be one of {double_support_law.SHARES}, '
                              f'not {double_support_share!r}')
         self.double_support_share = double_support_share
         if not (np.isfinite(double_support_min_load_n) and double_support_min_load_n >= 0.0):

@@ -9,10 +9,8 @@ from typing import Any, Dict, Optional
 
 from biped_control.gait.nominal import NominalGait
 from biped_control.gait.step_recovery import RECOVERY_MODES, RecoveryParams
-from biped_control.tracking.computed_torque import (DEFAULT_DOUBLE_SUPPORT_SHARE,
-                                                    DOUBLE_SUPPORT_SHARES, TrackingController,
-                                                    ZMP_FEASIBLE_METHODS)
-from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N
+from biped_control.tracking.computed_torque import TrackingController, ZMP_FEASIBLE_METHODS
+from biped_control.tracking.double_support_law import DEFAULT_MIN_LOAD_N, DEFAULT_SHARE, SHARES
 from biped_control.tracking.gains import TrackingGains
 from biped_sim.ros.param_specs import ParamSpec
 
@@ -35,14 +33,14 @@ TRACKING_LAW_PARAMS = (
     ParamSpec('landing_clearance_m', 0.01, 'float',
               'In a planned double support, an unloaded landing sole higher than this above '
               'the loaded one keeps single support (0: always share) [m].', 0.0, 0.1),
-    ParamSpec('double_support_share', DEFAULT_DOUBLE_SUPPORT_SHARE, 'str',
+    ParamSpec('double_support_share', DEFAULT_SHARE, 'str',
               "How double support shares the ground reaction between the feet: 'nominal' (by "
               "the nominal ZMP's place between them), 'feasible' (that share, moved only as "
               "far as both feet's CoPs need to stay on their soles, while both are loaded) or "
               "'distributed' (moved so also with a sole unloaded, never towards it unless it "
               'is still coming down, then each sole kept at double_support_min_load_n where '
               'the ZMP allows: steep frontal slopes). Both nodes must have the same.',
-              choices=DOUBLE_SUPPORT_SHARES),
+              choices=SHARES),
     ParamSpec('double_support_min_load_n', DEFAULT_MIN_LOAD_N, 'float',
               "With double_support_share 'distributed': the least normal force each sole "
               'keeps in double support where the ZMP allows (its nominal share, if less) [N].',
