@@ -30,7 +30,7 @@ from biped_control.nodes.stamp_sync import StampSync
 from biped_control.tracking.law_params import controller_from_params, TRACKING_LAW_PARAMS
 from biped_sim.model.description import config_path, JOINT_NAMES
 from biped_sim.ros import messages as rm
-from biped_sim.ros import topics
+from biped_sim.ros import topics, wire
 from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.node_main import info_at_exit, run_node
 from biped_sim.ros.param_specs import ParameterError, ParamSpec, SHARED_PARAMS
@@ -42,7 +42,6 @@ from geometry_msgs.msg import PointStamped, Vector3Stamped, WrenchStamped
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Header
 import yaml
 
 _DEFAULT = comp.CompensatorParams()
@@ -157,7 +156,7 @@ class GaricNode(Node):
                   'imu': (Imu, topics.IMU), 'p1': (JointState, topics.TRACKING_TORQUE)}
         inputs = {k: v for k, v in inputs.items() if k in keys}
         for key, (kind, name) in inputs.items():
-            make_subscription(self, kind, name, lambda m, k=key: self._on(k, m), 10)
+            make_subscription(self, kind, name, lambda m, k=key: self._on(k, m), 10, view=True)
         latched = latched_qos()
         make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
         make_timer(self, 1.0, self._publish_diagnostics)
@@ -190,11 +189,10 @@ class GaricNode(Node):
             pub.publish(out)
         self.answered = (stamp_ns, messages)
 
-    def _answer_none(self, stamp: Time, reason: str) -> None:
+    def _answer_none(self, stamp_ns: int, reason: str) -> None:
         """Publish an empty P2 for this state (nothing to add) and count why."""
         self.counters[reason] += 1
-        self._answer(rm.stamp_ns(stamp),
-                     [(self.pub_torque, JointState(header=Header(stamp=stamp)))])
+        self._answer(stamp_ns, [(self.pub_torque, wire.efforts(stamp_ns, (), ()))])
 
     def _on(self, key: str, msg) -> None:
         stamp_ns = rm.stamp_ns(msg.header.stamp)
@@ -206,7 +204,7 @@ class GaricNode(Node):
                     self.core.params.contact_threshold_n) is None:
                 # No loaded sole: the ZMP estimator publishes nothing for this state.
                 self.sync.discard(stamp_ns)
-                self._answer_none(msg.header.stamp, 'no_stance')
+                self._answer_none(stamp_ns, 'no_stance')
             return
         if self.answered is not None and self.answered[0] == stamp_ns:
             # The same state again (lockstep sends an unanswered state again): the same answer,
@@ -245,7 +243,7 @@ class GaricNode(Node):
                 or not np.linalg.norm(quat) > 0.5 or not np.all(np.isfinite(list(fz.values())))):
             self.get_logger().error('malformed joint states, reference, P1, IMU, ZMP or sole '
                                     'force: no P2 for this state', throttle_duration_sec=1.0)
-            self._answer_none(js.header.stamp, 'malformed')
+            self._answer_none(stamp_ns, 'malformed')
             return
         q, qd, q0, qd0 = arrays[:4]
         t_s = self.scenario.t_start_s + (stamp_ns - self.episode_start_ns) * 1e-9
@@ -254,27 +252,26 @@ class GaricNode(Node):
         except (np.linalg.LinAlgError, ValueError) as err:
             # The models cannot be evaluated for this state (e.g. a degenerate pose).
             self.get_logger().error(f'no P2 for this state: {err}', throttle_duration_sec=1.0)
-            self._answer_none(js.header.stamp, 'model_error')
+            self._answer_none(stamp_ns, 'model_error')
             return
         if out is None:
-            self._answer_none(js.header.stamp, 'no_stance')
+            self._answer_none(stamp_ns, 'no_stance')
             return
         outputs = [out.tau_nm.values(), [out.reinforcement, out.internal_reinforcement,
                                          out.value], out.moment_nm, out.delta_m_nm]
         if not all(np.all(np.isfinite(list(v))) for v in outputs):
             self.get_logger().error('the compensator gave a non-finite value: no P2 for this '
                                     'state', throttle_duration_sec=1.0)
-            self._answer_none(js.header.stamp, 'model_error')
+            self._answer_none(stamp_ns, 'model_error')
             return
         self.counters['failures'] += int(out.failure)
         self.counters['posture_held'] += int(out.offset is not None and out.offset.held)
-        stamp = js.header.stamp
         self._answer(stamp_ns, [
-            (self.pub_torque, rm.torque_msg(stamp, out.tau_nm)),
-            (self.pub_learning, rm.vector_msg(
-                stamp, (out.reinforcement, out.internal_reinforcement, out.value))),
-            (self.pub_moment, rm.vector_msg(stamp, (*out.moment_nm, 0.0))),
-            (self.pub_delta, rm.vector_msg(stamp, (*out.delta_m_nm, 0.0)))])
+            (self.pub_torque, wire.efforts(stamp_ns, list(out.tau_nm), list(out.tau_nm.values()))),
+            (self.pub_learning, wire.vector(
+                stamp_ns, (out.reinforcement, out.internal_reinforcement, out.value))),
+            (self.pub_moment, wire.vector(stamp_ns, (*out.moment_nm, 0.0))),
+            (self.pub_delta, wire.vector(stamp_ns, (*out.delta_m_nm, 0.0)))])
         self.counters['published'] += 1
 
     def _publish_diagnostics(self) -> None:

@@ -20,7 +20,7 @@ import time
 from biped_control.tracking.torque_mux import MuxInputError, StampPolicy, TorqueMux
 from biped_sim.model.description import JOINT_NAMES
 from biped_sim.ros import messages as rm
-from biped_sim.ros import topics
+from biped_sim.ros import topics, wire
 from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.node_main import run_node
 from biped_sim.ros.param_specs import ParamSpec, SHARED_PARAMS
@@ -68,10 +68,10 @@ class TorqueMuxNode(Node):
         self.pub = make_publisher(self, JointState, topics.JOINT_TORQUE_CMD, 10)
         self.pub_diag = make_publisher(self, DiagnosticArray, topics.DIAGNOSTICS, 10)
         make_subscription(self, JointState, topics.TRACKING_TORQUE, self._on_p1, 10,
-                          report_incompatible_qos=True)
+                          report_incompatible_qos=True, view=True)
         make_subscription(self, JointState, topics.GARIC_TORQUE, self._on_p2, 10,
-                          report_incompatible_qos=True)
-        make_subscription(self, ClockMsg, topics.CLOCK, self._on_clock, 10)
+                          report_incompatible_qos=True, view=True)
+        make_subscription(self, ClockMsg, topics.CLOCK, self._on_clock, 10, view=True)
         latched = latched_qos()
         make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -160,8 +160,7 @@ class TorqueMuxNode(Node):
         if not self.mux.has_p2(stamp) and not self.said_p1_only:
             self.said_p1_only = True
             self.get_logger().info('no /garic/torque for this state: sending P1 alone')
-        self.pub.publish(JointState(header=msg.header, name=list(JOINT_NAMES),
-                                    effort=tau.tolist()))
+        self.pub.publish(wire.efforts(stamp, JOINT_NAMES, tau))
 
     def _publish_diagnostics(self) -> None:
         c = self.mux.counters

@@ -13,7 +13,7 @@ from biped_control.nodes.stamp_sync import StampSync
 from biped_control.tracking.law_params import controller_from_params, TRACKING_LAW_PARAMS
 from biped_sim.model.description import JOINT_NAMES
 from biped_sim.ros import messages as rm
-from biped_sim.ros import topics
+from biped_sim.ros import topics, wire
 from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.node_main import run_node
 from biped_sim.ros.param_specs import SHARED_PARAMS
@@ -57,11 +57,11 @@ class TrackingNode(Node):
         self.steps_reported = 0
         self.recovery_faults = 0
         make_subscription(self, JointState, topics.JOINT_STATES,
-                          lambda m: self._on('joints', m), 10)
-        make_subscription(self, Imu, topics.IMU, lambda m: self._on('imu', m), 10)
+                          lambda m: self._on('joints', m), 10, view=True)
+        make_subscription(self, Imu, topics.IMU, lambda m: self._on('imu', m), 10, view=True)
         for side, name in topics.FOOT_WRENCH.items():
             make_subscription(self, WrenchStamped, name,
-                              lambda m, s=side: self._on(s, m), 10)
+                              lambda m, s=side: self._on(s, m), 10, view=True)
         make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
         self.get_logger().info(f"tracking the {self.p['scenario']} nominal "
                                f'({self.scenario.gait.t.size} samples) from '
@@ -131,12 +131,10 @@ class TrackingNode(Node):
                                     throttle_duration_sec=1.0)
             return
         self._report_steps(t_s)
-        header = js.header
-        self.pub_torque.publish(JointState(header=header, name=list(JOINT_NAMES),
-                                           effort=out.tau_nm.tolist()))
+        self.pub_torque.publish(wire.efforts(stamp, JOINT_NAMES, out.tau_nm))
         ref = out.reference
-        self.pub_ref.publish(rm.reference_msg(header.stamp, ref.q, ref.qd))
-        self.pub_zmp.publish(rm.point_msg(header.stamp, ref.zmp_nominal_m))
+        self.pub_ref.publish(wire.reference(stamp, ref.q, ref.qd))
+        self.pub_zmp.publish(wire.point(stamp, ref.zmp_nominal_m))
         if out.support != self.support:
             self.support = out.support
             self.pub_support.publish(String(data=out.support))

@@ -20,7 +20,7 @@ from biped_control.nodes.stamp_sync import StampSync
 from biped_sim.model.description import JOINT_NAMES, SOLE_FRAMES, sole_size_m
 from biped_sim.physics.sole_wrench import foot_cop_m
 from biped_sim.ros import messages as rm
-from biped_sim.ros import topics
+from biped_sim.ros import topics, wire
 from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.node_main import run_node
 from biped_sim.ros.param_specs import SHARED_PARAMS
@@ -51,12 +51,12 @@ class ZmpEstimatorNode(Node):
         self.pub_stance = make_publisher(self, PointStamped, topics.ZMP_STANCE, 10)
         self.pub_diag = make_publisher(self, DiagnosticArray, topics.DIAGNOSTICS, 10)
         make_subscription(self, JointState, topics.JOINT_STATES,
-                          lambda m: self._on('joints', m), 10)
+                          lambda m: self._on('joints', m), 10, view=True)
         make_subscription(self, Odometry, topics.GROUND_TRUTH_ODOM,
-                          lambda m: self._on('odom', m), 10)
+                          lambda m: self._on('odom', m), 10, view=True)
         for side, name in topics.FOOT_WRENCH.items():
             make_subscription(self, WrenchStamped, name,
-                              lambda m, s=side: self._on(s, m), 10)
+                              lambda m, s=side: self._on(s, m), 10, view=True)
         make_timer(self, 1.0, self._publish_diagnostics)
         self.get_logger().info(
             'ZMP of the sole wrenches, sole poses from the joint states and the odometry; a sole '
@@ -100,9 +100,8 @@ class ZmpEstimatorNode(Node):
                                     'wrench (the ZMP comes out non-finite): no ZMP',
                                     throttle_duration_sec=1.0)
             return
-        self.pub_zmp.publish(rm.point_msg(js.header.stamp, est.zmp_m))
-        self.pub_stance.publish(rm.point_msg(js.header.stamp, est.zmp_stance_m,
-                                             SOLE_FRAMES[est.stance]))
+        self.pub_zmp.publish(wire.point(stamp, est.zmp_m))
+        self.pub_stance.publish(wire.point(stamp, est.zmp_stance_m, SOLE_FRAMES[est.stance]))
         self.counters['published'] += 1
 
     def _flag(self, wrenches) -> None:

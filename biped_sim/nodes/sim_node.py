@@ -15,7 +15,7 @@ from biped_sim.physics.initial_state import SimScenario
 from biped_sim.physics.plant import BipedPhysics
 from biped_sim.physics.push import make_push, PushRejected, PushSchedule
 from biped_sim.ros import messages as rm
-from biped_sim.ros import topics
+from biped_sim.ros import topics, wire
 from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription, make_timer
 from biped_sim.ros.sim_params import config_from_params, initial_state_from_params, SIM_PARAMS
@@ -87,7 +87,7 @@ class SimNode(Node):
         self.pub_description = make_publisher(self, String, topics.ROBOT_DESCRIPTION, latched)
         self.pub_description.publish(String(data=urdf_path().read_text(encoding='utf-8')))
         make_subscription(self, JointState, topics.JOINT_TORQUE_CMD, self._on_command, 10,
-                          report_incompatible_qos=True)
+                          report_incompatible_qos=True, view=True)
         self.pushes = PushSchedule()
         self.push_counts = {'pushes_accepted': 0, 'pushes_rejected': 0}
         self.last_push = 'none'
@@ -122,13 +122,13 @@ class SimNode(Node):
     def _publish_state(self) -> None:
         state = self.physics.state()
         t = self.t_ns
-        for side, msg in rm.wrench_msgs(state, t).items():
-            self.pub_wrench[side].publish(msg)
-        self.pub_imu.publish(rm.imu_msg(state, t))
-        self.pub_joints.publish(rm.joint_state_msg(state, t))
+        for side, data in wire.wrenches(state, t).items():
+            self.pub_wrench[side].publish(data)
+        self.pub_imu.publish(wire.imu(state, t))
+        self.pub_joints.publish(wire.joint_state(state, t))
         # After what the tracking controller waits for (it closes the loop): the rest.
-        self.pub_odom.publish(rm.odom_msg(state, t))
-        self.pub_clock.publish(rm.clock_msg(t))
+        self.pub_odom.publish(wire.odometry(state, t))
+        self.pub_clock.publish(wire.clock(t))
         self.tf.maybe_publish(state, t)
         self.stepping.published(time.monotonic())
         if state.fallen and not self.reported_fall:

@@ -16,6 +16,7 @@ drains them; this is the fallback). An endpoint destroyed while its node lives i
 
 from typing import Any, Callable, Optional
 
+from biped_sim.ros import wire
 from biped_sim.ros.topics import in_namespace
 from rclpy.clock import Clock
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
@@ -68,11 +69,15 @@ def make_timer(node: Node, period_s: float, callback: Callable, clock: Optional[
 
 
 def make_subscription(node: Node, msg_type: Any, topic: str, callback: Callable, qos: Any = 10,
-                      report_incompatible_qos: bool = False):
+                      report_incompatible_qos: bool = False, view: bool = False):
     """Create a subscription on `node` without default event handlers (callback guarded).
 
     `topic` is a root-namespace name of `biped_sim.ros.topics`; the subscription takes it
     relative to the node's namespace (`in_namespace`).
+
+    With `view`, a type `wire` reads arrives as its read-only view (the message's field names;
+    rclpy's message where the fast reader does not apply), from a raw subscription; a message
+    that cannot be read at all is logged and dropped.
 
     With `report_incompatible_qos`, a publisher whose QoS cannot match (e.g. a best-effort
     ``ros2 topic pub`` to a reliable subscription) is logged as a warning.
@@ -90,6 +95,22 @@ def make_subscription(node: Node, msg_type: Any, topic: str, callback: Callable,
                     f'({policy}; this subscription is reliable, volatile, depth 10): its '
                     'messages never arrive')
         events.incompatible_qos = incompatible
+    raw = view and wire.FAST and msg_type in wire.READERS
+    if raw:
+        callback = _decoding(node, msg_type, topic, callback)
     return node.create_subscription(msg_type, in_namespace(topic),
                                     quiet_at_shutdown(node, callback), qos,
-                                    event_callbacks=events)
+                                    event_callbacks=events, raw=raw)
+
+
+def _decoding(node: Node, msg_type: Any, topic: str, callback: Callable) -> Callable:
+    """Return `callback` taking serialized bytes, decoded by `wire.decode`."""
+    def on_bytes(data: bytes):
+        try:
+            msg = wire.decode(msg_type, data)
+        except Exception as err:        # rclpy's reader refused it too
+            node.get_logger().error(f'dropped a {topic} message that cannot be read: {err}',
+                                    throttle_duration_sec=1.0)
+            return None
+        return callback(msg)
+    return on_bytes
