@@ -49,6 +49,7 @@ def test_the_encoders_give_the_messages_of_messages_py(seed):
     q, qd = rng.normal(size=NUM_JOINTS), rng.normal(size=NUM_JOINTS)
     pairs += [(wire.efforts(t, list(tau), list(tau.values())), rm.torque_msg(stamp, tau)),
               (wire.efforts(t, [], []), rm.torque_msg(stamp, {})),
+              (wire.torque(t, tau), rm.torque_msg(stamp, tau)),
               (wire.reference(t, q, qd), rm.reference_msg(stamp, q, qd)),
               (wire.point(t, (0.1, -0.2)), rm.point_msg(stamp, (0.1, -0.2))),
               (wire.point(t, (1.0, 2.0, 3.0), 'right_sole'),

@@ -267,7 +267,7 @@ class GaricNode(Node):
         self.counters['failures'] += int(out.failure)
         self.counters['posture_held'] += int(out.offset is not None and out.offset.held)
         self._answer(stamp_ns, [
-            (self.pub_torque, wire.efforts(stamp_ns, list(out.tau_nm), list(out.tau_nm.values()))),
+            (self.pub_torque, wire.torque(stamp_ns, out.tau_nm)),
             (self.pub_learning, wire.vector(
                 stamp_ns, (out.reinforcement, out.internal_reinforcement, out.value))),
             (self.pub_moment, wire.vector(stamp_ns, (*out.moment_nm, 0.0))),

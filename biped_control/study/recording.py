@@ -19,7 +19,7 @@ from biped_sim.model.transforms import rotation_from_quat
 from biped_sim.physics.push import Push
 from biped_sim.physics.sole_wrench import ZmpEstimate
 from biped_sim.ros import messages as rm
-from biped_sim.ros import topics
+from biped_sim.ros import topics, wire
 from biped_sim.ros.bag import BagWriter
 import numpy as np
 from rclpy.serialization import serialize_message
@@ -85,8 +85,9 @@ class Recorder:
                 self._write(topics.PUSH, push.start_ns, rm.push_msg(push))
 
     def _write(self, name: str, t_ns: int, msg) -> None:
+        """Write a message, or one `wire` serialized, to the bag."""
         if self.bag is not None:
-            self.bag.write(name, t_ns, serialize_message(msg))
+            self.bag.write(name, t_ns, msg if isinstance(msg, bytes) else serialize_message(msg))
 
     def __call__(self, t_s: float, state, out, zmp_estimate: ZmpEstimate) -> Dict[str, float]:
         """Record this state and return P2 by joint name (empty without a compensator)."""
@@ -106,17 +107,16 @@ class Recorder:
             sole_size_m()))
         if self.bag is None:
             return tau
-        stamp = rm.time_msg(t_ns)
-        self._write(topics.JOINT_STATES, t_ns, rm.joint_state_msg(state, t_ns))
-        self._write(topics.TRACKING_REFERENCE, t_ns, rm.reference_msg(stamp, ref.q, ref.qd))
+        self._write(topics.JOINT_STATES, t_ns, wire.joint_state(state, t_ns))
+        self._write(topics.TRACKING_REFERENCE, t_ns, wire.reference(t_ns, ref.q, ref.qd))
         if np.all(np.isfinite(zmp)):
-            self._write(topics.ZMP, t_ns, rm.point_msg(stamp, zmp))
-        self._write(topics.ZMP_NOMINAL, t_ns, rm.point_msg(stamp, ref.zmp_nominal_m))
+            self._write(topics.ZMP, t_ns, wire.point(t_ns, zmp))
+        self._write(topics.ZMP_NOMINAL, t_ns, wire.point(t_ns, ref.zmp_nominal_m))
         if (len(self.t_s) - 1) % ODOM_EVERY == 0:
-            self._write(topics.GROUND_TRUTH_ODOM, t_ns, rm.odom_msg(state, t_ns))
+            self._write(topics.GROUND_TRUTH_ODOM, t_ns, wire.odometry(state, t_ns))
         if self.hook is not None and len(self.hook.rows) > n_before:
             last = self.hook.last
-            self._write(topics.GARIC_TORQUE, t_ns, rm.torque_msg(stamp, last.tau_nm))
-            self._write(topics.GARIC_REINFORCEMENT, t_ns, rm.vector_msg(
-                stamp, (last.reinforcement, last.internal_reinforcement, last.value)))
+            self._write(topics.GARIC_TORQUE, t_ns, wire.torque(t_ns, last.tau_nm))
+            self._write(topics.GARIC_REINFORCEMENT, t_ns, wire.vector(
+                t_ns, (last.reinforcement, last.internal_reinforcement, last.value)))
         return tau

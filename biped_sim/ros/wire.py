@@ -7,8 +7,8 @@ nodes therefore publish the serialized message itself (`Publisher.publish(bytes)
 what they receive as bytes (a raw subscription), with the standard types on the wire: a
 ``ros2 topic echo`` or a bag sees the same messages, byte for byte.
 
-- Encoders (`joint_state`, `wrenches`, `imu`, `odometry`, `clock`, `efforts`, `reference`,
-  `point`, `vector`) return bytes that rclpy deserializes to the message that
+- Encoders (`joint_state`, `wrenches`, `imu`, `odometry`, `clock`, `efforts`, `torque`,
+  `reference`, `point`, `vector`) return bytes that rclpy deserializes to the message that
   `biped_sim.ros.messages` builds from the same values (test/test_wire.py checks it; only the
   padding bytes, which the middleware leaves unset, may differ from `serialize_message`'s).
 - Decoders (`DECODERS`, through `decode`) return a read-only view with the message's field
@@ -155,6 +155,11 @@ def efforts(t_ns: int, names: Sequence[str], effort: Sequence[float]):
     if not FAST:
         return rm.torque_msg(rm.time_msg(t_ns), dict(zip(names, effort)))
     return _joint_state_bytes(t_ns, names, effort=effort)
+
+
+def torque(t_ns: int, tau_by_name: Dict[str, float]):
+    """Return a torque contribution by joint name (`messages.torque_msg`), serialized."""
+    return efforts(t_ns, list(tau_by_name), list(tau_by_name.values()))
 
 
 def reference(t_ns: int, q_rad, qd_rad_s):
