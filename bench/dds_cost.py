@@ -5,17 +5,22 @@
 1. One process, one executor (as `GraphHarness`): a sensor_msgs/JointState of 18 joints
    published to 1 and 2 subscribing nodes, per executor (`param_specs.EXECUTORS`), the endpoints
    made as the graph's are (`pubsub`, no QoS-event handlers): the process's CPU time (all its
-   threads) per delivery, from publish until every callback ran.
+   threads) per delivery, from publish until every callback ran; as rclpy message objects and
+   as the graph's nodes move it (`wire`: bytes published, a raw subscription read as a view).
 2. Separate processes (rclpy + Fast DDS over loopback): the publisher's `publish()` time with
    0, 1 and 2 subscriber processes (EventsExecutor), the message every 2 ms.
-3. The graph in-process: the subscriptions of its nodes to the topics its nodes publish once
+3. Two processes, a JointState there and back (the other answers each with one of its own),
+   message objects against `wire`: the round trip and each process's CPU per message.
+4. The graph in-process: the subscriptions of its nodes to the topics its nodes publish once
    per control period (4 nodes; 5 with garic_compensator): deliveries per period.
 """
 
 import argparse
+import os
 import subprocess
 import sys
 import time
+from typing import Tuple
 
 from biped_control.nodes.garic_node import GaricNode
 from biped_control.nodes.mux_node import TorqueMuxNode
@@ -23,7 +28,7 @@ from biped_control.nodes.scenario_sim_node import ScenarioSimNode
 from biped_control.nodes.tracking_node import TrackingNode
 from biped_control.nodes.zmp_node import ZmpEstimatorNode
 from biped_sim.model.description import JOINT_NAMES
-from biped_sim.ros import topics
+from biped_sim.ros import topics, wire
 from biped_sim.ros.harness import GraphHarness, keep_dds_local, stop_processes
 from biped_sim.ros.param_specs import EXECUTORS
 from biped_sim.ros.pubsub import make_publisher, make_subscription
@@ -45,18 +50,25 @@ def joint_state() -> JointState:
     return JointState(name=list(JOINT_NAMES), position=zeros, velocity=zeros, effort=zeros)
 
 
-def in_process_cost_us(executor: str, subscribers: int, messages: int) -> float:
+def joint_state_bytes() -> bytes:
+    """Return `joint_state()` as the simulator sends it (`wire`)."""
+    zeros = [0.0] * len(JOINT_NAMES)
+    return wire.joint_values(0, JOINT_NAMES, zeros, zeros, zeros)
+
+
+def in_process_cost_us(executor: str, subscribers: int, messages: int,
+                       as_bytes: bool = False) -> float:
     """Return the process's CPU [us] per delivery, publish to the subscribers' callbacks."""
     with GraphHarness(executor=executor) as h:
         got = [0]
         for k in range(subscribers):
             make_subscription(h.helper(f'dds_cost_sub{k}'), JointState, TOPIC,
-                              lambda m: got.__setitem__(0, got[0] + 1), 10)
+                              lambda m: got.__setitem__(0, got[0] + 1), 10, view=as_bytes)
         pub = make_publisher(h.helper('dds_cost_pub'), JointState, TOPIC, 10)
         if not h.spin_until(lambda: pub.get_subscription_count() == subscribers, 10):
             raise RuntimeError('the subscriptions did not match')
         h.spin_for(0.2)
-        msg = joint_state()
+        msg = joint_state_bytes() if as_bytes else joint_state()
         cpu0 = time.process_time()
         for _ in range(messages):
             target = got[0] + subscribers
@@ -66,14 +78,58 @@ def in_process_cost_us(executor: str, subscribers: int, messages: int) -> float:
         return (time.process_time() - cpu0) / (messages * subscribers) * 1e6
 
 
-def subscriber_process() -> None:
-    """Receive TOPIC until SIGTERM (a separate process, EventsExecutor)."""
+def subscriber_process(answer: str = '') -> None:
+    """Receive TOPIC until SIGTERM (a separate process, EventsExecutor).
+
+    With `answer` ('message' or 'bytes') each message is answered on TOPIC + '_back'.
+    """
     h = GraphHarness().__enter__()
-    make_subscription(h.helper('dds_cost_remote'), JointState, TOPIC, lambda m: None, 10)
+    node = h.helper('dds_cost_remote')
+    callback = (lambda m: None)
+    if answer:
+        back = make_publisher(node, JointState, TOPIC + '_back', 10)
+        reply = joint_state_bytes() if answer == 'bytes' else joint_state()
+        callback = (lambda m: back.publish(reply))
+    make_subscription(node, JointState, TOPIC, callback, 10, view=answer == 'bytes')
     try:
         h.spin_until(lambda: not h.context.ok(), 3600)
     except Exception:           # rclpy's SIGTERM handler shut the context down mid-spin
         pass
+
+
+def round_trip_us(as_bytes: bool, messages: int) -> Tuple[float, float, float]:
+    """Return the round trip [us] of a JointState there and back, and each side's CPU [us]."""
+    answer = 'bytes' if as_bytes else 'message'
+    proc = subprocess.Popen([sys.executable, __file__, '--subscribe', answer])
+    try:
+        with GraphHarness() as h:
+            node, got = h.helper('dds_cost_pub'), [0]
+            pub = make_publisher(node, JointState, TOPIC, 10)
+            make_subscription(node, JointState, TOPIC + '_back',
+                              lambda m: got.__setitem__(0, got[0] + 1), 10, view=as_bytes)
+            if not h.spin_until(lambda: pub.get_subscription_count() == 1
+                                and node.count_publishers(TOPIC + '_back') == 1, 30):
+                raise RuntimeError('the answering process did not match')
+            time.sleep(1.0)
+            msg = joint_state_bytes() if as_bytes else joint_state()
+            wall0, cpu0, other0 = time.perf_counter(), time.process_time(), _cpu_s(proc.pid)
+            for _ in range(messages):
+                target = got[0] + 1
+                pub.publish(msg)
+                if not h.spin_until(lambda: got[0] >= target, 5):
+                    raise RuntimeError('an answer was lost')
+            per = 1e6 / messages
+            return ((time.perf_counter() - wall0) * per, (time.process_time() - cpu0) * per,
+                    (_cpu_s(proc.pid) - other0) * per)
+    finally:
+        stop_processes([proc])
+
+
+def _cpu_s(pid: int) -> float:
+    """Return the user + system CPU time of process `pid` [s]."""
+    with open(f'/proc/{pid}/stat', encoding='ascii') as f:
+        fields = f.read().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def publish_cost_us(subscribers: int, messages: int) -> float:
@@ -111,20 +167,27 @@ def main() -> None:
     """Print the three measurements."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--messages', type=int, default=2000)
-    ap.add_argument('--subscribe', action='store_true', help=argparse.SUPPRESS)
+    ap.add_argument('--subscribe', nargs='?', const='none', help=argparse.SUPPRESS)
     args = ap.parse_args()
     keep_dds_local()
     if args.subscribe:
-        subscriber_process()
+        subscriber_process('' if args.subscribe == 'none' else args.subscribe)
         return
     for executor in EXECUTORS:
         for n in (1, 2):
-            print(f'in one process, {executor} executor, {n} subscriber(s): '
-                  f'{in_process_cost_us(executor, n, args.messages):.0f} us CPU per delivery',
-                  flush=True)
+            for as_bytes in (False, True):
+                cost = in_process_cost_us(executor, n, args.messages, as_bytes)
+                print(f'in one process, {executor} executor, {n} subscriber(s), '
+                      f"{'wire' if as_bytes else 'messages'}: {cost:.0f} us CPU per delivery",
+                      flush=True)
     for n in (0, 1, 2):
         print(f'separate processes, {n} subscriber process(es): publish() '
               f'{publish_cost_us(n, args.messages):.0f} us (median)', flush=True)
+    for as_bytes in (False, True):
+        wall, here, there = round_trip_us(as_bytes, args.messages)
+        print(f"two processes, there and back, {'wire' if as_bytes else 'messages'}: "
+              f'{wall:.0f} us, CPU {here:.0f} us here and {there:.0f} us there per round trip',
+              flush=True)
     for garic in (False, True):
         nodes = 5 if garic else 4
         print(f'graph of {nodes} nodes: {deliveries_per_period(garic)} deliveries per control '

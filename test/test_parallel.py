@@ -55,3 +55,33 @@ def test_trials_in_two_workers_match_the_serial_run_bit_for_bit(tmp_path):
         assert len(a.t_s) > 100 and (a.case == 'tracking' or len(a.learning) > 0)
         bag_a, bag_b = from_bag(ja.bag), from_bag(jb.bag)
         assert np.array_equal(bag_a.zmp_error_m, bag_b.zmp_error_m) and len(bag_a.t_zmp_s)
+
+
+@pytest.mark.slow
+def test_a_trial_on_ray_matches_the_serial_run_bit_for_bit(tmp_path):
+    pytest.importorskip('ray')
+    jobs = [TrialJob(tmp_path / where, 'fuzzy_posture', 'fuzzy', 'posture', 'walk_flat', 'walk',
+                     {'steps': 1}, (0.0, 0.0), 0, None) for where in ('serial', 'ray')]
+    (serial,) = parallel.map_ordered(run_job, jobs[:1], workers=1)
+    with parallel.ray_pool(parallel.LOCAL_RAY, workers=2) as pool:
+        assert list(parallel.map_ordered(math.sqrt, [16.0, 1.0, 9.0], executor=pool)) == [
+            4.0, 1.0, 3.0]
+        (on_ray,) = parallel.map_ordered(run_job, jobs[1:], executor=pool)
+    assert len(serial.t_s) > 100 and len(serial.learning) > 0
+    for field in ('rms_zmp_m', 'zmp_error_m', 'joint_error_rad', 't_s', 'learning'):
+        assert np.array_equal(getattr(serial, field), getattr(on_ray, field), equal_nan=True)
+    assert np.array_equal(from_bag(jobs[0].bag).zmp_error_m, from_bag(jobs[1].bag).zmp_error_m)
+
+
+def test_without_ray_the_ray_pool_says_how_to_get_it(monkeypatch):
+    import builtins
+    real_import = builtins.__import__
+
+    def no_ray(name, *args, **kwargs):
+        if name == 'ray' or name.startswith('ray.'):
+            raise ImportError(name)
+        return real_import(name, *args, **kwargs)
+    monkeypatch.setattr(builtins, '__import__', no_ray)
+    with pytest.raises(RuntimeError, match='pip install ray'):
+        with parallel.ray_pool():
+            pass

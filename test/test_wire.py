@@ -50,6 +50,8 @@ def test_the_encoders_give_the_messages_of_messages_py(seed):
     pairs += [(wire.efforts(t, list(tau), list(tau.values())), rm.torque_msg(stamp, tau)),
               (wire.efforts(t, [], []), rm.torque_msg(stamp, {})),
               (wire.torque(t, tau), rm.torque_msg(stamp, tau)),
+              (wire.joint_values(t, JOINT_NAMES, state.q_rad, state.qd_rad_s,
+                                 state.tau_applied_nm), rm.joint_state_msg(state, t)),
               (wire.reference(t, q, qd), rm.reference_msg(stamp, q, qd)),
               (wire.point(t, (0.1, -0.2)), rm.point_msg(stamp, (0.1, -0.2))),
               (wire.point(t, (1.0, 2.0, 3.0), 'right_sole'),

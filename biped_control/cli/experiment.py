@@ -1,12 +1,15 @@
 """``biped_experiment``: the paper's study end to end, headless (the main job).
 
 Usage: ``biped_experiment [--quick] [--report DIR] [--video] [--retrain] [--seeds N]
-[--train-trials N] [--deviation-max-deg D] [--workers N]``. Prints progress and where the
-report is. The trials run in N worker processes (default: one per core); the results do not
-depend on N.
+[--train-trials N] [--deviation-max-deg D] [--workers N] [--ray [ADDRESS]]``. Prints progress
+and where the report is. The trials run in N worker processes (default: one per core), or on
+a Ray cluster with ``--ray`` (the optional ``ray`` package; an instance of its own on this
+machine, or ``--ray auto`` / ``--ray HOST:PORT`` to join one whose workers see DIR under
+the same path); the results do not depend on where they run.
 """
 
 import argparse
+from contextlib import nullcontext
 from pathlib import Path
 import sys
 import time
@@ -14,7 +17,7 @@ from typing import List, Optional
 
 from biped_control.garic.weights import WeightsError
 from biped_control.study.experiment import Experiment, Settings
-from biped_control.study.parallel import default_workers
+from biped_control.study.parallel import default_workers, LOCAL_RAY, ray_pool
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -30,6 +33,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     ap.add_argument('--deviation-max-deg', type=float)
     ap.add_argument('--workers', type=int, default=default_workers(),
                     help='worker processes for the trials (default: the number of cores)')
+    ap.add_argument('--ray', nargs='?', const=LOCAL_RAY, metavar='ADDRESS',
+                    help='run the trials on Ray: alone, an instance of its own with --workers '
+                         "CPUs; 'auto' or HOST:PORT joins a running cluster")
     args = ap.parse_args(argv)
     s = Settings.quick() if args.quick else Settings()
     s.retrain = args.retrain
@@ -46,15 +52,19 @@ def main(argv: Optional[List[str]] = None) -> int:
     t0 = time.monotonic()
     video = args.report / 'walk_slope.gif' if args.video else None
     try:
-        # Flushed: a log redirected to a file shows the progress as it comes.
-        outcome = Experiment(args.report, s, progress=lambda line: print(line, flush=True),
-                             workers=args.workers, video=video).execute()
-    except WeightsError as err:
+        with ray_pool(args.ray, args.workers) if args.ray else nullcontext() as pool:
+            # Flushed: a log redirected to a file shows the progress as it comes.
+            # Absolute: a Ray worker's working directory is not this one.
+            outcome = Experiment(args.report.resolve(), s,
+                                 progress=lambda line: print(line, flush=True),
+                                 workers=args.workers, video=video, executor=pool).execute()
+    except (WeightsError, RuntimeError) as err:
         print(f'biped_experiment: {err}', file=sys.stderr)
         return 2
     print((args.report / 'summary.md').read_text(encoding='utf-8'))
     print(f'report: {args.report.resolve()} ({len(outcome.figures)} figures, '
-          f'{len(outcome.bags)} bags, {args.workers} workers, {time.monotonic() - t0:.0f} s)')
+          f"{len(outcome.bags)} bags, {f'Ray {args.ray}' if args.ray else args.workers} "
+          f'workers, {time.monotonic() - t0:.0f} s)')
     return 0
 
 

@@ -112,6 +112,13 @@ class Experiment:
         self.executor = executor
         self.bags: List[Path] = []
 
+    def _ran_on(self):
+        """Return the number of worker processes, or the kind of pool given (``ray Pool``)."""
+        if self.executor is None:
+            return self.workers
+        kind = type(self.executor)
+        return f"{kind.__module__.split('.')[0]} {kind.__name__}"
+
     def weights(self, mode: str) -> Tuple[Path, str]:
         """Train, or reuse the previous run's weights of a mode; return (path, what was done)."""
         return TrainJob(self.out, self.s, mode).run()
@@ -204,7 +211,7 @@ class Experiment:
                 figures.append(curve)
         summary = {'settings': {**asdict(s), 'slope_deg': list(s.slope_deg)},
                    'weights': how, 'cases': cases, 'extra': extra,
-                   'elapsed_s': round(time.monotonic() - t0, 1), 'workers': self.workers,
+                   'elapsed_s': round(time.monotonic() - t0, 1), 'workers': self._ran_on(),
                    'machine': cpu_kernels.provenance()}
         (self.out / 'summary.json').write_text(json.dumps(summary, indent=2), encoding='utf-8')
         (self.out / 'summary.md').write_text(markdown(summary), encoding='utf-8')

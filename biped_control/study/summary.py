@@ -23,7 +23,10 @@ def _weights(w) -> str:
     return '; '.join(f'{k}: {v}' for k, v in w.items()) if isinstance(w, dict) else str(w)
 
 
-def _workers(n: int) -> str:
+def _workers(n) -> str:
+    """Return where the jobs ran: n worker processes, or the name of the pool given."""
+    if isinstance(n, str):
+        return f' on a {n}'
     return f' with {n} worker processes' if n > 1 else ''
 
 

@@ -7,9 +7,9 @@ nodes therefore publish the serialized message itself (`Publisher.publish(bytes)
 what they receive as bytes (a raw subscription), with the standard types on the wire: a
 ``ros2 topic echo`` or a bag sees the same messages, byte for byte.
 
-- Encoders (`joint_state`, `wrenches`, `imu`, `odometry`, `clock`, `efforts`, `torque`,
-  `reference`, `point`, `vector`) return bytes that rclpy deserializes to the message that
-  `biped_sim.ros.messages` builds from the same values (test/test_wire.py checks it; only the
+- Encoders (`joint_state`, `joint_values`, `wrenches`, `imu`, `odometry`, `clock`, `efforts`,
+  `torque`, `reference`, `point`, `vector`) return bytes that rclpy deserializes to the message
+  that `biped_sim.ros.messages` builds from the same values (test/test_wire.py checks it; only the
   padding bytes, which the middleware leaves unset, may differ from `serialize_message`'s).
 - Decoders (`DECODERS`, through `decode`) return a read-only view with the message's field
   names (``view.header.stamp.sec``, ``view.wrench.force.z``, ``view.position`` as a numpy
@@ -140,6 +140,17 @@ def _joint_state_bytes(t_ns: int, names: Sequence[str], position=(), velocity=()
     w.doubles(velocity)
     w.doubles(effort)
     return bytes(w.buf)
+
+
+def joint_values(t_ns: int, names: Sequence[str], position=(), velocity=(), effort=()):
+    """Return a sensor_msgs/JointState of these names and values, serialized."""
+    if not FAST:
+        msg = JointState(name=list(names), position=[float(v) for v in position],
+                         velocity=[float(v) for v in velocity],
+                         effort=[float(v) for v in effort])
+        msg.header.stamp = rm.time_msg(t_ns)
+        return msg
+    return _joint_state_bytes(t_ns, names, position, velocity, effort)
 
 
 def joint_state(state: RobotState, t_ns: int):
