@@ -164,7 +164,7 @@ def deliveries_per_period(garic: bool) -> int:
 
 
 def main() -> None:
-    """Print the three measurements."""
+    """Print the four measurements."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--messages', type=int, default=2000)
     ap.add_argument('--subscribe', nargs='?', const='none', help=argparse.SUPPRESS)

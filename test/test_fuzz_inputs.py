@@ -2,8 +2,10 @@
 
 Each node is built once per test and its subscription callbacks are called directly with
 messages hypothesis draws: names shuffled, cut, duplicated or unknown; arrays of any length;
-NaN, inf, huge and zero values, zero quaternions; stamps around the episode's start. Every
-message the node publishes meanwhile is checked for a non-finite float anywhere in it.
+NaN, inf, huge and zero values, zero quaternions; stamps around the episode's start. Each
+example hands them over as rclpy messages or, as the nodes' raw subscriptions do, serialized
+and read back by `wire.decode`. Every message the node publishes meanwhile (bytes read back by
+rclpy) is checked for a non-finite float anywhere in it.
 """
 
 import math
@@ -14,6 +16,7 @@ from biped_control.nodes.scenario_sim_node import ScenarioSimNode
 from biped_control.nodes.tracking_node import TrackingNode
 from biped_control.nodes.zmp_node import ZmpEstimatorNode
 from biped_sim.model.description import JOINT_NAMES
+from biped_sim.ros import wire
 from biped_sim.ros.harness import GraphHarness
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped, WrenchStamped
@@ -21,6 +24,7 @@ from hypothesis import given, HealthCheck, settings
 from hypothesis import strategies as st
 from nav_msgs.msg import Odometry
 import pytest
+from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
@@ -170,8 +174,16 @@ def capture(node):
     """Replace each of `node`'s publishers' publish with a recorder; return the record."""
     sent = Sent()
     for pub in node.publishers:
-        pub.publish = lambda msg, topic=pub.topic_name: sent.append((topic, msg))
+        pub.publish = lambda msg, topic=pub.topic_name, kind=pub.msg_type: sent.append(
+            (topic, deserialize_message(msg, kind) if isinstance(msg, bytes) else msg))
     return sent
+
+
+def handed_over(data):
+    """Return how this example's messages reach the callbacks: as they are, or as views."""
+    if data.draw(st.booleans()):
+        return lambda msg: msg
+    return lambda msg: wire.decode(type(msg), serialize_message(msg))
 
 
 def check(sent):
@@ -210,8 +222,9 @@ def synced(inputs, before=None):
     def feed(node, data):
         if before is not None:
             before(node)
+        view = handed_over(data)
         for key, msg in one_dirty(data, t_ns_of(data.draw), inputs):
-            node._on(key, msg)
+            node._on(key, view(msg))
     return feed
 
 
@@ -224,7 +237,7 @@ def start_episode(node):
 def test_the_simulator_takes_any_command():
     def feed(sim, data):
         offset = data.draw(st.sampled_from([0, 0, 0, PERIOD_NS, -PERIOD_NS, 10**12]))
-        sim._on_command(data.draw(joint_states(sim.t_ns + offset)))
+        sim._on_command(handed_over(data)(data.draw(joint_states(sim.t_ns + offset))))
     sim = fuzz_node(ScenarioSimNode, feed, '/joint_states')
     assert sim.t_ns > 0                    # some commands were valid and stepped it
 
@@ -267,9 +280,10 @@ def test_the_mux_takes_any_p1_p2_and_clock():
         t = t_ns_of(data.draw)
         clock = Clock()
         clock.clock.sec, clock.clock.nanosec = divmod(t, 1_000_000_000)
-        node._on_clock(clock)
-        node._on_p2(data.draw(joint_states(t)))
-        node._on_p1(data.draw(joint_states(t)))
+        view = handed_over(data)
+        node._on_clock(view(clock))
+        node._on_p2(view(data.draw(joint_states(t))))
+        node._on_p1(view(data.draw(joint_states(t))))
         node._flush_late()
     fuzz_node(TorqueMuxNode, feed, '/joint_torque_cmd')
 

@@ -1,6 +1,7 @@
 """Trials in worker processes give what a serial run gives, bit for bit, in the same order."""
 
 from concurrent.futures import ThreadPoolExecutor
+import importlib.util
 import math
 
 from biped_control.study import parallel
@@ -57,13 +58,37 @@ def test_trials_in_two_workers_match_the_serial_run_bit_for_bit(tmp_path):
         assert np.array_equal(bag_a.zmp_error_m, bag_b.zmp_error_m) and len(bag_a.t_zmp_s)
 
 
+#: Loopback addresses as /proc/net/tcp and tcp6 write them.
+LOOPBACK = {'0100007F', '00000000000000000000000001000000',
+            '0000000000000000FFFF00000100007F'}
+
+
+def listening_sockets() -> set:
+    """Return the (address, port) of every listening TCP socket on this machine (hex)."""
+    out = set()
+    for table in ('/proc/net/tcp', '/proc/net/tcp6'):
+        with open(table, encoding='ascii') as f:
+            for line in f.readlines()[1:]:
+                local, state = line.split()[1], line.split()[3]
+                if state == '0A':
+                    out.add(tuple(local.split(':')))
+    return out
+
+
 @pytest.mark.slow
 def test_a_trial_on_ray_matches_the_serial_run_bit_for_bit(tmp_path):
-    pytest.importorskip('ray')
+    if importlib.util.find_spec('ray') is None:     # not imported: ray_pool imports it
+        pytest.skip('ray is not installed')
     jobs = [TrialJob(tmp_path / where, 'fuzzy_posture', 'fuzzy', 'posture', 'walk_flat', 'walk',
                      {'steps': 1}, (0.0, 0.0), 0, None) for where in ('serial', 'ray')]
     (serial,) = parallel.map_ordered(run_job, jobs[:1], workers=1)
+    before = listening_sockets()
     with parallel.ray_pool(parallel.LOCAL_RAY, workers=2) as pool:
+        import ray
+        # Loopback only: the instance's node is 127.0.0.1, and so is every server it opened.
+        assert {n['NodeManagerAddress'] for n in ray.nodes()} == {'127.0.0.1'}
+        opened = listening_sockets() - before
+        assert opened and all(host in LOOPBACK for host, _ in opened), opened
         assert list(parallel.map_ordered(math.sqrt, [16.0, 1.0, 9.0], executor=pool)) == [
             4.0, 1.0, 3.0]
         (on_ray,) = parallel.map_ordered(run_job, jobs[1:], executor=pool)
@@ -82,6 +107,6 @@ def test_without_ray_the_ray_pool_says_how_to_get_it(monkeypatch):
             raise ImportError(name)
         return real_import(name, *args, **kwargs)
     monkeypatch.setattr(builtins, '__import__', no_ray)
-    with pytest.raises(RuntimeError, match='pip install ray'):
+    with pytest.raises(parallel.RayPoolError, match='pip install ray'):
         with parallel.ray_pool():
             pass

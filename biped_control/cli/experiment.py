@@ -17,7 +17,7 @@ from typing import List, Optional
 
 from biped_control.garic.weights import WeightsError
 from biped_control.study.experiment import Experiment, Settings
-from biped_control.study.parallel import default_workers, LOCAL_RAY, ray_pool
+from biped_control.study.parallel import default_workers, LOCAL_RAY, ray_pool, RayPoolError
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -58,7 +58,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             outcome = Experiment(args.report.resolve(), s,
                                  progress=lambda line: print(line, flush=True),
                                  workers=args.workers, video=video, executor=pool).execute()
-    except (WeightsError, RuntimeError) as err:
+    except (WeightsError, RayPoolError) as err:
         print(f'biped_experiment: {err}', file=sys.stderr)
         return 2
     print((args.report / 'summary.md').read_text(encoding='utf-8'))

@@ -113,11 +113,10 @@ class Experiment:
         self.bags: List[Path] = []
 
     def _ran_on(self):
-        """Return the number of worker processes, or the kind of pool given (``ray Pool``)."""
+        """Return the number of worker processes, or the name of the pool given."""
         if self.executor is None:
             return self.workers
-        kind = type(self.executor)
-        return f"{kind.__module__.split('.')[0]} {kind.__name__}"
+        return getattr(self.executor, 'name', type(self.executor).__name__)
 
     def weights(self, mode: str) -> Tuple[Path, str]:
         """Train, or reuse the previous run's weights of a mode; return (path, what was done)."""

@@ -96,11 +96,20 @@ def make_subscription(node: Node, msg_type: Any, topic: str, callback: Callable,
                     'messages never arrive')
         events.incompatible_qos = incompatible
     raw = view and wire.FAST and msg_type in wire.READERS
+    if view and not wire.FAST and not _SAID_SLOW:
+        _SAID_SLOW.append(True)
+        node.get_logger().warning('this middleware does not read and write plain CDR as '
+                                  "biped_sim.ros.wire does: messages go through rclpy's "
+                                  'message objects (slower, the same content)')
     if raw:
         callback = _decoding(node, msg_type, topic, callback)
     return node.create_subscription(msg_type, in_namespace(topic),
                                     quiet_at_shutdown(node, callback), qos,
                                     event_callbacks=events, raw=raw)
+
+
+#: Whether this process said that `wire`'s fast path is off.
+_SAID_SLOW: list = []
 
 
 def _decoding(node: Node, msg_type: Any, topic: str, callback: Callable) -> Callable:
