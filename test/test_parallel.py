@@ -3,8 +3,9 @@
 from concurrent.futures import ThreadPoolExecutor
 import importlib.util
 import math
+import socket
 
-from biped_control.study import parallel
+from biped_control.study import parallel, ray_pool
 from biped_control.study.jobs import run_job, TrialJob
 from biped_control.study.report import from_bag
 import numpy as np
@@ -76,26 +77,43 @@ def listening_sockets() -> set:
 
 
 @pytest.mark.slow
-def test_a_trial_on_ray_matches_the_serial_run_bit_for_bit(tmp_path):
+def test_a_trial_on_ray_matches_the_serial_run_bit_for_bit(tmp_path, monkeypatch):
     if importlib.util.find_spec('ray') is None:     # not imported: ray_pool imports it
         pytest.skip('ray is not installed')
+    for key, value in ray_pool.RAY_LOOPBACK_ENV.items():
+        monkeypatch.setenv(key, value)          # undone after the test (ray_pool sets it too)
     jobs = [TrialJob(tmp_path / where, 'fuzzy_posture', 'fuzzy', 'posture', 'walk_flat', 'walk',
                      {'steps': 1}, (0.0, 0.0), 0, None) for where in ('serial', 'ray')]
     (serial,) = parallel.map_ordered(run_job, jobs[:1], workers=1)
     before = listening_sockets()
-    with parallel.ray_pool(parallel.LOCAL_RAY, workers=2) as pool:
+    with ray_pool.ray_pool(ray_pool.LOCAL_RAY, workers=2) as pool:
         import ray
-        # Loopback only: the instance's node is 127.0.0.1, and so is every server it opened.
+        # Loopback: the instance's node is 127.0.0.1, and so is every TCP server it listens on.
         assert {n['NodeManagerAddress'] for n in ray.nodes()} == {'127.0.0.1'}
-        opened = listening_sockets() - before
-        assert opened and all(host in LOOPBACK for host, _ in opened), opened
         assert list(parallel.map_ordered(math.sqrt, [16.0, 1.0, 9.0], executor=pool)) == [
             4.0, 1.0, 3.0]
+        with pytest.raises(ValueError, match='math domain'):
+            list(parallel.map_ordered(math.sqrt, [1.0, -1.0, 4.0], executor=pool))
         (on_ray,) = parallel.map_ordered(run_job, jobs[1:], executor=pool)
+        opened = listening_sockets() - before
+        assert opened and all(host in LOOPBACK for host, _ in opened), opened
     assert len(serial.t_s) > 100 and len(serial.learning) > 0
     for field in ('rms_zmp_m', 'zmp_error_m', 'joint_error_rad', 't_s', 'learning'):
         assert np.array_equal(getattr(serial, field), getattr(on_ray, field), equal_nan=True)
     assert np.array_equal(from_bag(jobs[0].bag).zmp_error_m, from_bag(jobs[1].bag).zmp_error_m)
+
+
+def test_a_cluster_that_does_not_answer_is_said_at_once(monkeypatch):
+    if importlib.util.find_spec('ray') is None:
+        pytest.skip('ray is not installed')
+    for key, value in ray_pool.RAY_LOOPBACK_ENV.items():
+        monkeypatch.setenv(key, value)          # ray imported here stays fit for a local pool
+    with socket.socket() as s:              # a port nothing listens on
+        s.bind(('127.0.0.1', 0))
+        port = s.getsockname()[1]
+    with pytest.raises(ray_pool.RayPoolError, match='no Ray cluster answers'):
+        with ray_pool.ray_pool(f'127.0.0.1:{port}'):
+            pass
 
 
 def test_without_ray_the_ray_pool_says_how_to_get_it(monkeypatch):
@@ -107,6 +125,6 @@ def test_without_ray_the_ray_pool_says_how_to_get_it(monkeypatch):
             raise ImportError(name)
         return real_import(name, *args, **kwargs)
     monkeypatch.setattr(builtins, '__import__', no_ray)
-    with pytest.raises(parallel.RayPoolError, match='pip install ray'):
-        with parallel.ray_pool():
+    with pytest.raises(ray_pool.RayPoolError, match='pip install ray'):
+        with ray_pool.ray_pool():
             pass

@@ -111,7 +111,7 @@ def test_the_views_read_what_rclpy_deserializes(seed):
 
 def test_what_the_reader_cannot_read_goes_to_rclpy_or_raises():
     data = wire.efforts(5, ['a'], [1.0])
-    # Bytes of another type than the subscription's: rclpy's reader decides.
+    # Bytes cut short in the header: neither reader takes them.
     other = serialize_message(rm.point_msg(rm.time_msg(5), (1.0, 2.0)))
     with pytest.raises(Exception):
         wire.decode(JointState, other[:9])
@@ -132,3 +132,38 @@ def test_the_views_are_read_only():
         view.position[0] = 1.0
     assert np.array_equal(view.position, state.q_rad)
     assert view.name == tuple(JOINT_NAMES)
+
+
+def test_without_the_fast_path_the_encoders_give_messages_py_s_messages(monkeypatch):
+    monkeypatch.setattr(wire, 'FAST', False)
+    rng = np.random.default_rng(7)
+    state, t = random_state(rng), 2_000_000
+    stamp = rm.time_msg(t)
+    q, qd = rng.normal(size=NUM_JOINTS), rng.normal(size=NUM_JOINTS)
+    tau = {'l_knee': 1.5, 'waist_roll': -2.0}
+    pairs = [(wire.joint_state(state, t), rm.joint_state_msg(state, t)),
+             (wire.imu(state, t), rm.imu_msg(state, t)),
+             (wire.odometry(state, t), rm.odom_msg(state, t)), (wire.clock(t), rm.clock_msg(t)),
+             (wire.wrenches(state, t)['left'], rm.wrench_msgs(state, t)['left']),
+             (wire.torque(t, tau), rm.torque_msg(stamp, tau)),
+             (wire.efforts(t, list(tau), list(tau.values())), rm.torque_msg(stamp, tau)),
+             (wire.reference(t, q, qd), rm.reference_msg(stamp, q, qd)),
+             (wire.point(t, (0.1, 0.2)), rm.point_msg(stamp, (0.1, 0.2))),
+             (wire.vector(t, (1.0, 2.0, 3.0)), rm.vector_msg(stamp, (1.0, 2.0, 3.0)))]
+    for ours, theirs in pairs:
+        assert not isinstance(ours, bytes) and ours == theirs, type(theirs).__name__
+    data = serialize_message(rm.joint_state_msg(state, t))
+    assert wire.decode(JointState, data) == rm.joint_state_msg(state, t)
+
+
+def test_a_subscription_drops_and_logs_what_cannot_be_read(harness):
+    from biped_sim.ros.pubsub import make_publisher, make_subscription
+    got, node = [], harness.helper('wire_reader')
+    sub = make_subscription(node, JointState, '/wire_test', got.append, 10, view=True)
+    pub = make_publisher(harness.helper('wire_writer'), JointState, '/wire_test', 10)
+    assert harness.spin_until(lambda: pub.get_subscription_count() == 1, 10)
+    pub.publish(b'\x00\x01\x00\x00\x07')               # no JointState: dropped, logged
+    pub.publish(wire.efforts(4, ['l_knee'], [2.5]))
+    assert harness.spin_until(lambda: got, 10)
+    assert len(got) == 1 and got[0].name == ('l_knee',) and got[0].effort.tolist() == [2.5]
+    assert sub.raw

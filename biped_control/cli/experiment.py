@@ -17,7 +17,8 @@ from typing import List, Optional
 
 from biped_control.garic.weights import WeightsError
 from biped_control.study.experiment import Experiment, Settings
-from biped_control.study.parallel import default_workers, LOCAL_RAY, ray_pool, RayPoolError
+from biped_control.study.parallel import default_workers
+from biped_control.study.ray_pool import LOCAL_RAY, ray_pool, RayPoolError
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -63,7 +64,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 2
     print((args.report / 'summary.md').read_text(encoding='utf-8'))
     print(f'report: {args.report.resolve()} ({len(outcome.figures)} figures, '
-          f"{len(outcome.bags)} bags, {f'Ray {args.ray}' if args.ray else args.workers} "
+          f"{len(outcome.bags)} bags, {f'Ray at {args.ray}' if args.ray else args.workers} "
           f'workers, {time.monotonic() - t0:.0f} s)')
     return 0
 

@@ -147,11 +147,11 @@ def imu(state: RobotState, t_ns: int):
         return rm.imu_msg(state, t_ns)
     w = _header(t_ns, topics.IMU_FRAME)
     w.packed(F64x4, *state.trunk_quat_world_xyzw)
-    w.buf += _COV3
+    w.raw(_COV3, 8)
     w.packed(F64x3, *state.trunk_angular_velocity_trunk_rad_s)
-    w.buf += _COV3
+    w.raw(_COV3, 8)
     w.packed(F64x3, *state.trunk_specific_force_trunk_m_s2)
-    w.buf += _COV3
+    w.raw(_COV3, 8)
     return bytes(w.buf)
 
 
@@ -165,10 +165,10 @@ def odometry(state: RobotState, t_ns: int):
     w.raw(_frame(BASE_LINK), 4)
     w.packed(F64x3, *state.base_position_world_m)
     w.packed(F64x4, *q)
-    w.buf += _COV6
+    w.raw(_COV6, 8)
     w.packed(F64x6, *(rot_t @ state.base_linear_velocity_world_m_s),
              *(rot_t @ state.base_angular_velocity_world_rad_s))
-    w.buf += _COV6
+    w.raw(_COV6, 8)
     return bytes(w.buf)
 
 
