@@ -143,6 +143,13 @@ class Reader:
         self.pos = end
         return out
 
+    def packed(self, fmt: struct.Struct) -> tuple:
+        """Read float64 fields packed as `fmt` (8-aligned), as Python floats."""
+        self.align(8)
+        values = fmt.unpack_from(self.data, self.pos)
+        self.pos += fmt.size
+        return values
+
     def done(self) -> None:
         """Raise ValueError if more than the final padding is left unread."""
         # rclpy's own serialization (`serialize_message`) ends 8 bytes after the last field.

@@ -206,7 +206,7 @@ def _read_header(r: Reader) -> Header:
 
 
 def _read_vec3(r: Reader) -> Vec3:
-    return Vec3(*r.doubles(3).tolist())
+    return Vec3(*r.packed(F64x3))
 
 
 def _read_joint_state(r: Reader) -> JointStateView:
@@ -221,13 +221,13 @@ def _read_wrench(r: Reader) -> WrenchView:
 
 
 def _read_imu(r: Reader) -> ImuView:
-    return ImuView(_read_header(r), Quat(*r.doubles(4).tolist()), r.doubles(9), _read_vec3(r),
+    return ImuView(_read_header(r), Quat(*r.packed(F64x4)), r.doubles(9), _read_vec3(r),
                    r.doubles(9), _read_vec3(r), r.doubles(9))
 
 
 def _read_odometry(r: Reader) -> OdometryView:
     header, child = _read_header(r), r.string()
-    pose = PoseWithCovariance(Pose(_read_vec3(r), Quat(*r.doubles(4).tolist())), r.doubles(36))
+    pose = PoseWithCovariance(Pose(_read_vec3(r), Quat(*r.packed(F64x4))), r.doubles(36))
     twist = TwistWithCovariance(Twist(_read_vec3(r), _read_vec3(r)), r.doubles(36))
     return OdometryView(header, child, pose, twist)
 
