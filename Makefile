@@ -44,6 +44,8 @@ test-fast: venv
 bench: venv
 	$(PY) bench/bench_sim.py
 	$(PY) bench/bench_graph.py
+	$(PY) bench/dds_cost.py
+	$(PY) bench/wire_cost.py
 	$(PY) bench/tracking_baseline.py
 	$(PY) bench/deviation_study.py
 	$(PY) bench/compensator_scale.py

@@ -1,11 +1,11 @@
 """The graph's per-period messages as CDR bytes, without rclpy's Python message objects.
 
 rclpy converts every message it publishes or takes between a Python object and a C structure:
-for an Odometry (two 36-element covariances) 64 µs to serialize here, 56 µs to read. The
-nodes therefore publish the serialized message itself (`Publisher.publish(bytes)`) and take
-what they receive as bytes (a raw subscription), with the standard types on the wire: a
-``ros2 topic echo`` or a bag sees the same messages (bench/RESULTS.md, "Graph real-time
-factor").
+for an Odometry (two 36-element covariances) 65 µs to serialize here, 56 µs to read
+(`bench/wire_cost.py`; this module's 15 µs and 9 µs). The nodes therefore publish the
+serialized message itself (`Publisher.publish(bytes)`) and take what they receive as bytes (a
+raw subscription), with the standard types on the wire: a ``ros2 topic echo`` or a bag sees
+the same messages (bench/RESULTS.md, "Graph real-time factor").
 
 - Encoders (`joint_state`, `joint_values`, `wrenches`, `imu`, `odometry`, `clock`, `efforts`,
   `torque`, `reference`, `point`, `vector`) return bytes that rclpy deserializes to the message
