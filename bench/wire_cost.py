@@ -78,5 +78,6 @@ def main() -> None:
               f'{us(lambda: deserialize_message(data, kind)):.1f} | '
               f'{us(lambda: wire.decode(kind, data)):.1f} |', flush=True)
 
+
 if __name__ == '__main__':
     main()
