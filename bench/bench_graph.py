@@ -66,7 +66,7 @@ def _keep_sim_status(msg: DiagnosticArray, into: Dict[str, str]) -> bool:
     return found
 
 
-def _cpu_s(pid: int) -> float:
+def cpu_s(pid: int) -> float:
     """Return the user + system CPU time of process `pid` [s]."""
     with open(f'/proc/{pid}/stat', encoding='ascii') as f:
         fields = f.read().rsplit(')', 1)[1].split()
@@ -107,10 +107,10 @@ def separate_processes(seconds: float, executor: str, stepping: str, nodes=NODES
                 DiagnosticArray, topics.DIAGNOSTICS, on_diagnostics, 10)
             h.spin_until(lambda: samples and samples[-1][1] > 0.5, 120)
             w0, s0 = samples[-1]
-            c0 = [_cpu_s(p.pid) for p in procs]
+            c0 = [cpu_s(p.pid) for p in procs]
             h.spin_until(lambda: samples[-1][1] >= seconds, 600)
             w1, s1 = samples[-1]
-            c1 = [_cpu_s(p.pid) for p in procs]
+            c1 = [cpu_s(p.pid) for p in procs]
             periods = (s1 - s0) / CONTROL_PERIOD_S
             cpu = {n: (b - a) / periods * 1e3 for n, a, b in zip(order, c0, c1)}
             # Where the robot is now: one ground-truth message, subscribed only after the run.

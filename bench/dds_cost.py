@@ -16,12 +16,12 @@
 """
 
 import argparse
-import os
 import subprocess
 import sys
 import time
 from typing import Tuple
 
+from bench_graph import cpu_s
 from biped_control.nodes.garic_node import GaricNode
 from biped_control.nodes.mux_node import TorqueMuxNode
 from biped_control.nodes.scenario_sim_node import ScenarioSimNode
@@ -112,7 +112,7 @@ def round_trip_us(as_bytes: bool, messages: int) -> Tuple[float, float, float]:
                 raise RuntimeError('the answering process did not match')
             time.sleep(1.0)
             msg = joint_state_bytes() if as_bytes else joint_state()
-            wall0, cpu0, other0 = time.perf_counter(), time.process_time(), _cpu_s(proc.pid)
+            wall0, cpu0, other0 = time.perf_counter(), time.process_time(), cpu_s(proc.pid)
             for _ in range(messages):
                 target = got[0] + 1
                 pub.publish(msg)
@@ -120,16 +120,9 @@ def round_trip_us(as_bytes: bool, messages: int) -> Tuple[float, float, float]:
                     raise RuntimeError('an answer was lost')
             per = 1e6 / messages
             return ((time.perf_counter() - wall0) * per, (time.process_time() - cpu0) * per,
-                    (_cpu_s(proc.pid) - other0) * per)
+                    (cpu_s(proc.pid) - other0) * per)
     finally:
         stop_processes([proc])
-
-
-def _cpu_s(pid: int) -> float:
-    """Return the user + system CPU time of process `pid` [s]."""
-    with open(f'/proc/{pid}/stat', encoding='ascii') as f:
-        fields = f.read().rsplit(')', 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
 
 
 def publish_cost_us(subscribers: int, messages: int) -> float:

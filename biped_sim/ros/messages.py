@@ -107,9 +107,9 @@ def imu_msg(state: RobotState, t_ns: int) -> Imu:
     msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = (
         float(v) for v in a)
     # Exact simulated readings: a tiny diagonal, not zeros ("unknown") nor -1 ("not provided").
-    msg.orientation_covariance = _COV3
-    msg.angular_velocity_covariance = _COV3
-    msg.linear_acceleration_covariance = _COV3
+    msg.orientation_covariance = COV3
+    msg.angular_velocity_covariance = COV3
+    msg.linear_acceleration_covariance = COV3
     return msg
 
 
@@ -122,7 +122,15 @@ def _diagonal(n: int) -> List[float]:
     return [EXACT_VARIANCE if i % (n + 1) == 0 else 0.0 for i in range(n * n)]
 
 
-_COV3, _COV6 = _diagonal(3), _diagonal(6)
+#: The covariances of /imu (3 x 3) and /ground_truth/odom (6 x 6), row-major.
+COV3, COV6 = _diagonal(3), _diagonal(6)
+
+
+def base_twist_base(state: RobotState) -> Tuple[np.ndarray, np.ndarray]:
+    """Return the pelvis's linear [m/s] and angular [rad/s] velocity in the pelvis frame."""
+    rot_t = rotation_from_quat(state.base_quat_world_xyzw).T
+    return (rot_t @ state.base_linear_velocity_world_m_s,
+            rot_t @ state.base_angular_velocity_world_rad_s)
 
 
 def odom_msg(state: RobotState, t_ns: int) -> Odometry:
@@ -139,14 +147,12 @@ def odom_msg(state: RobotState, t_ns: int) -> Odometry:
     pose.position.x, pose.position.y, pose.position.z = (float(v) for v in p)
     pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = (
         float(v) for v in q)
-    rot_t = rotation_from_quat(q).T
-    v = rot_t @ state.base_linear_velocity_world_m_s
-    w = rot_t @ state.base_angular_velocity_world_rad_s
+    v, w = base_twist_base(state)
     tw = msg.twist.twist
     tw.linear.x, tw.linear.y, tw.linear.z = (float(x) for x in v)
     tw.angular.x, tw.angular.y, tw.angular.z = (float(x) for x in w)
-    msg.pose.covariance = _COV6
-    msg.twist.covariance = _COV6
+    msg.pose.covariance = COV6
+    msg.twist.covariance = COV6
     return msg
 
 

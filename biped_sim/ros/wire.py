@@ -26,7 +26,6 @@ import struct
 from typing import Any, Callable, Dict, Sequence
 
 from biped_sim.model.description import BASE_LINK, JOINT_NAMES, SOLE_FRAMES
-from biped_sim.model.transforms import rotation_from_quat
 from biped_sim.physics.robot_state import RobotState
 from biped_sim.ros import messages as rm
 from biped_sim.ros import topics
@@ -57,13 +56,12 @@ OdometryView = namedtuple('OdometryView', 'header child_frame_id pose twist')
 PointView = namedtuple('PointView', 'header point')
 ClockView = namedtuple('ClockView', 'clock')
 
-JOINT_NAMES_TUPLE = tuple(JOINT_NAMES)
 _JOINT_NAMES_CDR = strings_cdr(JOINT_NAMES)
-_NAMES = {JOINT_NAMES_TUPLE: _JOINT_NAMES_CDR}
+_NAMES = {JOINT_NAMES: _JOINT_NAMES_CDR}
 _FRAMES = {f: string_cdr(f) for f in ('', *SOLE_FRAMES.values(), topics.IMU_FRAME,
                                       topics.WORLD_FRAME, BASE_LINK)}
-_COV3 = np.array(rm._COV3, dtype='<f8').tobytes()
-_COV6 = np.array(rm._COV6, dtype='<f8').tobytes()
+_COV3 = np.array(rm.COV3, dtype='<f8').tobytes()
+_COV6 = np.array(rm.COV6, dtype='<f8').tobytes()
 
 
 def _frame(frame_id: str) -> bytes:
@@ -159,15 +157,12 @@ def odometry(state: RobotState, t_ns: int):
     """Return /ground_truth/odom of `state` (`messages.odom_msg`), serialized."""
     if not FAST:
         return rm.odom_msg(state, t_ns)
-    q = state.base_quat_world_xyzw
-    rot_t = rotation_from_quat(q).T
     w = _header(t_ns, topics.WORLD_FRAME)
     w.raw(_frame(BASE_LINK), 4)
     w.packed(F64x3, *state.base_position_world_m)
-    w.packed(F64x4, *q)
+    w.packed(F64x4, *state.base_quat_world_xyzw)
     w.raw(_COV6, 8)
-    w.packed(F64x6, *(rot_t @ state.base_linear_velocity_world_m_s),
-             *(rot_t @ state.base_angular_velocity_world_rad_s))
+    w.packed(F64x6, *np.concatenate(rm.base_twist_base(state)))
     w.raw(_COV6, 8)
     return bytes(w.buf)
 
@@ -212,7 +207,7 @@ def _read_vec3(r: Reader) -> Vec3:
 def _read_joint_state(r: Reader) -> JointStateView:
     header = _read_header(r)
     # What the graph's own publishers send: the 18 names as one block, compared at once.
-    names = JOINT_NAMES_TUPLE if r.starts_with(_JOINT_NAMES_CDR) else r.strings()
+    names = JOINT_NAMES if r.starts_with(_JOINT_NAMES_CDR) else r.strings()
     return JointStateView(header, names, r.doubles(), r.doubles(), r.doubles())
 
 
