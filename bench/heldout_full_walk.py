@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/heldout_full_walk.py [--seeds 20] [--deviations 10,5]
         [--cases tracking,fuzzy] [--modes posture] [--recovery none,stepping]
-        [--no-anti-windup] [--workers N]
+        [--no-anti-windup] [--step-timing] [--workers N]
 
 The paper evaluates one half-step (`paper_half_step`'s window, 0.75 s from the third liftoff),
 and so does the main job. The half-step is the third step of a 5-step walk; here each held-out
@@ -13,7 +13,8 @@ goes on through the walk's last two steps, its stop in double support and 1 s of
 main job counts), falls by the end, trials that ended the window astray (a joint more than
 `cases.ASTRAY_DEG` from the nominal, no fall in the window) and trials that end the run
 standing with every joint within `cases.ASTRAY_DEG` of the nominal. `--no-anti-windup` runs
-the posture law without its hold (`posture_anti_windup:=false`).
+the posture law without its hold (`posture_anti_windup:=false`); `--step-timing` lets the
+recovery bring touchdowns forward (`recovery_step_timing:=true`).
 """
 
 import argparse
@@ -44,6 +45,7 @@ class Trial:
     recovery: str
     weights: Optional[str] = None
     anti_windup: bool = True
+    timing: bool = RecoveryParams.adapt_timing
 
 
 def run(trial: Trial):
@@ -51,7 +53,8 @@ def run(trial: Trial):
     sc = scenarios.build('paper_half_step', seed=trial.seed,
                          deviation_max_deg=trial.deviation_deg,
                          slope_sagittal_deg=SLOPE_DEG[0], slope_frontal_deg=SLOPE_DEG[1])
-    recovery = RecoveryParams() if trial.recovery == 'stepping' else None
+    recovery = (RecoveryParams(adapt_timing=trial.timing) if trial.recovery == 'stepping'
+                else None)
     rules = cases.load_rules(compensation=trial.mode) if trial.mode else {}
     compensator = cases.make_compensator(trial.case, rules, EVAL_COMPENSATOR_SEED,
                                          trial.weights, compensation=trial.mode or 'posture')
@@ -79,6 +82,8 @@ def main() -> None:
     ap.add_argument('--weights', default=None, help="GARIC's weights file (case garic)")
     ap.add_argument('--no-anti-windup', action='store_true',
                     help='the posture law without its hold (posture_anti_windup false)')
+    ap.add_argument('--step-timing', action='store_true',
+                    help='recovery_step_timing: an earlier touchdown where needed')
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
     deviations = [float(d) for d in args.deviations.split(',')]
@@ -86,8 +91,8 @@ def main() -> None:
                for m in ((None,) if c == 'tracking' else args.modes.split(','))]
     rows = [(d, c, m, r) for d in deviations for c, m in configs
             for r in args.recovery.split(',')]
-    trials = [Trial(s, d, c, m, r, args.weights, not args.no_anti_windup) for d, c, m, r in rows
-              for s in range(args.seeds)]
+    trials = [Trial(s, d, c, m, r, args.weights, not args.no_anti_windup, args.step_timing)
+              for d, c, m, r in rows for s in range(args.seeds)]
     t0 = time.monotonic()
     out = list(map_ordered(run, trials, args.workers))
     print(f'paper_half_step walked to the end (+{STAND_S:g} s standing), slope '

@@ -1,7 +1,7 @@
 """The paper's held-out half-step set with and without balance recovery by stepping.
 
     .venv/bin/python bench/heldout_stepping.py [--seeds 20] [--deviations 10,5]
-        [--threshold-m 0.03] [--step-timing] [--workers N]
+        [--threshold-m 0.03] [--step-timing] [--true-com-velocity] [--workers N]
 
 `paper_half_step` on the 3°/2° slope, seeds 0..N-1 (the experiment's held-out seeds), initial
 joint deviations up to each `--deviations` [deg], tracking alone (the case whose falls the issue
@@ -10,7 +10,8 @@ the ZMP error against the nominal the tracking law published, a recovery's shift
 included). Prints falls, trials that ended astray (a joint more than `cases.ASTRAY_DEG` off its
 reference at the end, no fall), the mean RMS ZMP error of the trials that did not fall and the
 trials in which a foothold moved. `--step-timing` lets the recovery bring touchdowns forward
-(`recovery_step_timing`).
+(`recovery_step_timing`). `--true-com-velocity` gives the recovery the simulator's true CoM
+velocity instead of its estimate (`true_com_velocity.py`).
 """
 
 import argparse
@@ -22,6 +23,7 @@ from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.study import cases
 from biped_control.study.parallel import default_workers, map_ordered
 import numpy as np
+import true_com_velocity
 
 SLOPE_DEG = (3.0, 2.0)
 
@@ -35,10 +37,13 @@ class Trial:
     recovery: str
     threshold_m: float = RecoveryParams.step_threshold_m
     timing: bool = RecoveryParams.adapt_timing
+    true_velocity: bool = False
 
 
 def run(trial: Trial):
     """Return (fell, astray, RMS ZMP error x, y [m], steps moved) of one trial (`cases.run`)."""
+    if trial.true_velocity:
+        true_com_velocity.install()
     sc = scenarios.build('paper_half_step', seed=trial.seed,
                          deviation_max_deg=trial.deviation_deg)
     recovery = (RecoveryParams(step_threshold_m=trial.threshold_m, adapt_timing=trial.timing)
@@ -56,11 +61,13 @@ def main() -> None:
                     help='recovery_step_threshold_m')
     ap.add_argument('--step-timing', action='store_true',
                     help='recovery_step_timing: an earlier touchdown where needed')
+    ap.add_argument('--true-com-velocity', action='store_true',
+                    help="the recovery reads the simulator's true CoM velocity")
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
     deviations = [float(d) for d in args.deviations.split(',')]
     rows = [(d, r) for d in deviations for r in ('none', 'stepping')]
-    trials = [Trial(s, d, r, args.threshold_m, args.step_timing)
+    trials = [Trial(s, d, r, args.threshold_m, args.step_timing, args.true_com_velocity)
               for d, r in rows for s in range(args.seeds)]
     t0 = time.monotonic()
     out = list(map_ordered(run, trials, args.workers))

@@ -3,7 +3,7 @@
     .venv/bin/python bench/push_recovery.py [--steps 5] [--push-step 3] [--weights W]
         [--cases tracking,fuzzy] [--recovery none,stepping] [--max-force-n 1200]
         [--resolution-n 20] [--workers N] [--recovery-param NAME=VALUE ...]
-        [--trace FORCE_N DIRECTION_DEG]
+        [--trace FORCE_N DIRECTION_DEG] [--true-com-velocity]
 
 A flat `walk` of `--steps` steps; in the middle of the single support of step `--push-step`
 (counted from 1) the trunk is pushed for 0.1 s (`biped_sim.physics.push`, the force in the
@@ -15,6 +15,8 @@ balance recovery by stepping (`gait.step_recovery`; `--recovery-param adapt_timi
 the like set `RecoveryParams` fields). Prints a Markdown table and which side the stance foot
 was on. `--trace F D` runs one push instead (the first of `--cases`, with stepping) and prints
 when it fell and every foothold the recovery moved, with how much earlier it landed.
+`--true-com-velocity` gives the recovery the simulator's true CoM velocity instead of its
+estimate (`true_com_velocity.py`).
 """
 
 import argparse
@@ -31,6 +33,7 @@ from biped_control.study.parallel import default_workers, map_ordered
 from biped_sim.physics.push import Push
 from biped_sim.physics.sim_config import SimConfig
 import numpy as np
+import true_com_velocity
 
 DIRECTIONS_DEG = tuple(range(0, 360, 45))
 PUSH_NS = 100_000_000
@@ -68,9 +71,12 @@ class Search:
     resolution_n: float
     recovery: str = 'none'
     recovery_params: Dict[str, object] = field(default_factory=dict)
+    true_velocity: bool = False
 
     def trial(self, force_n: float) -> cases.TrialResult:
         """Return the walk with a push of `force_n`."""
+        if self.true_velocity:
+            true_com_velocity.install()
         sc = scenarios.build('walk', steps=self.steps)
         push = trunk_push(force_n, self.direction_deg, push_time_ns(sc.gait, self.push_step))
         comp = cases.make_compensator(self.case, cases.load_rules(), 0, self.weights)
@@ -104,7 +110,7 @@ def trace(args) -> None:
     case = args.cases.split(',')[0]
     search = Search(case, args.weights if case == 'garic' else None, direction_deg, args.steps,
                     args.push_step, args.max_force_n, args.resolution_n, 'stepping',
-                    dict(args.recovery_param))
+                    dict(args.recovery_param), args.true_com_velocity)
     r = search.trial(force_n)
     print(f'{case}, stepping {dict(args.recovery_param)}, {force_n:g} N at {direction_deg:g} deg: '
           + (f'fell at {r.fell_at_s:.2f} s' if r.fell else 'walked on'))
@@ -134,6 +140,8 @@ def main() -> None:
                     metavar='NAME=VALUE', help='a RecoveryParams field (repeatable)')
     ap.add_argument('--trace', type=float, nargs=2, metavar=('FORCE_N', 'DIRECTION_DEG'),
                     help='one push: its fall time and the footholds moved')
+    ap.add_argument('--true-com-velocity', action='store_true',
+                    help="the recovery reads the simulator's true CoM velocity")
     args = ap.parse_args()
     if args.trace:
         trace(args)
@@ -142,7 +150,7 @@ def main() -> None:
     labels = [(c, r) for c in names for r in args.recovery.split(',')]
     searches = [Search(case, args.weights if case == 'garic' else None, d, args.steps,
                        args.push_step, args.max_force_n, args.resolution_n, rec,
-                       dict(args.recovery_param))
+                       dict(args.recovery_param), args.true_com_velocity)
                 for case, rec in labels for d in DIRECTIONS_DEG]
     sc = scenarios.build('walk', steps=args.steps)
     t_push = push_time_ns(sc.gait, args.push_step)

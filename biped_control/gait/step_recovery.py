@@ -26,8 +26,8 @@ relative, world axes), and τ the time left to touchdown:
   plan expects ξ_plan(touchdown): the foot moves by Δξ e^{ωτ'} on the axes that need it plus
   ξ_plan(t_n + τ') − ξ_plan(touchdown) on every axis (zero for τ' = τ). The plan's clock runs
   ahead to the new touchdown while its CoM keeps the pendulum's pace (`plan_clock.py`); at most
-  one timing change per step. Measured, it does not raise the pushes survived
-  (bench/RESULTS.md, "Push recovery");
+  one timing change per step. Measured, it raises the push towards the stance side and costs
+  held-out trials (bench/RESULTS.md, "Push recovery");
 - the plan (`shifted_plan.py`): the CoM deviation follows the preview servo from the measured
   one, so the reference accepts the push's motion instead of the tracking loop fighting it with
   the ankle; the joints come from whole-body IK while the shift is under way.
