@@ -185,3 +185,18 @@ def test_the_closed_loop_walks_on_through_an_earlier_touchdown():
     assert max(leads) > 0.005
     assert log.fell_at_s is None and log.base_position_m[-1][2] > 0.8
     assert np.all(np.isfinite(log.joint_error_rad))
+
+
+@pytest.mark.slow
+def test_the_earlier_touchdown_holds_a_push_towards_the_stance_side():
+    from push_recovery import push_time_ns, trunk_push
+    from biped_control.study.trials import run_trial
+    sc = scenarios.build('walk', steps=5)
+    # 200 N towards the stance side (right foot standing): the outward step after the crossing
+    # one is at the legs' width limit; only landing it earlier saves the walk (bench/RESULTS.md).
+    push = trunk_push(200.0, 270.0, push_time_ns(sc.gait, 3))
+    nominal = run_trial(sc, pushes=[push], recovery=RecoveryParams())
+    earlier = run_trial(sc, pushes=[push], recovery=RecoveryParams(adapt_timing=True))
+    assert nominal.fell_at_s is not None
+    assert earlier.fell_at_s is None and earlier.base_position_m[-1][2] > 0.8
+    assert max(lead for *_, lead in earlier.recovery_steps) > 0.05
