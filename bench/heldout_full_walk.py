@@ -97,7 +97,8 @@ def main() -> None:
     out = list(map_ordered(run, trials, args.workers))
     print(f'paper_half_step walked to the end (+{STAND_S:g} s standing), slope '
           f'{SLOPE_DEG[0]:g}/{SLOPE_DEG[1]:g} deg, seeds 0-{args.seeds - 1}'
-          f'{", no anti-windup" if args.no_anti_windup else ""} '
+          f'{", no anti-windup" if args.no_anti_windup else ""}'
+          f'{", earlier touchdowns" if args.step_timing else ""} '
           f'({time.monotonic() - t0:.0f} s, {args.workers} workers):\n')
     print('| deviation | case | recovery | falls in the window | falls by the end '
           f'| ended the window astray | standing within {cases.ASTRAY_DEG:g}° at the end |')

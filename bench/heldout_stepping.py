@@ -72,7 +72,10 @@ def main() -> None:
     t0 = time.monotonic()
     out = list(map_ordered(run, trials, args.workers))
     print(f'paper_half_step, slope {SLOPE_DEG[0]:g}/{SLOPE_DEG[1]:g} deg, '
-          f'seeds 0-{args.seeds - 1}, tracking alone ({time.monotonic() - t0:.0f} s, '
+          f'seeds 0-{args.seeds - 1}, tracking alone'
+          f'{", earlier touchdowns" if args.step_timing else ""}'
+          f'{", the true CoM velocity" if args.true_com_velocity else ""}'
+          f' ({time.monotonic() - t0:.0f} s, '
           f'{args.workers} workers):\n')
     print('| deviation | recovery | falls | ended astray | RMS ZMP error x / y [cm] '
           '(no fall) | trials with a moved foothold |')

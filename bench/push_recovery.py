@@ -112,7 +112,9 @@ def trace(args) -> None:
                     args.push_step, args.max_force_n, args.resolution_n, 'stepping',
                     dict(args.recovery_param), args.true_com_velocity)
     r = search.trial(force_n)
-    print(f'{case}, stepping {dict(args.recovery_param)}, {force_n:g} N at {direction_deg:g} deg: '
+    truth = ', the true CoM velocity' if args.true_com_velocity else ''
+    print(f'{case}, stepping {dict(args.recovery_param)}{truth}, {force_n:g} N at '
+          f'{direction_deg:g} deg: '
           + (f'fell at {r.fell_at_s:.2f} s' if r.fell else 'walked on'))
     print('| step | decided at [s, nominal clock] | moved x / y [m] | touchdown earlier by [s] |')
     print('| --- | --- | --- | --- |')
@@ -160,8 +162,10 @@ def main() -> None:
     found = list(map_ordered(run_search, searches, args.workers))
     print(f'Flat {args.steps}-step walk, 0.1 s push on the trunk at t = {t_push * 1e-9:.3f} s '
           f'(mid single support of step {args.push_step}, {stance} stance); largest survived '
-          f'force [N], bisection to {args.resolution_n:g} N up to {args.max_force_n:g} N '
-          f'({time.monotonic() - t0:.0f} s, {args.workers} workers):\n')
+          f'force [N], bisection to {args.resolution_n:g} N up to {args.max_force_n:g} N'
+          f'{f", recovery {dict(args.recovery_param)}" if args.recovery_param else ""}'
+          f'{", the true CoM velocity" if args.true_com_velocity else ""}'
+          f' ({time.monotonic() - t0:.0f} s, {args.workers} workers):\n')
     print('| case | recovery | ' + ' | '.join(f'{d} deg' for d in DIRECTIONS_DEG) + ' |')
     print('| --- | --- |' + ' --- |' * len(DIRECTIONS_DEG))
     for i, (case, rec) in enumerate(labels):

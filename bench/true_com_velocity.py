@@ -6,7 +6,7 @@ stance-foot kinematics (the base twist that keeps the stance sole at rest, the j
 which is wrong for a few periods after an impact or a sudden joint deviation. `install()`
 replaces, in this process, `StepRecovery._measured_state` by one that returns the same CoM
 position and the CoM velocity of the simulator's base twist (`RobotState`'s ground truth, which
-no node sees); the trial loop hands it the state of the period. Everything else is the
+no node sees), read from the trial loop's state of the period. Everything else is the
 controller's own.
 """
 
@@ -26,11 +26,12 @@ def install() -> None:
     step = trials.TrialLoop.step
 
     def step_keeping_state(self):
-        _STATE['state'] = self.state
+        _STATE['loop'] = self
         return step(self)
 
     def measured_state(self, q, v, stance):
-        s = _STATE['state']
+        # The loop's state of this period: `step` replaces it when it applies a deviation.
+        s = _STATE['loop'].state
         model, data = self.rm.model, self.data
         pin.centerOfMass(model, data, q, v)
         pin.updateFramePlacements(model, data)

@@ -195,8 +195,8 @@ def test_the_earlier_touchdown_holds_a_push_towards_the_stance_side():
     # 200 N towards the stance side (right foot standing): the outward step after the crossing
     # one is at the legs' width limit; only landing it earlier saves the walk (bench/RESULTS.md).
     push = trunk_push(200.0, 270.0, push_time_ns(sc.gait, 3))
-    nominal = run_trial(sc, pushes=[push], recovery=RecoveryParams())
+    nominal = run_trial(sc, pushes=[push], recovery=RecoveryParams(adapt_timing=False))
     earlier = run_trial(sc, pushes=[push], recovery=RecoveryParams(adapt_timing=True))
     assert nominal.fell_at_s is not None
     assert earlier.fell_at_s is None and earlier.base_position_m[-1][2] > 0.8
-    assert max(lead for *_, lead in earlier.recovery_steps) > 0.05
+    assert max((lead for *_, lead in earlier.recovery_steps), default=0.0) > 0.05
