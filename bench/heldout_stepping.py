@@ -61,8 +61,7 @@ def main() -> None:
                     help='recovery_step_threshold_m')
     ap.add_argument('--step-timing', action='store_true',
                     help='recovery_step_timing: an earlier touchdown where needed')
-    ap.add_argument('--true-com-velocity', action='store_true',
-                    help="the recovery reads the simulator's true CoM velocity")
+    true_com_velocity.add_flag(ap)
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
     deviations = [float(d) for d in args.deviations.split(',')]
@@ -74,7 +73,7 @@ def main() -> None:
     print(f'paper_half_step, slope {SLOPE_DEG[0]:g}/{SLOPE_DEG[1]:g} deg, '
           f'seeds 0-{args.seeds - 1}, tracking alone'
           f'{", earlier touchdowns" if args.step_timing else ""}'
-          f'{", the true CoM velocity" if args.true_com_velocity else ""}'
+          f'{true_com_velocity.LABEL if args.true_com_velocity else ""}'
           f' ({time.monotonic() - t0:.0f} s, '
           f'{args.workers} workers):\n')
     print('| deviation | recovery | falls | ended astray | RMS ZMP error x / y [cm] '

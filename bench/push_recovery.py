@@ -3,7 +3,7 @@
     .venv/bin/python bench/push_recovery.py [--steps 5] [--push-step 3] [--weights W]
         [--cases tracking,fuzzy] [--recovery none,stepping] [--max-force-n 1200]
         [--resolution-n 20] [--workers N] [--recovery-param NAME=VALUE ...]
-        [--trace FORCE_N DIRECTION_DEG] [--true-com-velocity]
+        [--trace FORCE_N DIRECTION_DEG [--contacts]] [--true-com-velocity]
 
 A flat `walk` of `--steps` steps; in the middle of the single support of step `--push-step`
 (counted from 1) the trunk is pushed for 0.1 s (`biped_sim.physics.push`, the force in the
@@ -14,7 +14,9 @@ report/garic_weights_posture.npz from `make experiment`), trained GARIC; each wi
 balance recovery by stepping (`gait.step_recovery`; `--recovery-param adapt_timing=false` and
 the like set `RecoveryParams` fields). Prints a Markdown table and which side the stance foot
 was on. `--trace F D` runs one push instead (the first of `--cases`, with stepping) and prints
-when it fell and every foothold the recovery moved, with how much earlier it landed.
+when it fell and every foothold the recovery moved, with how much earlier it landed; with
+`--contacts` also each step's first contact and where its sole ends against the plan, and the
+trunk's pitch through its swing.
 `--true-com-velocity` gives the recovery the simulator's true CoM velocity instead of its
 estimate (`true_com_velocity.py`).
 """
@@ -30,8 +32,10 @@ from biped_control.gait.step_recovery import RecoveryParams
 from biped_control.study import cases
 from biped_control.study.overrides import parse_override
 from biped_control.study.parallel import default_workers, map_ordered
+from biped_sim.model.transforms import rotation_from_quat
 from biped_sim.physics.push import Push
 from biped_sim.physics.sim_config import SimConfig
+from biped_sim.physics.sole_wrench import CONTACT_THRESHOLD_N
 import numpy as np
 import true_com_velocity
 
@@ -73,8 +77,8 @@ class Search:
     recovery_params: Dict[str, object] = field(default_factory=dict)
     true_velocity: bool = False
 
-    def trial(self, force_n: float) -> cases.TrialResult:
-        """Return the walk with a push of `force_n`."""
+    def trial(self, force_n: float, observer=None) -> cases.TrialResult:
+        """Return the walk with a push of `force_n` (`observer(sim)` after every period)."""
         if self.true_velocity:
             true_com_velocity.install()
         sc = scenarios.build('walk', steps=self.steps)
@@ -82,7 +86,8 @@ class Search:
         comp = cases.make_compensator(self.case, cases.load_rules(), 0, self.weights)
         recovery = (replace(RecoveryParams(), **self.recovery_params)
                     if self.recovery == 'stepping' else None)
-        return cases.run(self.case, sc, (0.0, 0.0), 0, comp, pushes=[push], recovery=recovery)
+        return cases.run(self.case, sc, (0.0, 0.0), 0, comp, pushes=[push], recovery=recovery,
+                         observer=observer)
 
     def survives(self, force_n: float) -> bool:
         """Return whether the walk ends without a fall after a push of `force_n`."""
@@ -104,6 +109,45 @@ def recovery_param(item: str):
     return parse_override(RecoveryParams, item, '--recovery-param')
 
 
+class Contacts:
+    """An observer of the soles' contacts and the trunk's pitch, period by period."""
+
+    def __init__(self):
+        """Start empty."""
+        self.rows = []          # (sim time [s], {side: (loaded, sole x [m])}, trunk pitch [deg])
+
+    def __call__(self, sim) -> None:
+        """Record the state after a period."""
+        s = sim.state()
+        rot = rotation_from_quat(s.trunk_quat_world_xyzw)
+        self.rows.append((s.t_s, {side: (w.force_n[2] > CONTACT_THRESHOLD_N,
+                                         float(w.sole_position_world_m[0]))
+                                  for side, w in s.sole_wrenches.items()},
+                          float(np.degrees(np.arctan2(rot[0, 2], rot[2, 2])))))
+
+    def report(self, gait, moved) -> None:
+        """Print, per step, its first contact and where the sole ends, against the plan.
+
+        `moved`: `TrialResult.recovery_steps`; a step's planned foothold is the nominal's moved
+        by its own and every earlier step's shifts (the later footholds move with them).
+        """
+        steps = fs.plan_steps(fs.GaitParams(**gait.params))
+        print('| step | planned touchdown [s] | first contact [s] | at x [m] | x before the next '
+              'liftoff [m] | planned x [m] | trunk pitch in the swing [deg] |')
+        print('| --- | --- | --- | --- | --- | --- | --- |')
+        for j, st in enumerate(steps):
+            plan_x = st.x_to_m + sum(dx for k, _, dx, _, _ in moved if k <= j)
+            swing = [r for r in self.rows if st.liftoff_s + 0.02 <= r[0] < st.end_s]
+            touch = next((r for r in swing if r[1][st.side][0]), None)
+            pitch = [r[2] for r in swing if r[0] < st.touchdown_s]
+            if touch is None or not pitch:
+                continue
+            first_x, last_x = touch[1][st.side][1], swing[-1][1][st.side][1]
+            print(f'| {j + 1} | {st.touchdown_s:.3f} | {touch[0]:.3f} | {first_x:.3f} '
+                  f'| {last_x:.3f} | {plan_x:.3f} | '
+                  f'{min(pitch):+.1f} to {max(pitch):+.1f} |')
+
+
 def trace(args) -> None:
     """Print one push's outcome and the footholds the recovery moved."""
     force_n, direction_deg = args.trace
@@ -111,8 +155,9 @@ def trace(args) -> None:
     search = Search(case, args.weights if case == 'garic' else None, direction_deg, args.steps,
                     args.push_step, args.max_force_n, args.resolution_n, 'stepping',
                     dict(args.recovery_param), args.true_com_velocity)
-    r = search.trial(force_n)
-    truth = ', the true CoM velocity' if args.true_com_velocity else ''
+    contacts = Contacts() if args.contacts else None
+    r = search.trial(force_n, contacts)
+    truth = true_com_velocity.LABEL if args.true_com_velocity else ''
     print(f'{case}, stepping {dict(args.recovery_param)}{truth}, {force_n:g} N at '
           f'{direction_deg:g} deg: '
           + (f'fell at {r.fell_at_s:.2f} s' if r.fell else 'walked on'))
@@ -120,6 +165,9 @@ def trace(args) -> None:
     print('| --- | --- | --- | --- |')
     for step, t_s, dx, dy, lead in r.recovery_steps:
         print(f'| {step + 1} | {t_s:.3f} | {dx:+.3f} / {dy:+.3f} | {lead:.3f} |')
+    if contacts is not None:
+        print()
+        contacts.report(scenarios.build('walk', steps=args.steps).gait, r.recovery_steps)
 
 
 def run_search(search: Search) -> float:
@@ -142,8 +190,9 @@ def main() -> None:
                     metavar='NAME=VALUE', help='a RecoveryParams field (repeatable)')
     ap.add_argument('--trace', type=float, nargs=2, metavar=('FORCE_N', 'DIRECTION_DEG'),
                     help='one push: its fall time and the footholds moved')
-    ap.add_argument('--true-com-velocity', action='store_true',
-                    help="the recovery reads the simulator's true CoM velocity")
+    ap.add_argument('--contacts', action='store_true',
+                    help="with --trace: each step's first contact and the trunk's pitch")
+    true_com_velocity.add_flag(ap)
     args = ap.parse_args()
     if args.trace:
         trace(args)
@@ -164,7 +213,7 @@ def main() -> None:
           f'(mid single support of step {args.push_step}, {stance} stance); largest survived '
           f'force [N], bisection to {args.resolution_n:g} N up to {args.max_force_n:g} N'
           f'{f", recovery {dict(args.recovery_param)}" if args.recovery_param else ""}'
-          f'{", the true CoM velocity" if args.true_com_velocity else ""}'
+          f'{true_com_velocity.LABEL if args.true_com_velocity else ""}'
           f' ({time.monotonic() - t0:.0f} s, {args.workers} workers):\n')
     print('| case | recovery | ' + ' | '.join(f'{d} deg' for d in DIRECTIONS_DEG) + ' |')
     print('| --- | --- |' + ' --- |' * len(DIRECTIONS_DEG))

@@ -15,7 +15,15 @@ from biped_control.gait import step_recovery
 from biped_control.study import trials
 import pinocchio as pin
 
+#: What the benchmarks' printed headers add when it is on.
+LABEL = ', the true CoM velocity'
 _STATE = {}
+
+
+def add_flag(parser) -> None:
+    """Add `--true-com-velocity` to a benchmark's argparse parser."""
+    parser.add_argument('--true-com-velocity', action='store_true',
+                        help="the recovery reads the simulator's true CoM velocity")
 
 
 def install() -> None:
@@ -24,6 +32,7 @@ def install() -> None:
         return
     _STATE['installed'] = True
     step = trials.TrialLoop.step
+    estimated = step_recovery.StepRecovery._measured_state
 
     def step_keeping_state(self):
         _STATE['loop'] = self
@@ -32,17 +41,14 @@ def install() -> None:
     def measured_state(self, q, v, stance):
         # The loop's state of this period: `step` replaces it when it applies a deviation.
         s = _STATE['loop'].state
-        model, data = self.rm.model, self.data
-        pin.centerOfMass(model, data, q, v)
-        pin.updateFramePlacements(model, data)
-        rel = data.com[0][:2] - data.oMf[self.rm.sole_frame[stance]].translation[:2]
+        rel, _ = estimated(self, q, v, stance)
         q_true = q.copy()
         q_true[3:7] = s.base_quat_world_xyzw
         v_true = dyn.generalized_velocity(s.base_quat_world_xyzw,
                                           s.base_linear_velocity_world_m_s,
                                           s.base_angular_velocity_world_rad_s, s.qd_rad_s)
-        pin.centerOfMass(model, data, q_true, v_true)
-        return rel, data.vcom[0][:2].copy()
+        pin.centerOfMass(self.rm.model, self.data, q_true, v_true)
+        return rel, self.data.vcom[0][:2].copy()
 
     trials.TrialLoop.step = step_keeping_state
     step_recovery.StepRecovery._measured_state = measured_state
