@@ -74,6 +74,8 @@ class TrackingInputs:
     trunk_quat_world_xyzw: np.ndarray
     in_contact: Dict[str, bool]
     p1_nm: np.ndarray                      # (18,) the tracking loop's torque for this state
+    #: The IMU's gyro [rad/s, trunk axes], as the tracking loop had it (None: without).
+    trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None
 
 
 @dataclass
@@ -196,7 +198,9 @@ class ZmpCompensator:
     def step_state(self, zmp_error_m: np.ndarray, normal_forces_n: Dict[str, float], t_s: float,
                    q_rad: np.ndarray, qd_rad_s: np.ndarray, q_nominal_rad: np.ndarray,
                    qd_nominal_rad_s: np.ndarray, trunk_quat_world_xyzw: np.ndarray,
-                   p1_nm: np.ndarray) -> Optional[CompensatorOutput]:
+                   p1_nm: np.ndarray,
+                   trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None
+                   ) -> Optional[CompensatorOutput]:
         """Advance one control period from one state's measurements (the node's step).
 
         The stance is the loaded sole (the more loaded of two), the tracking law's contacts the
@@ -212,6 +216,8 @@ class ZmpCompensator:
             qd_nominal_rad_s: (18,) its rates [rad/s].
             trunk_quat_world_xyzw: the trunk's orientation (the IMU's).
             p1_nm: (18,) the tracking loop's torque for this state.
+            trunk_angular_velocity_trunk_rad_s: the IMU's gyro [rad/s, trunk axes], as the
+                tracking loop had it (None: without).
         """
         threshold = self.params.contact_threshold_n
         stance = stance_from_normal_forces(normal_forces_n, threshold)
@@ -221,7 +227,7 @@ class ZmpCompensator:
         contact = {side: f > threshold for side, f in normal_forces_n.items()}
         return self.step(zmp_error_m, sum(normal_forces_n.values()), stance, TrackingInputs(
             t_s, q_rad, qd_rad_s, q_nominal_rad, qd_nominal_rad_s, trunk_quat_world_xyzw,
-            contact, p1_nm))
+            contact, p1_nm, trunk_angular_velocity_trunk_rad_s))
 
     def _recovering(self, t_s: float) -> bool:
         """Return whether the tracking copy's step recovery has a shift under way at `t_s`."""
@@ -288,7 +294,7 @@ class ZmpCompensator:
         t = tracking
         tau, self._tracking_saturated = hold_torque_nm(
             self.controller, offset, t.t_s, t.q_rad, t.qd_rad_s, t.trunk_quat_world_xyzw,
-            t.in_contact, t.p1_nm)
+            t.in_contact, t.p1_nm, t.trunk_angular_velocity_trunk_rad_s)
         return CompensatorOutput(dict(zip(JOINT_NAMES, tau.tolist())), moment, delta_m, r,
                                  self.garic.r_hat, self.garic.v, failure, offset)
 

@@ -261,7 +261,9 @@ class PostureHold(NamedTuple):
 
 def hold_torque_nm(controller: TrackingController, offset: PostureOffset, t_s: float,
                    q_rad: np.ndarray, qd_rad_s: np.ndarray, trunk_quat_world_xyzw: np.ndarray,
-                   in_contact: Dict[str, bool], p1_nm: np.ndarray) -> PostureHold:
+                   in_contact: Dict[str, bool], p1_nm: np.ndarray,
+                   trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None
+                   ) -> PostureHold:
     """Return P2 (18,) [N m], eq. 2's torque for q0 + dq0 less P1 for q0, and the saturation.
 
     `controller` is a copy of the tracking loop's core (same nominal, gains and limits) and
@@ -270,10 +272,12 @@ def hold_torque_nm(controller: TrackingController, offset: PostureOffset, t_s: f
     H_s (Kp dq0 + Kv dq0_dot + dq0_ddot); in double support the closed chain's share of the
     ground reaction, and under the limit the feedback projected for the offset reference.
     Non-finite entries are zero; |P2| is within each joint's effort limit. `saturated`: the
-    copy's ZMP-feasible limit was active for the offset reference in single support.
+    copy's ZMP-feasible limit was active for the offset reference in single support. The
+    gyro's reading `trunk_angular_velocity_trunk_rad_s` goes to the copy as to the loop.
     """
     out = controller.torque(t_s, q_rad, qd_rad_s, trunk_quat_world_xyzw, in_contact,
-                            (offset.dq_rad, offset.dqd_rad_s, offset.dqdd_rad_s2))
+                            (offset.dq_rad, offset.dqd_rad_s, offset.dqdd_rad_s2),
+                            trunk_angular_velocity_trunk_rad_s)
     tau = out.tau_nm - np.asarray(p1_nm, float)
     tau = np.where(np.isfinite(tau), tau, 0.0)
     effort = np.asarray(desc.effort_limits_nm())

@@ -229,9 +229,13 @@ class GaricNode(Node):
         names = [list(js.name), list(ref.name)]
         # Posture mode's holding torque also needs P1 and the trunk orientation of the state.
         p1, quat = np.zeros(len(JOINT_NAMES)), np.array([0.0, 0.0, 0.0, 1.0])
+        gyro = None
         if 'p1' in full:
-            o = full['imu'].orientation
+            o, w = full['imu'].orientation, full['imu'].angular_velocity
             p1, quat = np.asarray(full['p1'].effort, float), np.array([o.x, o.y, o.z, o.w])
+            gyro = np.array([w.x, w.y, w.z])
+            # As the tracking node does: a non-finite rate leaves the sole's kinematics alone.
+            gyro = gyro if np.all(np.isfinite(gyro)) else None
             arrays.append(p1)
             names.append(list(full['p1'].name))
         zmp = np.array([full['zmp'].point.x - full['nominal'].point.x,
@@ -248,7 +252,7 @@ class GaricNode(Node):
         q, qd, q0, qd0 = arrays[:4]
         t_s = self.scenario.t_start_s + (stamp_ns - self.episode_start_ns) * 1e-9
         try:
-            out = self.core.step_state(zmp, fz, t_s, q, qd, q0, qd0, quat, p1)
+            out = self.core.step_state(zmp, fz, t_s, q, qd, q0, qd0, quat, p1, gyro)
         except (np.linalg.LinAlgError, ValueError) as err:
             # The models cannot be evaluated for this state (e.g. a degenerate pose).
             self.get_logger().error(f'no P2 for this state: {err}', throttle_duration_sec=1.0)

@@ -107,8 +107,8 @@ class TrackingNode(Node):
             self.get_logger().info('a new episode: tracking the nominal')
         js, imu = full['joints'], full['imu']
         q, qd = np.asarray(js.position, float), np.asarray(js.velocity, float)
-        o = imu.orientation
-        quat = np.array([o.x, o.y, o.z, o.w])
+        o, w = imu.orientation, imu.angular_velocity
+        quat, gyro = np.array([o.x, o.y, o.z, o.w]), np.array([w.x, w.y, w.z])
         n = len(JOINT_NAMES)
         if (list(js.name) != list(JOINT_NAMES) or q.shape != (n,) or qd.shape != (n,)
                 or not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd)))
@@ -121,8 +121,13 @@ class TrackingNode(Node):
         contact = {s: bool(full[s].wrench.force.z > self.p['contact_threshold_n'])
                    for s in ('left', 'right')}
         t_s = self.scenario.t_start_s + (stamp - self.episode_start_ns) * 1e-9
+        if not np.all(np.isfinite(gyro)):
+            self.get_logger().warning('a non-finite /imu angular velocity: the base twist from '
+                                      'the stance sole alone', throttle_duration_sec=1.0)
+            gyro = None
+        twists = self.controller.gyro_twists
         try:
-            out = self.controller.torque(t_s, q, qd, quat, contact)
+            out = self.controller.torque(t_s, q, qd, quat, contact, None, gyro)
         except (np.linalg.LinAlgError, ValueError) as err:
             self.get_logger().error(f'no torque for this state: {err}', throttle_duration_sec=1.0)
             return
@@ -130,6 +135,11 @@ class TrackingNode(Node):
             self.get_logger().error('the tracking law gave a non-finite torque: none sent',
                                     throttle_duration_sec=1.0)
             return
+        if self.controller.gyro_twists > twists:
+            self.get_logger().warning(
+                f'the {out.support} sole is not at rest (its kinematics disagree with the '
+                f"/imu gyro): the base's rotation from the gyro ({self.controller.gyro_twists} "
+                'period(s) so far)', throttle_duration_sec=1.0)
         self._report_steps(t_s)
         self.pub_torque.publish(wire.efforts(stamp, JOINT_NAMES, out.tau_nm))
         ref = out.reference

@@ -64,7 +64,8 @@ class CompensatorHook:
         ref = out.reference
         res = None if zmp.zmp_m is None else self.compensator.step_state(
             zmp.zmp_m[:2] - ref.zmp_nominal_m, fz, t_s, state.q_rad, state.qd_rad_s, ref.q,
-            ref.qd, state.trunk_quat_world_xyzw, out.tau_nm)
+            ref.qd, state.trunk_quat_world_xyzw, out.tau_nm,
+            state.trunk_angular_velocity_trunk_rad_s)
         if res is None:
             self.skipped += 1
             return {}

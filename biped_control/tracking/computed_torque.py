@@ -8,7 +8,8 @@ e_ddot + Kv e_dot + Kp e = 0 stable (the paper writes it with q - q0 inside nega
 
 State as on a real robot: joint angles and rates from the encoders, the base orientation from the
 trunk IMU through the waist joints, the base twist from the stance-sole constraint (the stance foot
-does not move). The base position does not enter the dynamics.
+does not move), its rotation from the IMU's gyro where the stance sole's kinematics disagree with
+it (`dynamics/base_velocity.py`). The base position does not enter the dynamics.
 
 ZMP-feasible feedback (our addition, `zmp_margin_m`; `feasible_feedback.py`, docs/design.md):
 where eq. 2's model ZMP would leave the sole (or, in single support, P1 would pass the effort
@@ -28,6 +29,7 @@ from dataclasses import dataclass
 from typing import Dict, Optional, Tuple
 
 from biped_control.dynamics import robot_model as dyn
+from biped_control.dynamics.base_velocity import base_velocity
 from biped_control.gait import footsteps as fs
 from biped_control.gait.nominal import NominalGait
 from biped_control.gait.step_recovery import RecoveryParams, StepRecovery
@@ -99,6 +101,7 @@ class TrackingController:
         # ... of them, single support projected without the effort limits (too small to hold it)
         self.torque_unlimited = 0
         self.redistributed = 0               # double-support periods with the split moved
+        self.gyro_twists = 0                 # periods the base twist's rotation was the gyro's
         self._effort_nm = np.asarray(desc.effort_limits_nm(), float)
         self.rm = dyn.RobotModel()
         self.data = self.rm.new_data()
@@ -107,8 +110,13 @@ class TrackingController:
         self._last_t_s = None
 
     def base_state(self, q_joints: np.ndarray, qd_joints: np.ndarray,
-                   trunk_quat_world_xyzw: np.ndarray, stance: str):
-        """Return Pinocchio (q, v): base orientation from the trunk IMU, twist from the stance."""
+                   trunk_quat_world_xyzw: np.ndarray, stance: str,
+                   trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None):
+        """Return Pinocchio (q, v): base orientation from the trunk IMU, twist from the stance.
+
+        With the gyro's reading, a stance sole whose kinematics disagree with it is taken not
+        to be at rest (`base_velocity.py`; counted in `gyro_twists`).
+        """
         model, data = self.rm.model, self.data
         q = dyn.configuration(np.zeros(3), [0.0, 0.0, 0.0, 1.0], q_joints)
         pin.framesForwardKinematics(model, data, q)
@@ -120,14 +128,16 @@ class TrackingController:
         # Not pin.Quaternion(matrix): that constructor leaks ~60 B per call in the Pinocchio
         # wheels here (bench/soak.py saw the tracking node grow 18 MiB in 10 min).
         q[3:7] = quat_from_rotation(rot_trunk @ rot_trunk_in_base.T)
-        jac = pin.computeFrameJacobian(model, data, q, self.rm.sole_frame[stance], dyn.LOCAL)
-        v = np.concatenate([-np.linalg.solve(jac[:, :6], jac[:, 6:] @ qd_joints), qd_joints])
+        v, from_gyro = base_velocity(self.rm, data, q, qd_joints, self.rm.sole_frame[stance],
+                                     self.trunk_frame, trunk_angular_velocity_trunk_rad_s)
+        self.gyro_twists += int(from_gyro)
         return q, v
 
     def torque(self, t_s: float, q_joints: np.ndarray, qd_joints: np.ndarray,
                trunk_quat_world_xyzw: np.ndarray,
                in_contact: Optional[Dict[str, bool]] = None,
-               offset: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None
+               offset: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None,
+               trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None
                ) -> TrackingOutput:
         """Return P1 at trial time `t_s` for the measured state.
 
@@ -140,6 +150,8 @@ class TrackingController:
             in_contact: per side, whether the sole is loaded (None: trust the schedule).
             offset: (dq0, dq0_dot, dq0_ddot), added to the nominal's q, qd and qdd (the
                 posture compensation's reference; the returned reference includes it).
+            trunk_angular_velocity_trunk_rad_s: the IMU's gyro [rad/s, trunk axes] (None: the
+                base twist from the stance sole's kinematics alone, `base_velocity.py`).
         """
         if self.recovery is not None:
             # A clock that goes back (a new episode) starts the plan over from the nominal,
@@ -150,7 +162,8 @@ class TrackingController:
         t_n = t_s if self.recovery is None else self.recovery.nominal_time(t_s)
         ref = reference_at(self.gait, t_n)
         support, stance = self._support(ref, in_contact)
-        q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance)
+        q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance,
+                               trunk_angular_velocity_trunk_rad_s)
         if self.recovery is not None:
             ref = self._recovered(ref, t_s, t_n, q, v, support, stance)
         if offset is not None:

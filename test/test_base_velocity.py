@@ -1,0 +1,96 @@
+"""The base twist from the stance sole, checked against the gyro (`dynamics.base_velocity`)."""
+
+from pathlib import Path
+import sys
+
+from biped_control.dynamics import base_velocity as bv
+from biped_control.dynamics import robot_model as dyn
+from biped_control.gait import footsteps as fs
+from biped_control.gait import scenarios
+from biped_control.study.trials import run_trial
+from biped_sim.model import description as desc
+import numpy as np
+import pinocchio as pin
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'bench'))
+from push_recovery import trunk_push  # noqa: E402, I100
+from step_recovery_cost import nominal_state  # noqa: E402, I100
+
+
+@pytest.fixture(scope='module')
+def setting():
+    gait = scenarios.build('walk', steps=5).gait
+    st = fs.plan_steps(fs.GaitParams(**gait.params))[2]
+    k = int(round(0.5 * (st.liftoff_s + st.touchdown_s) / (gait.t[1] - gait.t[0])))
+    rm = dyn.RobotModel()
+    return gait, k, fs.OTHER[st.side], rm
+
+
+def gyro_of(rm, q, v):
+    """Return the trunk's angular velocity in its own axes for (q, v): what the IMU reads."""
+    frame = rm.model.getFrameId(desc.TRUNK_LINK)
+    return pin.computeFrameJacobian(rm.model, rm.new_data(), q, frame, dyn.LOCAL)[3:] @ v
+
+
+def test_a_sole_at_rest_keeps_the_kinematic_twist_bit_for_bit(setting):
+    gait, k, stance, rm = setting
+    q, v_true = nominal_state(gait, k)
+    frames = rm.sole_frame[stance], rm.model.getFrameId(desc.TRUNK_LINK)
+    alone, used_alone = bv.base_velocity(rm, rm.new_data(), q, v_true[6:], *frames)
+    checked, used = bv.base_velocity(rm, rm.new_data(), q, v_true[6:], *frames,
+                                     gyro_of(rm, q, v_true))
+    assert not used_alone and not used
+    assert np.array_equal(alone, checked)
+    np.testing.assert_allclose(checked, v_true, atol=1e-6)     # the nominal's sole is at rest
+
+
+def test_a_rolling_sole_gives_way_to_the_gyro(setting):
+    gait, k, stance, rm = setting
+    q, v_true = nominal_state(gait, k)
+    # The stance ankle rolls at 20 rad/s while the body moves as the nominal's: the sole is not
+    # at rest (an impact rolling the foot flat).
+    ankle = 6 + desc.JOINT_NAMES.index(f'{stance[0]}_ankle_roll')
+    v_true[ankle] += 20.0
+    frames = rm.sole_frame[stance], rm.model.getFrameId(desc.TRUNK_LINK)
+    kinematic, _ = bv.base_velocity(rm, rm.new_data(), q, v_true[6:], *frames)
+    v, used = bv.base_velocity(rm, rm.new_data(), q, v_true[6:], *frames,
+                               gyro_of(rm, q, v_true))
+    assert used
+    assert np.max(np.abs(kinematic[3:6] - v_true[3:6])) > 10.0    # the sole's twist: far off
+    np.testing.assert_allclose(v[3:6], v_true[3:6], atol=1e-9)   # the rotation: the gyro's
+    np.testing.assert_array_equal(v[6:], v_true[6:])
+    # The translation keeps the sole's origin at rest, which rolls about the ankle: within the
+    # ankle's height times its rate of the truth, against metres per second from the sole.
+    assert np.linalg.norm(v[:3] - v_true[:3]) < 0.15 * 20.0
+    assert np.linalg.norm(kinematic[:3] - v_true[:3]) > 5 * np.linalg.norm(v[:3] - v_true[:3])
+
+
+def test_a_missing_or_non_finite_gyro_leaves_the_kinematic_twist(setting):
+    gait, k, stance, rm = setting
+    q, v_true = nominal_state(gait, k)
+    v_true[6 + desc.JOINT_NAMES.index(f'{stance[0]}_ankle_roll')] += 20.0
+    frames = rm.sole_frame[stance], rm.model.getFrameId(desc.TRUNK_LINK)
+    kinematic, _ = bv.base_velocity(rm, rm.new_data(), q, v_true[6:], *frames)
+    for gyro in (None, np.array([np.nan, 0.0, 0.0]), np.zeros(2)):
+        v, used = bv.base_velocity(rm, rm.new_data(), q, v_true[6:], *frames, gyro)
+        assert not used
+        assert np.array_equal(v, kinematic)
+
+
+@pytest.mark.slow
+def test_a_late_touchdown_after_a_push_does_not_throw_the_robot_off(monkeypatch):
+    # 200 N backwards in the last 0.1 s of step 3's swing: the landing foot's impact rolls it
+    # flat (its ankle at 27 rad/s). Read as a base that turns at 26 rad/s, the law's Coriolis
+    # terms asked for 10^4 N m and both feet left the ground (a fall at 3.43 s); with the gyro
+    # the walk goes on (bench/RESULTS.md, "Touchdown rates").
+    sc = scenarios.build('walk', steps=6)
+    st = fs.plan_steps(fs.GaitParams(**sc.gait.params))[2]
+    period_ns = 2_000_000
+    start_ns = int(round((st.touchdown_s - 0.1) * 1e9 / period_ns)) * period_ns
+    push = trunk_push(200.0, 180.0, start_ns)
+    log = run_trial(sc, pushes=[push])
+    assert log.fell_at_s is None
+    assert log.base_position_m[-1][2] > 0.8
+    monkeypatch.setattr(bv, 'RATE_TOLERANCE_RAD_S', np.inf)     # the sole's kinematics alone
+    assert run_trial(sc, pushes=[push]).fell_at_s is not None
