@@ -1,13 +1,16 @@
 """The largest 0.1 s push on the trunk the walk survives, in 8 directions, per case.
 
-    .venv/bin/python bench/push_recovery.py [--steps 5] [--push-step 3] [--weights W]
+    .venv/bin/python bench/push_recovery.py [--steps 5] [--push-step 3] [--push-at-s S]
+        [--directions 0,45,...] [--weights W]
         [--cases tracking,fuzzy] [--recovery none,stepping] [--max-force-n 1200]
         [--resolution-n 20] [--workers N] [--recovery-param NAME=VALUE ...]
         [--trace FORCE_N DIRECTION_DEG [--contacts]] [--true-com-velocity]
 
 A flat `walk` of `--steps` steps; in the middle of the single support of step `--push-step`
 (counted from 1) the trunk is pushed for 0.1 s (`biped_sim.physics.push`, the force in the
-trunk's axes: 0 deg forward, 90 deg towards the robot's left). Per direction and case, a
+trunk's axes: 0 deg forward, 90 deg towards the robot's left); `--push-at-s S` pushes S seconds
+after that step's liftoff instead (its single support lasts 0.6 s, the double support after it
+0.15 s). `--directions` lists the directions [deg] (every 45 by default). Per direction and case, a
 bisection over the magnitude finds the largest push after which the walk ends without a fall.
 Cases: tracking, the fuzzy posture compensator and, with `--weights` (e.g.
 report/garic_weights_posture.npz from `make experiment`), trained GARIC; each without and with
@@ -43,16 +46,20 @@ DIRECTIONS_DEG = tuple(range(0, 360, 45))
 PUSH_NS = 100_000_000
 
 
-def push_time_ns(gait, step: int) -> int:
-    """Return the middle of the single support of step `step` (1-based) [ns of sim time]."""
+def push_time_ns(gait, step: int, after_liftoff_s: Optional[float] = None) -> int:
+    """Return when to push [ns of sim time, on a control period] in step `step` (1-based).
+
+    The middle of its single support, or `after_liftoff_s` [s] after its liftoff.
+    """
     single = gait.stance != fs.DSP
     starts = np.flatnonzero(single & ~np.r_[False, single[:-1]])
     ends = np.flatnonzero(single & ~np.r_[single[1:], False])
     if step > len(starts):
         raise ValueError(f'the walk has {len(starts)} single supports, not {step}')
-    k = (starts[step - 1] + ends[step - 1]) // 2
+    t_s = (gait.t[(starts[step - 1] + ends[step - 1]) // 2] if after_liftoff_s is None
+           else gait.t[starts[step - 1]] + after_liftoff_s)
     period_ns = SimConfig().control_period_ns
-    return int(round(gait.t[k] * 1e9 / period_ns)) * period_ns        # on a control period
+    return int(round(t_s * 1e9 / period_ns)) * period_ns
 
 
 def trunk_push(force_n: float, direction_deg: float, start_ns: int) -> Push:
@@ -76,13 +83,15 @@ class Search:
     recovery: str = 'none'
     recovery_params: Dict[str, object] = field(default_factory=dict)
     true_velocity: bool = False
+    push_at_s: Optional[float] = None      # after the push step's liftoff (None: its middle)
 
     def trial(self, force_n: float, observer=None) -> cases.TrialResult:
         """Return the walk with a push of `force_n` (`observer(sim)` after every period)."""
         if self.true_velocity:
             true_com_velocity.install()
         sc = scenarios.build('walk', steps=self.steps)
-        push = trunk_push(force_n, self.direction_deg, push_time_ns(sc.gait, self.push_step))
+        push = trunk_push(force_n, self.direction_deg,
+                          push_time_ns(sc.gait, self.push_step, self.push_at_s))
         comp = cases.make_compensator(self.case, cases.load_rules(), 0, self.weights)
         recovery = (replace(RecoveryParams(), **self.recovery_params)
                     if self.recovery == 'stepping' else None)
@@ -154,7 +163,7 @@ def trace(args) -> None:
     case = args.cases.split(',')[0]
     search = Search(case, args.weights if case == 'garic' else None, direction_deg, args.steps,
                     args.push_step, args.max_force_n, args.resolution_n, 'stepping',
-                    dict(args.recovery_param), args.true_com_velocity)
+                    dict(args.recovery_param), args.true_com_velocity, args.push_at_s)
     contacts = Contacts() if args.contacts else None
     r = search.trial(force_n, contacts)
     truth = true_com_velocity.LABEL if args.true_com_velocity else ''
@@ -180,6 +189,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--steps', type=int, default=5)
     ap.add_argument('--push-step', type=int, default=3)
+    ap.add_argument('--push-at-s', type=float, default=None,
+                    help="seconds after the push step's liftoff (default: mid single support)")
+    ap.add_argument('--directions', default=','.join(str(d) for d in DIRECTIONS_DEG),
+                    help='push directions [deg, 0 forward, 90 to the left]')
     ap.add_argument('--weights', help='trained GARIC weights (posture) for the garic case')
     ap.add_argument('--max-force-n', type=float, default=1200.0)
     ap.add_argument('--resolution-n', type=float, default=20.0)
@@ -199,26 +212,29 @@ def main() -> None:
         return
     names = args.cases.split(',') + (['garic'] if args.weights else [])
     labels = [(c, r) for c in names for r in args.recovery.split(',')]
+    directions = [float(d) for d in args.directions.split(',')]
     searches = [Search(case, args.weights if case == 'garic' else None, d, args.steps,
                        args.push_step, args.max_force_n, args.resolution_n, rec,
-                       dict(args.recovery_param), args.true_com_velocity)
-                for case, rec in labels for d in DIRECTIONS_DEG]
+                       dict(args.recovery_param), args.true_com_velocity, args.push_at_s)
+                for case, rec in labels for d in directions]
     sc = scenarios.build('walk', steps=args.steps)
-    t_push = push_time_ns(sc.gait, args.push_step)
+    t_push = push_time_ns(sc.gait, args.push_step, args.push_at_s)
     k = int(np.argmin(np.abs(sc.gait.t - t_push * 1e-9)))
-    stance = fs.STANCE_NAME[int(sc.gait.stance[k])]
+    stance = fs.STANCE_NAME.get(int(sc.gait.stance[k]), 'double')
+    when = ('mid single support' if args.push_at_s is None
+            else f'{args.push_at_s:g} s after the liftoff')
     t0 = time.monotonic()
     found = list(map_ordered(run_search, searches, args.workers))
     print(f'Flat {args.steps}-step walk, 0.1 s push on the trunk at t = {t_push * 1e-9:.3f} s '
-          f'(mid single support of step {args.push_step}, {stance} stance); largest survived '
+          f'({when} of step {args.push_step}, {stance} stance); largest survived '
           f'force [N], bisection to {args.resolution_n:g} N up to {args.max_force_n:g} N'
           f'{f", recovery {dict(args.recovery_param)}" if args.recovery_param else ""}'
           f'{true_com_velocity.LABEL if args.true_com_velocity else ""}'
           f' ({time.monotonic() - t0:.0f} s, {args.workers} workers):\n')
-    print('| case | recovery | ' + ' | '.join(f'{d} deg' for d in DIRECTIONS_DEG) + ' |')
-    print('| --- | --- |' + ' --- |' * len(DIRECTIONS_DEG))
+    print('| case | recovery | ' + ' | '.join(f'{d:g} deg' for d in directions) + ' |')
+    print('| --- | --- |' + ' --- |' * len(directions))
     for i, (case, rec) in enumerate(labels):
-        row = found[i * len(DIRECTIONS_DEG):(i + 1) * len(DIRECTIONS_DEG)]
+        row = found[i * len(directions):(i + 1) * len(directions)]
         print(f'| {case} | {rec} | ' + ' | '.join(f'{f:.0f}' for f in row) + ' |')
 
 

@@ -7,11 +7,16 @@ from biped_control.dynamics import base_velocity as bv
 from biped_control.dynamics import robot_model as dyn
 from biped_control.gait import footsteps as fs
 from biped_control.gait import scenarios
+from biped_control.nodes.tracking_node import TrackingNode
 from biped_control.study.trials import run_trial
 from biped_sim.model import description as desc
+from biped_sim.ros.harness import GraphHarness
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import WrenchStamped
 import numpy as np
 import pinocchio as pin
 import pytest
+from sensor_msgs.msg import Imu, JointState
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'bench'))
 from push_recovery import trunk_push  # noqa: E402, I100
@@ -94,3 +99,35 @@ def test_a_late_touchdown_after_a_push_does_not_throw_the_robot_off(monkeypatch)
     assert log.base_position_m[-1][2] > 0.8
     monkeypatch.setattr(bv, 'RATE_TOLERANCE_RAD_S', np.inf)     # the sole's kinematics alone
     assert run_trial(sc, pushes=[push]).fell_at_s is not None
+
+
+def test_the_tracking_node_passes_the_imu_gyro_to_the_law():
+    def state(node, t_ns, ankle_roll_rate_rad_s):
+        gait = node.scenario.gait
+        k = int(np.argmin(np.abs(gait.t - node.scenario.t_start_s)))
+        stamp = Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9)
+        js = JointState(name=list(desc.JOINT_NAMES), position=gait.q[k].tolist())
+        rates = np.zeros(len(desc.JOINT_NAMES))
+        for side in 'lr':       # both soles roll: whichever is the model's base
+            rates[desc.JOINT_NAMES.index(f'{side}_ankle_roll')] = ankle_roll_rate_rad_s
+        js.velocity = rates.tolist()
+        imu = Imu()
+        imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = (
+            float(v) for v in gait.base_pose[k][3:])     # the gyro reads a trunk at rest
+        out = {'joints': js, 'imu': imu}
+        for side in ('left', 'right'):
+            w = WrenchStamped()
+            w.wrench.force.z = 350.0
+            out[side] = w
+        for msg in out.values():
+            msg.header.stamp = stamp
+        return out
+
+    with GraphHarness() as h:
+        node = h.add(TrackingNode)
+        node._on_episode(Time())
+        for k, rate in enumerate((0.0, 20.0, 0.0)):
+            for key, msg in state(node, k * 2_000_000, rate).items():
+                node._on(key, msg)
+            assert node.controller.gyro_twists == (0 if k == 0 else 1)
+        assert node.last_stamp_ns == 4_000_000      # each state was tracked
