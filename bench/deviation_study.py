@@ -39,7 +39,8 @@ def stance_reaction_after(dq_deg: float, controller: bool = True,
         while sim.t_s < t_perturb - 1e-9:
             s = sim.state()
             contact = {k: w.force_n[2] > 30 for k, w in s.sole_wrenches.items()}
-            out = ctl.torque(sim.t_s, s.q_rad, s.qd_rad_s, s.trunk_quat_world_xyzw, contact)
+            out = ctl.torque(sim.t_s, s.q_rad, s.qd_rad_s, s.trunk_quat_world_xyzw, contact,
+                             None, s.trunk_angular_velocity_trunk_rad_s)
             tau = np.clip(out.tau_nm, -sim.effort_limit_nm, sim.effort_limit_nm)
             sim.step(tau)
         dq = np.zeros(len(JOINT_NAMES))
@@ -48,7 +49,8 @@ def stance_reaction_after(dq_deg: float, controller: bool = True,
         if controller:
             s = sim.state()
             contact = {k: w.force_n[2] > 30 for k, w in s.sole_wrenches.items()}
-            out = ctl.torque(sim.t_s, s.q_rad, s.qd_rad_s, s.trunk_quat_world_xyzw, contact)
+            out = ctl.torque(sim.t_s, s.q_rad, s.qd_rad_s, s.trunk_quat_world_xyzw, contact,
+                             None, s.trunk_angular_velocity_trunk_rad_s)
             tau = np.clip(out.tau_nm, -sim.effort_limit_nm, sim.effort_limit_nm)
         sim.step(tau)
         return float(sim.state().sole_wrenches['right'].force_n[2])

@@ -167,8 +167,9 @@ def trace(args) -> None:
     contacts = Contacts() if args.contacts else None
     r = search.trial(force_n, contacts)
     truth = true_com_velocity.LABEL if args.true_com_velocity else ''
+    when = '' if args.push_at_s is None else f' {args.push_at_s:g} s after the liftoff'
     print(f'{case}, stepping {dict(args.recovery_param)}{truth}, {force_n:g} N at '
-          f'{direction_deg:g} deg: '
+          f'{direction_deg:g} deg{when}: '
           + (f'fell at {r.fell_at_s:.2f} s' if r.fell else 'walked on'))
     print('| step | decided at [s, nominal clock] | moved x / y [m] | touchdown earlier by [s] |')
     print('| --- | --- | --- | --- |')
@@ -207,6 +208,10 @@ def main() -> None:
                     help="with --trace: each step's first contact and the trunk's pitch")
     true_com_velocity.add_flag(ap)
     args = ap.parse_args()
+    step_s = fs.GaitParams().step_time_s
+    if args.push_at_s is not None and not 0.0 <= args.push_at_s < step_s:
+        ap.error(f'--push-at-s must be in [0, {step_s:g}) s after the liftoff, '
+                 f'not {args.push_at_s:g}')
     if args.trace:
         trace(args)
         return

@@ -8,6 +8,8 @@ from biped_control.dynamics import robot_model as dyn
 from biped_control.gait import footsteps as fs
 from biped_control.gait import scenarios
 from biped_control.nodes.tracking_node import TrackingNode
+from biped_control.study import cases
+from biped_control.study.garic_trials import CompensatorHook
 from biped_control.study.trials import run_trial
 from biped_sim.model import description as desc
 from biped_sim.ros.harness import GraphHarness
@@ -101,33 +103,67 @@ def test_a_late_touchdown_after_a_push_does_not_throw_the_robot_off(monkeypatch)
     assert run_trial(sc, pushes=[push]).fell_at_s is not None
 
 
-def test_the_tracking_node_passes_the_imu_gyro_to_the_law():
-    def state(node, t_ns, ankle_roll_rate_rad_s):
-        gait = node.scenario.gait
-        k = int(np.argmin(np.abs(gait.t - node.scenario.t_start_s)))
-        stamp = Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9)
-        js = JointState(name=list(desc.JOINT_NAMES), position=gait.q[k].tolist())
-        rates = np.zeros(len(desc.JOINT_NAMES))
-        for side in 'lr':       # both soles roll: whichever is the model's base
-            rates[desc.JOINT_NAMES.index(f'{side}_ankle_roll')] = ankle_roll_rate_rad_s
-        js.velocity = rates.tolist()
-        imu = Imu()
-        imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = (
-            float(v) for v in gait.base_pose[k][3:])     # the gyro reads a trunk at rest
-        out = {'joints': js, 'imu': imu}
-        for side in ('left', 'right'):
-            w = WrenchStamped()
-            w.wrench.force.z = 350.0
-            out[side] = w
-        for msg in out.values():
-            msg.header.stamp = stamp
-        return out
+def synthetic_state(gait, t_start_s, t_ns, ankle_roll_rate_rad_s, gyro_rad_s):
+    """Return the node's inputs of one standing state: the left sole loaded, its ankle rolling."""
+    k = int(np.argmin(np.abs(gait.t - t_start_s)))
+    stamp = Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9)
+    rates = np.zeros(len(desc.JOINT_NAMES))
+    rates[desc.JOINT_NAMES.index('l_ankle_roll')] = ankle_roll_rate_rad_s
+    js = JointState(name=list(desc.JOINT_NAMES), position=gait.q[k].tolist(),
+                    velocity=rates.tolist())
+    imu = Imu()
+    imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = (
+        float(v) for v in gait.base_pose[k][3:])
+    imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = (
+        float(v) for v in gyro_rad_s)
+    out = {'joints': js, 'imu': imu}
+    for side, fz in (('left', 700.0), ('right', 0.0)):
+        out[side] = WrenchStamped()
+        out[side].wrench.force.z = fz
+    for msg in out.values():
+        msg.header.stamp = stamp
+    return out
 
+
+def kinematic_gyro(ctl, gait, t_start_s, ankle_roll_rate_rad_s):
+    """Return the trunk rate [rad/s, trunk axes] that the left sole at rest implies."""
+    k = int(np.argmin(np.abs(gait.t - t_start_s)))
+    rates = np.zeros(len(desc.JOINT_NAMES))
+    rates[desc.JOINT_NAMES.index('l_ankle_roll')] = ankle_roll_rate_rad_s
+    q, v = ctl.base_state(gait.q[k], rates, gait.base_pose[k][3:], 'left')
+    return gyro_of(ctl.rm, q, v)
+
+
+def test_the_tracking_node_passes_the_imu_gyro_to_the_law():
     with GraphHarness() as h:
         node = h.add(TrackingNode)
         node._on_episode(Time())
-        for k, rate in enumerate((0.0, 20.0, 0.0)):
-            for key, msg in state(node, k * 2_000_000, rate).items():
+        gait, t0 = node.scenario.gait, node.scenario.t_start_s
+        consistent = kinematic_gyro(node.controller, gait, t0, 20.0)
+        assert abs(consistent[0]) > 10.0      # the sole's roll, read as the trunk's
+        cases = [(20.0, consistent, 0),       # the gyro agrees: the sole's twist is kept
+                 (20.0, np.zeros(3), 1),      # a trunk at rest: the sole is not
+                 (0.0, np.array([0.0, 5.0, 0.0]), 2)]
+        for k, (rate, gyro, expected) in enumerate(cases):
+            for key, msg in synthetic_state(gait, t0, k * 2_000_000, rate, gyro).items():
                 node._on(key, msg)
-            assert node.controller.gyro_twists == (0 if k == 0 else 1)
+            assert node.controller.gyro_twists == expected, (k, rate, gyro)
         assert node.last_stamp_ns == 4_000_000      # each state was tracked
+
+
+def test_the_posture_compensators_copy_of_the_law_gets_the_gyro():
+    sc = scenarios.build('walk', steps=10)
+    comp = cases.make_compensator('fuzzy', cases.load_rules(), 0)
+    CompensatorHook.for_trial(comp, sc.gait)         # gives it its copy of the law
+    gait, t0 = sc.gait, sc.t_start_s
+    k = int(np.argmin(np.abs(gait.t - t0)))
+    rates = np.zeros(len(desc.JOINT_NAMES))
+    rates[desc.JOINT_NAMES.index('l_ankle_roll')] = 20.0
+    p1 = np.zeros(len(desc.JOINT_NAMES))
+    args = (np.zeros(2), {'left': 700.0, 'right': 0.0}, t0, gait.q[k], rates, gait.q[k],
+            gait.qd[k], gait.base_pose[k][3:], p1)
+    consistent = kinematic_gyro(comp.controller, gait, t0, 20.0)
+    assert comp.step_state(*args, consistent) is not None
+    assert comp.controller.gyro_twists == 0
+    comp.step_state(*args, np.zeros(3))
+    assert comp.controller.gyro_twists == 1

@@ -3,8 +3,10 @@
 The slope half-step with a seeded deviation, GARIC learning online, run (a) by the in-process
 study (`trials.run_trial`), (b) by the five nodes in one executor in lockstep and (c) by the
 five executables as separate processes in lockstep: the torques the simulator applies and the
-measured ZMP are the same floats, period by period. A push on the trunk just after the
-deviation (the study's `pushes`, the graph's /biped_sim/push) is part of the trial.
+measured ZMP are the same floats, period by period. A push on the trunk just before the
+half-step's touchdown (the study's `pushes`, the graph's /biped_sim/push) is part of the trial:
+the landing sole rolls, and for some periods the tracking law and its posture copy take the
+base's rotation from /imu's gyro (`dynamics/base_velocity.py`; asserted).
 """
 
 import os
@@ -12,6 +14,7 @@ import subprocess
 import sys
 import time
 
+from biped_control.dynamics.base_velocity import base_velocity
 from biped_control.gait import scenarios
 from biped_control.nodes.garic_node import GaricNode
 from biped_control.nodes.mux_node import TorqueMuxNode
@@ -22,6 +25,7 @@ from biped_control.study import cases as study
 from biped_control.study.garic_trials import CompensatorHook
 from biped_control.study.recording import Recorder
 from biped_control.study.trials import run_trial
+from biped_control.tracking import computed_torque
 from biped_sim.physics.push import Push
 from biped_sim.ros import topics
 from biped_sim.ros.harness import GraphHarness, stop_processes, TopicLog
@@ -33,13 +37,13 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
 
-# Seed 4 loses its stance soles for a few periods at the end (no /zmp then) and falls just
-# after the window: the paths must agree on that too.
+# Seed 4 loses its stance soles for a few periods (no /zmp then): the paths must agree on that
+# too.
 SEED, DEVIATION_DEG, SLOPE_DEG = 4, 5.0, (3.0, 2.0)
 PARAMS = {'scenario': 'paper_half_step', 'seed': SEED, 'deviation_max_deg': DEVIATION_DEG,
           'slope_sagittal_deg': SLOPE_DEG[0], 'slope_frontal_deg': SLOPE_DEG[1]}
 PERIOD_NS = 2_000_000
-PUSH = Push('trunk', (0.0, 40.0, 0.0), (0.0, 0.0, 1.0), 2_600_000_000, 100_000_000)
+PUSH = Push('trunk', (-200.0, 40.0, 0.0), (0.0, 0.0, 1.0), 3_000_000_000, 100_000_000)
 GRAPH_INPUTS = {topics.JOINT_TORQUE_CMD: JointState, topics.ZMP: PointStamped}
 
 
@@ -48,10 +52,20 @@ def study_trace():
     sc = scenarios.build('paper_half_step', seed=SEED, deviation_max_deg=DEVIATION_DEG)
     compensator = study.make_compensator('fuzzy', study.load_rules(), SEED, learning=True)
     rec = Recorder(CompensatorHook.for_trial(compensator, sc.gait))
-    applied = []
-    run_trial(sc, slope=SLOPE_DEG, compensator=rec, pushes=[PUSH],
-              observer=lambda sim: applied.append(sim.state().tau_applied_nm.copy()))
+    applied, from_gyro = [], []
+
+    def counted(*args):
+        v, used = base_velocity(*args)
+        from_gyro.append(used)
+        return v, used
+    computed_torque.base_velocity = counted
+    try:
+        run_trial(sc, slope=SLOPE_DEG, compensator=rec, pushes=[PUSH],
+                  observer=lambda sim: applied.append(sim.state().tau_applied_nm.copy()))
+    finally:
+        computed_torque.base_velocity = base_velocity
     assert len(applied) == len(rec.t_s) > 1000
+    assert sum(from_gyro) > 0, 'the trial no longer takes the gyro branch'
     return np.array(applied), np.array(rec.zmp_m)
 
 

@@ -41,7 +41,8 @@ def base_velocity(rm: dyn.RobotModel, data, q: np.ndarray, qd_joints: np.ndarray
         sole_frame: the frame id of the sole taken to be at rest.
         trunk_frame: the frame id of the IMU's link (the trunk).
         trunk_angular_velocity_trunk_rad_s: the gyro's reading, the trunk's angular velocity in
-            its own axes [rad/s]; None (or not finite): the sole's kinematics alone.
+            its own axes [rad/s]; None (or not 3 finite numbers): the sole's kinematics
+            alone.
     """
     model = rm.model
     qd_joints = np.asarray(qd_joints, float)

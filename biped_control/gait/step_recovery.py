@@ -176,7 +176,7 @@ class StepRecovery:
             t_s: trial time [s] (the nominal's own until a touchdown comes early).
             q: Pinocchio configuration (25) of the measured state (base from the IMU, any base
                 position: only positions relative to the stance sole are used).
-            v: Pinocchio velocity (24), the stance sole at rest.
+            v: Pinocchio velocity (24), the tracking law's (`dynamics/base_velocity.py`).
             stance: the model's stance foot, 'left' or 'right'.
             single: whether the support is single (only then may a step move; the lean is
                 observed in every call).

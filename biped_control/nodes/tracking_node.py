@@ -127,7 +127,8 @@ class TrackingNode(Node):
             gyro = None
         twists = self.controller.gyro_twists
         try:
-            out = self.controller.torque(t_s, q, qd, quat, contact, None, gyro)
+            out = self.controller.torque(t_s, q, qd, quat, contact,
+                                         trunk_angular_velocity_trunk_rad_s=gyro)
         except (np.linalg.LinAlgError, ValueError) as err:
             self.get_logger().error(f'no torque for this state: {err}', throttle_duration_sec=1.0)
             return
@@ -137,8 +138,8 @@ class TrackingNode(Node):
             return
         if self.controller.gyro_twists > twists:
             self.get_logger().warning(
-                f'the {out.support} sole is not at rest (its kinematics disagree with the '
-                f"/imu gyro): the base's rotation from the gyro ({self.controller.gyro_twists} "
+                "the model's stance sole is not at rest (its kinematics disagree with the /imu "
+                f"gyro): the base's rotation from the gyro ({self.controller.gyro_twists} "
                 'period(s) so far)', throttle_duration_sec=1.0)
         self._report_steps(t_s)
         self.pub_torque.publish(wire.efforts(stamp, JOINT_NAMES, out.tau_nm))

@@ -154,8 +154,9 @@ class TrialLoop:
         s = self.state
         contact = {side: w.force_n[2] > self.contact_threshold_n
                    for side, w in s.sole_wrenches.items()}
-        out = self.ctl.torque(t, s.q_rad, s.qd_rad_s, s.trunk_quat_world_xyzw, contact, None,
-                              s.trunk_angular_velocity_trunk_rad_s)
+        out = self.ctl.torque(
+            t, s.q_rad, s.qd_rad_s, s.trunk_quat_world_xyzw, contact,
+            trunk_angular_velocity_trunk_rad_s=s.trunk_angular_velocity_trunk_rad_s)
         p1 = out.tau_nm if self.extra_torque is None else out.tau_nm + self.extra_torque(t, s, out)
         if self.compensator is not None:
             p2 = self.compensator(t, s, out, self.zmp)
