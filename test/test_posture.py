@@ -1,5 +1,6 @@
 """The posture compensation: the damping law, its limits, the offsets' kinematics, the hold."""
 
+from biped_control.dynamics import base_velocity
 from biped_control.dynamics import robot_model as dyn
 from biped_control.gait import scenarios
 from biped_control.garic import compensator as comp
@@ -256,16 +257,20 @@ def test_on_5_deg_frontal_ground_posture_with_the_feasible_share_walks_where_oth
 
 
 @pytest.mark.slow
-def test_the_distributed_share_walks_steep_frontal_ground_and_the_steep_uphill_stop():
+def test_the_distributed_share_walks_steep_frontal_ground_and_the_steep_uphill_stop(monkeypatch):
     # 7 deg frontal: the feasible share loads the downhill foot alone; with 'feasible' the
     # unloaded uphill foot gets the nominal share back, the share switches every period and the
     # robot falls. 'distributed' keeps the share off a sole resting unloaded on the ground.
     assert closed_loop('posture', (0.0, 7.0)).fell_at_s is not None
     assert closed_loop('posture', (0.0, 7.0), share='distributed').fell_at_s is None
     # The stop of the 10-step walk 6 deg uphill: without the least load the landed foot's load
-    # switches every period and the torques grow to 1e6 N m; with it the foot keeps 80 N. (The
-    # first line is a contrast: a law that stands there without the floor may drop it.)
+    # switches every period and the torques grow to 1e6 N m; with it the foot keeps 80 N. The
+    # gyro's check of the base twist (`base_velocity.py`) now catches that growth too, so the
+    # floor is shown with the sole's kinematics alone. (The first line is a contrast: a law
+    # that stands there without the floor may drop it.)
     uphill = (6.0, 0.0)
+    assert closed_loop('posture', uphill, 10, 'distributed', min_load_n=0.0).fell_at_s is None
+    monkeypatch.setattr(base_velocity, 'RATE_TOLERANCE_RAD_S', np.inf)
     assert closed_loop('posture', uphill, 10, 'distributed', min_load_n=0.0).fell_at_s
     assert closed_loop('posture', uphill, 10, 'distributed').fell_at_s is None
 

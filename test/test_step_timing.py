@@ -192,9 +192,10 @@ def test_the_earlier_touchdown_holds_a_push_towards_the_stance_side():
     from push_recovery import push_time_ns, trunk_push
     from biped_control.study.trials import run_trial
     sc = scenarios.build('walk', steps=5)
-    # 200 N towards the stance side (right foot standing): the outward step after the crossing
-    # one is at the legs' width limit; only landing it earlier saves the walk (bench/RESULTS.md).
-    push = trunk_push(200.0, 270.0, push_time_ns(sc.gait, 3))
+    # 206.25 N towards the stance side (right foot standing; the push table's bisection point
+    # between its 188 and 206 N entries): the outward step after the crossing one is at the
+    # legs' width limit; only landing it earlier saves the walk (bench/RESULTS.md).
+    push = trunk_push(206.25, 270.0, push_time_ns(sc.gait, 3))
     nominal = run_trial(sc, pushes=[push], recovery=RecoveryParams(adapt_timing=False))
     earlier = run_trial(sc, pushes=[push], recovery=RecoveryParams(adapt_timing=True))
     assert nominal.fell_at_s is not None
