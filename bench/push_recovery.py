@@ -208,7 +208,8 @@ def main() -> None:
                     help="with --trace: each step's first contact and the trunk's pitch")
     true_com_velocity.add_flag(ap)
     args = ap.parse_args()
-    step_s = fs.GaitParams().step_time_s
+    # The scenario's own gait: the bound follows its step time.
+    step_s = fs.GaitParams(**scenarios.build('walk', steps=args.steps).gait.params).step_time_s
     if args.push_at_s is not None and not 0.0 <= args.push_at_s < step_s:
         ap.error(f'--push-at-s must be in [0, {step_s:g}) s after the liftoff, '
                  f'not {args.push_at_s:g}')

@@ -21,7 +21,7 @@ import pytest
 from sensor_msgs.msg import Imu, JointState
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'bench'))
-from push_recovery import trunk_push  # noqa: E402, I100
+from push_recovery import push_time_ns, trunk_push  # noqa: E402, I100
 from step_recovery_cost import nominal_state  # noqa: E402, I100
 
 
@@ -92,12 +92,10 @@ def test_a_late_touchdown_after_a_push_does_not_throw_the_robot_off(monkeypatch)
     # terms asked for 10^4 N m and both feet left the ground (a fall at 3.43 s); with the gyro
     # the walk goes on (bench/RESULTS.md, "Touchdown rates").
     sc = scenarios.build('walk', steps=6)
-    st = fs.plan_steps(fs.GaitParams(**sc.gait.params))[2]
-    period_ns = 2_000_000
-    start_ns = int(round((st.touchdown_s - 0.1) * 1e9 / period_ns)) * period_ns
-    push = trunk_push(200.0, 180.0, start_ns)
+    single_support_s = fs.GaitParams(**sc.gait.params).single_support_s
+    push = trunk_push(200.0, 180.0, push_time_ns(sc.gait, 3, single_support_s - 0.1))
     log = run_trial(sc, pushes=[push])
-    assert log.fell_at_s is None
+    assert log.fell_at_s is None and log.gyro_twists > 0
     assert log.base_position_m[-1][2] > 0.8
     monkeypatch.setattr(bv, 'RATE_TOLERANCE_RAD_S', np.inf)     # the sole's kinematics alone
     assert run_trial(sc, pushes=[push]).fell_at_s is not None

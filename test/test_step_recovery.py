@@ -136,6 +136,8 @@ def test_unpushed_walks_take_no_step_and_stay_bit_identical():
         a = run_trial(sc, slope=slope)
         b = run_trial(sc, slope=slope, recovery=RecoveryParams())
         assert b.recovery_steps == [] and b.fell_at_s is None, slope
+        # The stance sole stays at rest: the base twist is the kinematic one throughout.
+        assert a.gyro_twists == b.gyro_twists == 0, slope
         assert np.array_equal(a.zmp_error_m, b.zmp_error_m, equal_nan=True), slope
         assert np.array_equal(a.joint_error_rad, b.joint_error_rad), slope
 

@@ -25,6 +25,7 @@ def test_p1_alone_walks_ten_steps_on_flat_ground():
     rms = np.sqrt(np.nanmean(log.zmp_error_m**2, axis=0))
     assert np.all(rms < 0.03)
     assert log.feedback_scaled == 0        # the nominal walk never needs the ZMP-feasible scaling
+    assert log.gyro_twists == 0            # nor the gyro's check of the base twist
 
 
 def test_reference_is_held_after_the_end():

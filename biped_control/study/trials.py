@@ -46,6 +46,8 @@ class TrialLog:
     #: Footholds the step recovery moved: (step index, decision time on the nominal's clock
     #: [s], dx [m], dy [m], how much earlier its touchdown came [s]).
     recovery_steps: List[Tuple[int, float, float, float, float]] = field(default_factory=list)
+    #: Periods whose base twist took its rotation from the gyro (`dynamics/base_velocity.py`).
+    gyro_twists: int = 0
 
     def in_window(self, window) -> np.ndarray:
         """Return the mask of samples within [window[0], window[1]]."""
@@ -196,7 +198,7 @@ class TrialLoop:
             for a in recovery.adjustments]
         return TrialLog(np.array(self.t_log), np.array(self.zmp_log), np.array(self.q_log),
                         np.array(self.base_log), self.fell_at_s, self.ctl.feedback_scaled,
-                        dict(self.mux.counters), moved)
+                        dict(self.mux.counters), moved, self.ctl.gyro_twists)
 
     def save(self) -> 'SavedTrial':
         """Return this trial as it stands, to resume from (the simulation core stays shared).
