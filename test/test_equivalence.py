@@ -16,6 +16,7 @@ import time
 
 from biped_control.dynamics.base_velocity import base_velocity
 from biped_control.gait import scenarios
+from biped_control.gait.step_recovery import RecoveryParams, StepRecovery
 from biped_control.nodes.garic_node import GaricNode
 from biped_control.nodes.mux_node import TorqueMuxNode
 from biped_control.nodes.scenario_sim_node import ScenarioSimNode
@@ -47,11 +48,14 @@ PUSH = Push('trunk', (-200.0, 40.0, 0.0), (0.0, 0.0, 1.0), 3_000_000_000, 100_00
 GRAPH_INPUTS = {topics.JOINT_TORQUE_CMD: JointState, topics.ZMP: PointStamped}
 
 
-def study_trace():
-    """Return (applied torques (K, 18), ZMP (K, 2)) of the in-process trial, GARIC learning."""
+def study_trace(recovery=None, log=None):
+    """Return (applied torques (K, 18), ZMP (K, 2)) of the in-process trial, GARIC learning.
+
+    `recovery` (RecoveryParams) turns on stepping; `log`, a dict, gets the trial's log.
+    """
     sc = scenarios.build('paper_half_step', seed=SEED, deviation_max_deg=DEVIATION_DEG)
     compensator = study.make_compensator('fuzzy', study.load_rules(), SEED, learning=True)
-    rec = Recorder(CompensatorHook.for_trial(compensator, sc.gait))
+    rec = Recorder(CompensatorHook.for_trial(compensator, sc.gait, recovery))
     applied, from_gyro = [], []
 
     def counted(*args):
@@ -60,12 +64,14 @@ def study_trace():
         return v, used
     computed_torque.base_velocity = counted
     try:
-        run_trial(sc, slope=SLOPE_DEG, compensator=rec, pushes=[PUSH],
-                  observer=lambda sim: applied.append(sim.state().tau_applied_nm.copy()))
+        out = run_trial(sc, slope=SLOPE_DEG, compensator=rec, pushes=[PUSH], recovery=recovery,
+                        observer=lambda sim: applied.append(sim.state().tau_applied_nm.copy()))
     finally:
         computed_torque.base_velocity = base_velocity
     assert len(applied) == len(rec.t_s) > 1000
-    assert sum(from_gyro) > 0, 'the trial no longer takes the gyro branch'
+    assert recovery is not None or sum(from_gyro) > 0, 'the trial no longer takes the gyro branch'
+    if log is not None:
+        log['trial'] = out
     return np.array(applied), np.array(rec.zmp_m)
 
 
@@ -115,6 +121,36 @@ def test_the_nodes_in_one_executor_give_the_studys_torques_and_zmp(reference):
         assert h.spin_until(lambda: sim.t_ns >= start_ns + periods * PERIOD_NS, 600)
         h.spin_for(0.2)
         assert_identical(graph_trace(log, start_ns, periods), reference)
+
+
+@pytest.mark.slow
+def test_with_stepping_the_nodes_in_one_executor_give_the_studys_torques_and_zmp(monkeypatch):
+    # The tracking node's step recovery takes the posture offsets of the previous state's P2
+    # from /garic/torque, as the study hands on the hook's; the trial moves footholds.
+    log = {}
+    calls = []
+    update = StepRecovery.update
+
+    def counted(self, *args, **kwargs):
+        calls.append(kwargs.get('offset') is not None)
+        return update(self, *args, **kwargs)
+    monkeypatch.setattr(StepRecovery, 'update', counted)
+    reference = study_trace(RecoveryParams(), log)
+    assert log['trial'].recovery_steps, 'the trial no longer moves a foothold'
+    assert sum(calls) > 0.9 * len(calls), 'the offsets do not reach the recovery'
+    periods = len(reference[0])
+    params = dict(PARAMS, recovery='stepping')
+    with GraphHarness() as h:
+        graph = TopicLog(h.helper(), GRAPH_INPUTS, depth=100_000)
+        for node in (ZmpEstimatorNode, TrackingNode, GaricNode, TorqueMuxNode):
+            h.add(node, params)
+        sim = h.add(ScenarioSimNode, params)
+        push_when_heard(h, h.helper('pusher'))
+        assert h.spin_until(lambda: sim.push_counts['pushes_accepted'] == 1, 10)
+        start_ns = sim.stepping.episode_start_ns
+        assert h.spin_until(lambda: sim.t_ns >= start_ns + periods * PERIOD_NS, 600)
+        h.spin_for(0.2)
+        assert_identical(graph_trace(graph, start_ns, periods), reference)
 
 
 @pytest.mark.integration

@@ -59,6 +59,8 @@ XI_FILTER_S = 0.02
 MIN_LEAD_S = 0.01
 #: Earlier touchdown times tried between the nominal's and `StepLimits.min_time_s`.
 TIMING_CANDIDATES = 12
+#: The finite-difference step of a reference offset's CoM rate [s].
+OFFSET_RATE_STEP_S = 0.01
 
 
 @dataclass(frozen=True)
@@ -119,6 +121,7 @@ class StepRecovery:
         # joint deviation, and unfiltered each period moved the foot the other way.
         self._lean = LowPass(LEAN_TIME_S)
         self._deviation = LowPass(XI_FILTER_S)
+        self._offset_lean = LowPass(LEAN_TIME_S)     # the reference offset's share of the lean
         self.reset()
 
     def reset(self) -> None:
@@ -127,6 +130,7 @@ class StepRecovery:
         self._retry_after_s = -np.inf
         self._lean.reset()
         self._deviation.reset()
+        self._offset_lean.reset()
 
     @property
     def adjustments(self) -> List[Adjustment]:
@@ -168,8 +172,30 @@ class StepRecovery:
         sole = data.oMf[self.rm.sole_frame[stance]].translation
         return data.com[0][:2] - sole[:2], data.vcom[0][:2].copy()
 
+    def _offset_state(self, q: np.ndarray, q_ref: np.ndarray, offset, stance: str):
+        """Return the CoM shift relative to the stance sole that a reference offset makes.
+
+        (position, rate) [m, m/s, world xy]: the CoM of the joints `q_ref` + dq0 against that of
+        `q_ref`, with the measured base orientation of `q`; the rate by a finite difference
+        along dq0_dot.
+        """
+        dq, dqd = (np.asarray(a, float) for a in offset)
+        model, data, sole = self.rm.model, self.data, self.rm.sole_frame[stance]
+
+        def com_m(joints: np.ndarray) -> np.ndarray:
+            x = q.copy()
+            x[7:] = joints
+            pin.centerOfMass(model, data, x)
+            pin.updateFramePlacements(model, data)
+            return data.com[0][:2] - data.oMf[sole].translation[:2]
+
+        base, shifted = com_m(q_ref), com_m(q_ref + dq)
+        ahead = com_m(q_ref + dq + OFFSET_RATE_STEP_S * dqd)
+        return shifted - base, (ahead - shifted) / OFFSET_RATE_STEP_S
+
     def update(self, t_s: float, q: np.ndarray, v: np.ndarray, stance: str,
-               single: bool = True) -> Optional[Adjustment]:
+               single: bool = True, offset=None,
+               q_ref: Optional[np.ndarray] = None) -> Optional[Adjustment]:
         """Observe the measured state and decide on a step adjustment; return it if made.
 
         Args:
@@ -180,13 +206,26 @@ class StepRecovery:
             stance: the model's stance foot, 'left' or 'right'.
             single: whether the support is single (only then may a step move; the lean is
                 observed in every call).
+            offset: (dq0, dq0_dot), (18,) each: reference offsets the robot follows besides
+                the plan (the posture compensator's), or None. The CoM shift they make is
+                intended, not a deviation; only the lean (which the sole holds) keeps it.
+            q_ref: (18,) the joint reference the offsets are added to (needed with `offset`).
         """
         t_n, rate, _ = self.plan.clock.rates(t_s)
         k = self.plan.sample(t_n)
         rel_m, vel_m = self._measured_state(q, v, stance)
         rel_p, vel_p = self.plan.plan_state(k, stance, rate)
         lean = self._lean(t_s, rel_m - rel_p)
-        dc, dcd = self._deviation(t_s, np.stack([rel_m - rel_p - lean, vel_m - vel_p]))
+        if offset is None or q_ref is None:
+            dc, dcd = self._deviation(t_s, np.stack([rel_m - rel_p - lean, vel_m - vel_p]))
+        else:
+            # The lean is the CoM's steady offset from the plan, the offset's share of it
+            # included: it takes up the sole's room. What the lean has not yet taken up of
+            # the offset's shift, and the shift's rate, the robot was asked to make.
+            shift, shift_rate = self._offset_state(q, np.asarray(q_ref, float), offset, stance)
+            fresh = shift - self._offset_lean(t_s, shift)
+            dc, dcd = self._deviation(t_s, np.stack([rel_m - rel_p - lean - fresh,
+                                                     vel_m - vel_p - shift_rate]))
         j = self.plan.step_index(t_n)
         if not single or j is None or fs.OTHER[self.plan.steps[j].side] != stance:
             return None

@@ -76,6 +76,9 @@ class TrackingInputs:
     p1_nm: np.ndarray                      # (18,) the tracking loop's torque for this state
     #: The IMU's gyro [rad/s, trunk axes], as the tracking loop had it (None: without).
     trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None
+    #: The offsets (dq0, dq0_dot) the tracking loop's step recovery took as part of its plan
+    #: for this state (the previous period's, `TrackingController.torque`).
+    recovery_offset: Optional[Tuple[np.ndarray, np.ndarray]] = None
 
 
 @dataclass
@@ -199,7 +202,8 @@ class ZmpCompensator:
                    q_rad: np.ndarray, qd_rad_s: np.ndarray, q_nominal_rad: np.ndarray,
                    qd_nominal_rad_s: np.ndarray, trunk_quat_world_xyzw: np.ndarray,
                    p1_nm: np.ndarray,
-                   trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None
+                   trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None,
+                   recovery_offset: Optional[Tuple[np.ndarray, np.ndarray]] = None
                    ) -> Optional[CompensatorOutput]:
         """Advance one control period from one state's measurements (the node's step).
 
@@ -218,6 +222,8 @@ class ZmpCompensator:
             p1_nm: (18,) the tracking loop's torque for this state.
             trunk_angular_velocity_trunk_rad_s: the IMU's gyro [rad/s, trunk axes], as the
                 tracking loop had it (None: without).
+            recovery_offset: (dq0, dq0_dot) the tracking loop's step recovery had for this
+                state: the offsets of the previous period's P2 (None: none).
         """
         threshold = self.params.contact_threshold_n
         stance = stance_from_normal_forces(normal_forces_n, threshold)
@@ -227,7 +233,7 @@ class ZmpCompensator:
         contact = {side: f > threshold for side, f in normal_forces_n.items()}
         return self.step(zmp_error_m, sum(normal_forces_n.values()), stance, TrackingInputs(
             t_s, q_rad, qd_rad_s, q_nominal_rad, qd_nominal_rad_s, trunk_quat_world_xyzw,
-            contact, p1_nm, trunk_angular_velocity_trunk_rad_s))
+            contact, p1_nm, trunk_angular_velocity_trunk_rad_s, recovery_offset))
 
     def _recovering(self, t_s: float) -> bool:
         """Return whether the tracking copy's step recovery has a shift under way at `t_s`."""
@@ -294,7 +300,7 @@ class ZmpCompensator:
         t = tracking
         tau, self._tracking_saturated = hold_torque_nm(
             self.controller, offset, t.t_s, t.q_rad, t.qd_rad_s, t.trunk_quat_world_xyzw,
-            t.in_contact, t.p1_nm, t.trunk_angular_velocity_trunk_rad_s)
+            t.in_contact, t.p1_nm, t.trunk_angular_velocity_trunk_rad_s, t.recovery_offset)
         return CompensatorOutput(dict(zip(JOINT_NAMES, tau.tolist())), moment, delta_m, r,
                                  self.garic.r_hat, self.garic.v, failure, offset)
 

@@ -51,7 +51,7 @@ Pure numpy + Pinocchio, no ROS.
 """
 
 from dataclasses import dataclass
-from typing import Dict, NamedTuple, Optional
+from typing import Dict, NamedTuple, Optional, Tuple
 
 from biped_control.dynamics import robot_model as dyn
 from biped_control.tracking.computed_torque import TrackingController
@@ -262,7 +262,8 @@ class PostureHold(NamedTuple):
 def hold_torque_nm(controller: TrackingController, offset: PostureOffset, t_s: float,
                    q_rad: np.ndarray, qd_rad_s: np.ndarray, trunk_quat_world_xyzw: np.ndarray,
                    in_contact: Dict[str, bool], p1_nm: np.ndarray,
-                   trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None
+                   trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None,
+                   recovery_offset: Optional[Tuple[np.ndarray, np.ndarray]] = None
                    ) -> PostureHold:
     """Return P2 (18,) [N m], eq. 2's torque for q0 + dq0 less P1 for q0, and the saturation.
 
@@ -273,11 +274,12 @@ def hold_torque_nm(controller: TrackingController, offset: PostureOffset, t_s: f
     ground reaction, and under the limit the feedback projected for the offset reference.
     Non-finite entries are zero; |P2| is within each joint's effort limit. `saturated`: the
     copy's ZMP-feasible limit was active for the offset reference in single support. The
-    gyro's reading `trunk_angular_velocity_trunk_rad_s` goes to the copy as to the loop.
+    gyro's reading `trunk_angular_velocity_trunk_rad_s` and the step recovery's
+    `recovery_offset` go to the copy as to the loop (its recovery decides as the loop's).
     """
     out = controller.torque(t_s, q_rad, qd_rad_s, trunk_quat_world_xyzw, in_contact,
                             (offset.dq_rad, offset.dqd_rad_s, offset.dqdd_rad_s2),
-                            trunk_angular_velocity_trunk_rad_s)
+                            trunk_angular_velocity_trunk_rad_s, recovery_offset)
     tau = out.tau_nm - np.asarray(p1_nm, float)
     tau = np.where(np.isfinite(tau), tau, 0.0)
     effort = np.asarray(desc.effort_limits_nm())

@@ -132,6 +132,9 @@ class GaricNode(Node):
         self.episode_start_ns = None
         self.before_episode = None    # (stamp, messages) of a state older than any episode start
         self.answered = None          # (stamp, [(publisher, message)]) of the last state answered
+        # (dq0, dq0_dot) of the last P2 published (None: it had none): the tracking node's step
+        # recovery takes them for the next state, and so does the core's copy of the law.
+        self.last_offset = None
         if p['weights_in']:
             try:
                 garic_weights.load(self.core.garic, Path(p['weights_in']))
@@ -168,6 +171,7 @@ class GaricNode(Node):
     def _on_episode(self, msg: Time) -> None:
         self.episode_start_ns = rm.stamp_ns(msg)
         self.core.start_trial()
+        self.last_offset = None
         self.counters['trials'] += 1
         every = self.p['save_every_trials']
         if every and self.counters['trials'] % every == 0:
@@ -192,6 +196,7 @@ class GaricNode(Node):
     def _answer_none(self, stamp_ns: int, reason: str) -> None:
         """Publish an empty P2 for this state (nothing to add) and count why."""
         self.counters[reason] += 1
+        self.last_offset = None
         self._answer(stamp_ns, [(self.pub_torque, wire.efforts(stamp_ns, (), ()))])
 
     def _on(self, key: str, msg) -> None:
@@ -252,7 +257,8 @@ class GaricNode(Node):
         q, qd, q0, qd0 = arrays[:4]
         t_s = self.scenario.t_start_s + (stamp_ns - self.episode_start_ns) * 1e-9
         try:
-            out = self.core.step_state(zmp, fz, t_s, q, qd, q0, qd0, quat, p1, gyro)
+            out = self.core.step_state(zmp, fz, t_s, q, qd, q0, qd0, quat, p1, gyro,
+                                       self.last_offset)
         except (np.linalg.LinAlgError, ValueError) as err:
             # The models cannot be evaluated for this state (e.g. a degenerate pose).
             self.get_logger().error(f'no P2 for this state: {err}', throttle_duration_sec=1.0)
@@ -270,8 +276,16 @@ class GaricNode(Node):
             return
         self.counters['failures'] += int(out.failure)
         self.counters['posture_held'] += int(out.offset is not None and out.offset.held)
+        if out.offset is None:
+            self.last_offset, p2 = None, wire.torque(stamp_ns, out.tau_nm)
+        else:
+            # Posture mode: P2 for every joint, and the offsets it holds as the position and
+            # velocity fields (for the tracking node's step recovery).
+            self.last_offset = (out.offset.dq_rad, out.offset.dqd_rad_s)
+            p2 = wire.joint_values(stamp_ns, list(out.tau_nm), *self.last_offset,
+                                   list(out.tau_nm.values()))
         self._answer(stamp_ns, [
-            (self.pub_torque, wire.torque(stamp_ns, out.tau_nm)),
+            (self.pub_torque, p2),
             (self.pub_learning, wire.vector(
                 stamp_ns, (out.reinforcement, out.internal_reinforcement, out.value))),
             (self.pub_moment, wire.vector(stamp_ns, (*out.moment_nm, 0.0))),

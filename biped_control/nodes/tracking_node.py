@@ -4,11 +4,15 @@
 the tracking law's keys are shared with garic_compensator, `tracking_params.py`). Started (or
 restarted) while an episode is under way, it publishes nothing until the next episode starts:
 the nominal has moved on without the robot; the simulator waits (lockstep) or holds it.
+With ``recovery: stepping`` it also reads /garic/torque: the posture compensator's offsets
+there are part of the step recovery's plan (`offset_feed.py`); in lockstep a state waits for
+the P2 of the state before it while /garic/torque has a publisher.
 """
 
 import sys
 
 from biped_control.gait.scenarios import from_params
+from biped_control.nodes.offset_feed import offset_of, OffsetFeed
 from biped_control.nodes.stamp_sync import StampSync
 from biped_control.tracking.law_params import controller_from_params, TRACKING_LAW_PARAMS
 from biped_sim.model.description import JOINT_NAMES
@@ -17,10 +21,11 @@ from biped_sim.ros import topics, wire
 from biped_sim.ros.declare import declare_validated
 from biped_sim.ros.node_main import run_node
 from biped_sim.ros.param_specs import SHARED_PARAMS
-from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription
+from biped_sim.ros.pubsub import latched_qos, make_publisher, make_subscription, make_timer
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PointStamped, WrenchStamped
 import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
@@ -63,12 +68,21 @@ class TrackingNode(Node):
             make_subscription(self, WrenchStamped, name,
                               lambda m, s=side: self._on(s, m), 10, view=True)
         make_subscription(self, Time, topics.EPISODE_START, self._on_episode, latched)
+        self.offsets = self.waiting = None
+        if self.controller.recovery is not None:
+            self.offsets = OffsetFeed(self.p['stepping'] == 'lockstep')
+            make_subscription(self, JointState, topics.GARIC_TORQUE, self._on_p2, 10, view=True)
+            # A state waiting for a P2 whose publisher went: tracked without offsets.
+            make_timer(self, 0.05, self._flush_waiting, Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"tracking the {self.p['scenario']} nominal "
                                f'({self.scenario.gait.t.size} samples) from '
                                f't = {self.scenario.t_start_s:.3f} s')
 
     def _on_episode(self, msg: Time) -> None:
         self.episode_start_ns = rm.stamp_ns(msg)
+        if self.offsets is not None:
+            self.offsets.reset()
+            self.waiting = None
         early, self.before_episode = self.before_episode, None
         if early is not None and early[0] >= self.episode_start_ns:
             # The episode's first state came before its start message (topics are not
@@ -96,7 +110,38 @@ class TrackingNode(Node):
             return
         self._track(stamp, full)
 
-    def _track(self, stamp: int, full: dict) -> None:
+    def _p2_publishers(self) -> int:
+        return self.count_publishers(topics.in_namespace(topics.GARIC_TORQUE))
+
+    def _on_p2(self, msg) -> None:
+        offset = offset_of(msg.name, msg.position, msg.velocity)
+        if len(msg.position) and offset is None:
+            self.get_logger().error('a /garic/torque whose offsets are not 18 finite values of '
+                                    'the joints in order: none taken', throttle_duration_sec=1.0)
+        self.offsets.add(rm.stamp_ns(msg.header.stamp), offset)
+        if self.waiting is not None:
+            waiting, self.waiting = self.waiting, None
+            self._track(*waiting)
+
+    def _flush_waiting(self) -> None:
+        if self.waiting is not None and self._p2_publishers() == 0:
+            waiting, self.waiting = self.waiting, None
+            self.get_logger().warning('/garic/torque has no publisher any more: the state is '
+                                      'tracked without the posture offsets')
+            self._track(*waiting, force=True)
+
+    def _track(self, stamp: int, full: dict, force: bool = False) -> None:
+        recovery_offset = None
+        if self.offsets is not None:
+            if self.waiting is not None and self.waiting[0] != stamp:
+                # A newer state while one waits (the P2 never came): that one goes without.
+                waiting, self.waiting = self.waiting, None
+                self._track(*waiting, force=True)
+            ready, recovery_offset = self.offsets.for_state(stamp, self._p2_publishers())
+            if not (ready or force):
+                self.waiting = (stamp, full)
+                return
+            self.offsets.mark_tracked(stamp, recovery_offset)
         if self.last_stamp_ns is None and stamp - self.episode_start_ns > JOIN_TOLERANCE_NS:
             self._join_late(self.episode_start_ns, stamp)
         self.last_stamp_ns = stamp
@@ -128,7 +173,8 @@ class TrackingNode(Node):
         twists = self.controller.gyro_twists
         try:
             out = self.controller.torque(t_s, q, qd, quat, contact,
-                                         trunk_angular_velocity_trunk_rad_s=gyro)
+                                         trunk_angular_velocity_trunk_rad_s=gyro,
+                                         recovery_offset=recovery_offset)
         except (np.linalg.LinAlgError, ValueError) as err:
             self.get_logger().error(f'no torque for this state: {err}', throttle_duration_sec=1.0)
             return

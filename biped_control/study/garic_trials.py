@@ -7,7 +7,7 @@ study can plot the internal reinforcement over the walk.
 """
 
 from dataclasses import dataclass, field
-from typing import Dict, List, Optional
+from typing import Dict, List, Optional, Tuple
 
 from biped_control.gait.nominal import NominalGait
 from biped_control.gait.step_recovery import RecoveryParams
@@ -30,6 +30,9 @@ class CompensatorHook:
     rows: List[tuple] = field(default_factory=list)
     skipped: int = 0
     last: Optional[CompensatorOutput] = None        # the latest step's result
+    #: (dq0, dq0_dot) of the latest P2 (None: it had none): what the tracking law's step
+    #: recovery takes as part of its plan in the next period, as the node's P2 message carries.
+    posture_offset: Optional[Tuple[np.ndarray, np.ndarray]] = None
 
     @classmethod
     def for_trial(cls, compensator: ZmpCompensator, gait: NominalGait,
@@ -65,7 +68,9 @@ class CompensatorHook:
         res = None if zmp.zmp_m is None else self.compensator.step_state(
             zmp.zmp_m[:2] - ref.zmp_nominal_m, fz, t_s, state.q_rad, state.qd_rad_s, ref.q,
             ref.qd, state.trunk_quat_world_xyzw, out.tau_nm,
-            state.trunk_angular_velocity_trunk_rad_s)
+            state.trunk_angular_velocity_trunk_rad_s, self.posture_offset)
+        self.posture_offset = (None if res is None or res.offset is None
+                               else (res.offset.dq_rad, res.offset.dqd_rad_s))
         if res is None:
             self.skipped += 1
             return {}

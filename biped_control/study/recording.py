@@ -67,6 +67,11 @@ class Recorder:
         self.base_m: List[np.ndarray] = []
         self.margin_m: List[float] = []       # the ZMP's stability margin (NaN: no ZMP)
 
+    @property
+    def posture_offset(self):
+        """Return the hook's latest posture offset (dq0, dq0_dot), or None."""
+        return None if self.hook is None else self.hook.posture_offset
+
     def continue_into(self, bag: BagWriter) -> None:
         """Write what the `MessageBuffer` this recorded into holds to `bag`, then record there."""
         if not isinstance(self.bag, MessageBuffer):

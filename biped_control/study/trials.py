@@ -149,7 +149,10 @@ class TrialLoop:
     def step(self) -> None:
         """Run one control period (as the lockstep graph does for one state)."""
         sc, sim, k = self.scenario, self.sim, self.k
-        t = sc.t_start_s + sim.t_s
+        # The nodes' clock: integer nanoseconds since the episode's start (the sum of the
+        # simulator's float steps drifts from it in the last bits, which the step recovery's
+        # filters and thresholds would see).
+        t = sc.t_start_s + (k * sim.config.control_period_ns) * 1e-9
         if self.deviation.apply_if_due(sim, sim.t_s) is not None:
             self.state = sim.state()
             self.zmp = self.zmp_core.estimate_state(self.state)
@@ -158,7 +161,10 @@ class TrialLoop:
                    for side, w in s.sole_wrenches.items()}
         out = self.ctl.torque(
             t, s.q_rad, s.qd_rad_s, s.trunk_quat_world_xyzw, contact,
-            trunk_angular_velocity_trunk_rad_s=s.trunk_angular_velocity_trunk_rad_s)
+            trunk_angular_velocity_trunk_rad_s=s.trunk_angular_velocity_trunk_rad_s,
+            # The posture offsets of the previous period's P2, as /garic/torque carries them
+            # to the tracking node.
+            recovery_offset=getattr(self.compensator, 'posture_offset', None))
         p1 = out.tau_nm if self.extra_torque is None else out.tau_nm + self.extra_torque(t, s, out)
         if self.compensator is not None:
             p2 = self.compensator(t, s, out, self.zmp)

@@ -137,7 +137,8 @@ class TrackingController:
                trunk_quat_world_xyzw: np.ndarray,
                in_contact: Optional[Dict[str, bool]] = None,
                offset: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None,
-               trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None
+               trunk_angular_velocity_trunk_rad_s: Optional[np.ndarray] = None,
+               recovery_offset: Optional[Tuple[np.ndarray, np.ndarray]] = None
                ) -> TrackingOutput:
         """Return P1 at trial time `t_s` for the measured state.
 
@@ -152,6 +153,9 @@ class TrackingController:
                 posture compensation's reference; the returned reference includes it).
             trunk_angular_velocity_trunk_rad_s: the IMU's gyro [rad/s, trunk axes] (None: the
                 base twist from the stance sole's kinematics alone, `base_velocity.py`).
+            recovery_offset: (dq0, dq0_dot) the step recovery takes as part of the plan: the
+                posture compensator's offsets of the previous period, which P2 makes the robot
+                follow (None: none; unused without `recovery`).
         """
         if self.recovery is not None:
             # A clock that goes back (a new episode) starts the plan over from the nominal,
@@ -165,7 +169,7 @@ class TrackingController:
         q, v = self.base_state(q_joints, qd_joints, trunk_quat_world_xyzw, stance,
                                trunk_angular_velocity_trunk_rad_s)
         if self.recovery is not None:
-            ref = self._recovered(ref, t_s, t_n, q, v, support, stance)
+            ref = self._recovered(ref, t_s, t_n, q, v, support, stance, recovery_offset)
         if offset is not None:
             ref = Reference(ref.index, ref.q + offset[0], ref.qd + offset[1],
                             ref.qdd + offset[2], ref.stance_code, ref.left_share,
@@ -208,14 +212,16 @@ class TrackingController:
         return TrackingOutput(tau, support, ref, limited.limited)
 
     def _recovered(self, ref: Reference, t_s: float, t_n: float, q: np.ndarray,
-                   v: np.ndarray, support: str, stance: str) -> Reference:
+                   v: np.ndarray, support: str, stance: str,
+                   offset: Optional[Tuple[np.ndarray, np.ndarray]] = None) -> Reference:
         """Return the reference of the recovery's plan (the nominal's until a step moves).
 
         `t_n` is the nominal's time at trial time `t_s` (a step decided now starts its warp
-        now, so it does not move it).
+        now, so it does not move it); `offset` as `torque`'s `recovery_offset`.
         """
         if support != 'none':
-            self.recovery.update(t_s, q, v, stance, single=support in ('left', 'right'))
+            self.recovery.update(t_s, q, v, stance, single=support in ('left', 'right'),
+                                 offset=offset, q_ref=ref.q)
         plan = self.recovery.reference_at(t_s)
         if plan is None:
             return ref
