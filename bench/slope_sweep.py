@@ -2,15 +2,16 @@
 
     .venv/bin/python bench/slope_sweep.py [--slopes "s,f s,f ..."] [--steps 10]
         [--cases tracking,fuzzy] [--weights report/garic_weights_posture.npz]
-        [--share feasible|nominal|distributed] [--workers N]
+        [--share feasible|nominal|distributed] [--recovery none|stepping] [--workers N]
 
 Each slope is a pair (sagittal, frontal) [deg] (positive: uphill ahead, downhill to the right,
 as `slope_sagittal_deg` / `slope_frontal_deg`); the robot starts at rest in the nominal's first
 posture on the slope, as in the main job. `fuzzy` and `garic` run the posture compensation
 (`garic` with the weights file; learning off). `--share` is the tracking law's
-`double_support_share` (for P1 and the compensator's copy of the law). Prints, per slope and
-case, the RMS ZMP error of the walk [cm] and the least stability margin [cm], or the time of a
-fall.
+`double_support_share` (for P1 and the compensator's copy of the law); `--recovery stepping`
+walks with balance recovery by stepping on (nothing pushes: a moved foothold is a spurious
+step). Prints, per slope and case, the RMS ZMP error of the walk [cm] and the least stability
+margin [cm], or the time of a fall; with stepping, also the steps whose foothold moved.
 """
 
 import argparse
@@ -21,6 +22,7 @@ import time
 from typing import Optional
 
 from biped_control.gait import scenarios
+from biped_control.gait.step_recovery import RECOVERY_MODES, RecoveryParams
 from biped_control.study import cases
 from biped_control.study.parallel import default_workers, map_ordered
 from biped_control.tracking.double_support_law import DEFAULT_SHARE, SHARES
@@ -40,10 +42,11 @@ class Walk:
     steps: int
     weights: Optional[str] = None
     share: str = DEFAULT_SHARE
+    recovery: str = 'none'
 
 
 def run(walk: Walk):
-    """Return (fell at [s] or None, RMS ZMP error x, y [m], least margin [m]) of one walk."""
+    """Return (fell at [s] or None, RMS ZMP error x, y [m], least margin [m], steps moved)."""
     sc = scenarios.build('walk', steps=walk.steps, slope_sagittal_deg=walk.slope_deg[0],
                          slope_frontal_deg=walk.slope_deg[1])
     compensator = None
@@ -52,16 +55,18 @@ def run(walk: Walk):
             walk.case, cases.load_rules(compensation='posture'), 0,
             Path(walk.weights) if walk.weights else None, compensation='posture')
     r = cases.run(walk.case, sc, walk.slope_deg, 0, compensator,
-                  double_support_share=walk.share)
-    return r.fell_at_s, r.rms_zmp_m, r.min_margin_m
+                  double_support_share=walk.share,
+                  recovery=RecoveryParams() if walk.recovery == 'stepping' else None)
+    moved = len({s[0] for s in r.recovery_steps}) if walk.recovery == 'stepping' else None
+    return r.fell_at_s, r.rms_zmp_m, r.min_margin_m, moved
 
 
 def cell(out) -> str:
-    """Return a table cell: 'falls at t s' or 'x / y (margin)' [cm]."""
-    fell, rms, margin = out
-    if fell is not None:
-        return f'falls at {fell:.2f} s'
-    return f'{100 * rms[0]:.2f} / {100 * rms[1]:.2f} ({100 * margin:.2f})'
+    """Return a table cell: 'falls at t s' or 'x / y (margin)' [cm], and the steps moved."""
+    fell, rms, margin, moved = out
+    text = (f'falls at {fell:.2f} s' if fell is not None
+            else f'{100 * rms[0]:.2f} / {100 * rms[1]:.2f} ({100 * margin:.2f})')
+    return text if moved is None else f'{text}, {moved} moved'
 
 
 def main() -> None:
@@ -74,6 +79,8 @@ def main() -> None:
     ap.add_argument('--weights', help="trained GARIC's weights: adds the case 'garic'")
     ap.add_argument('--share', default=DEFAULT_SHARE, choices=SHARES,
                     help="the tracking law's double_support_share")
+    ap.add_argument('--recovery', default='none', choices=RECOVERY_MODES,
+                    help='balance recovery (stepping: spurious steps are counted)')
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
     try:
@@ -91,12 +98,13 @@ def main() -> None:
         ap.error(f'unknown case(s) {unknown}: expected some of {cases.CASES}')
     if 'garic' in names and not (args.weights and Path(args.weights).is_file()):
         ap.error(f"case 'garic' needs --weights, an existing file (not {args.weights!r})")
-    walks = [Walk(c, s, args.steps, args.weights if c == 'garic' else None, args.share)
-             for s in slopes for c in names]
+    walks = [Walk(c, s, args.steps, args.weights if c == 'garic' else None, args.share,
+                  args.recovery) for s in slopes for c in names]
     t0 = time.monotonic()
     out = list(map_ordered(run, walks, args.workers))
     print(f'{args.steps}-step walks, compensators in posture mode, double_support_share '
-          f'{args.share} ({time.monotonic() - t0:.0f} s, {args.workers} workers); '
+          f'{args.share}, recovery {args.recovery} ({time.monotonic() - t0:.0f} s, '
+          f'{args.workers} workers); '
           'RMS ZMP error x / y [cm] '
           f'(least margin [cm]):\n')
     print('| sagittal / frontal [deg] | ' + ' | '.join(names) + ' |')

@@ -7,6 +7,7 @@ from biped_control.gait import footsteps as fs
 from biped_control.gait import scenarios
 from biped_control.gait.capture_point import StepLimits
 from biped_control.gait.step_recovery import RecoveryParams, StepRecovery
+from biped_control.study import cases
 from biped_control.study.trials import run_trial
 from biped_control.tracking.computed_torque import TrackingController
 import numpy as np
@@ -194,3 +195,23 @@ def test_a_step_the_legs_cannot_reach_is_refused_and_counted(gait):
     assert rec.refused == 1 and rec.adjustments == []
     # Refused, it is not tried again at once (each try checks the plan's reach by IK).
     assert rec.update(float(gait.t[k + 1]), q, v, stance) is None and rec.refused == 1
+
+
+@pytest.mark.slow
+def test_the_posture_compensators_offsets_move_no_foothold_on_a_steep_slope(monkeypatch):
+    # 5 deg uphill with the fuzzy posture compensator and stepping, nothing pushing: the
+    # compensator's offsets move the CoM on purpose. Read as a capture-point error they moved
+    # footholds and the walk fell (at 3.41 s); as part of the plan they move none.
+    slope = (5.0, 0.0)
+    sc = scenarios.build('walk', steps=10, slope_sagittal_deg=slope[0])
+
+    def walk():
+        compensator = cases.make_compensator('fuzzy', cases.load_rules(compensation='posture'),
+                                             0, compensation='posture')
+        return cases.run('fuzzy', sc, slope, 0, compensator, recovery=RecoveryParams())
+    r = walk()
+    assert r.fell_at_s is None and r.recovery_steps == ()
+    monkeypatch.setattr(StepRecovery, '_offset_state',
+                        lambda *args: (np.zeros(2), np.zeros(2)))     # the offsets left out
+    r = walk()
+    assert r.recovery_steps and r.fell_at_s is not None

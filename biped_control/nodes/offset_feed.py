@@ -5,8 +5,10 @@ dq0 and dq0_dot, as its position and velocity fields. With ``recovery: stepping`
 law's step recovery takes the CoM shift they make as part of its plan
 (`StepRecovery.update`): for a state, the offsets of the P2 that answered the state tracked
 before it, as the in-process study hands them on (`trials.TrialLoop`). In lockstep a state
-waits for that P2 while /garic/torque has a publisher, so that the same seed gives the same
-torques; in realtime the newest P2 older than the state is used. An empty P2, an additive one
+waits for that P2 while /garic/torque has a publisher that answered the state before that one
+too (or that one was the episode's first), so that the same seed gives the same torques and a
+compensator that joins mid-episode, which never saw the earlier states, is not waited for; in
+realtime the newest P2 older than the state is used. An empty P2, an additive one
 and one whose offsets are not 18 finite values of the joints in order carry none.
 """
 
@@ -46,6 +48,7 @@ class OffsetFeed:
         """Forget every P2 and state (a new episode)."""
         self.offsets: 'OrderedDict[int, Optional[Offset]]' = OrderedDict()
         self.tracked: Optional[Tuple[int, Optional[Offset]]] = None   # the last state's
+        self.before: Optional[int] = None      # the stamp of the state tracked before it
 
     def add(self, stamp_ns: int, offset: Optional[Offset]) -> None:
         """Store the offsets (or None) of the P2 that answered the state at `stamp_ns`."""
@@ -69,10 +72,13 @@ class OffsetFeed:
         if previous in self.offsets:
             return True, self.offsets[previous]
         if self.lockstep:
-            return publishers == 0, None
+            answering = self.before is None or self.before in self.offsets
+            return not (publishers > 0 and answering), None
         older = [s for s in self.offsets if s < stamp_ns]
         return True, self.offsets[max(older)] if older else None
 
     def mark_tracked(self, stamp_ns: int, offset: Optional[Offset]) -> None:
         """Record that the state at `stamp_ns` was tracked with `offset`."""
+        if self.tracked is not None and self.tracked[0] != stamp_ns:
+            self.before = self.tracked[0]
         self.tracked = (stamp_ns, offset)
