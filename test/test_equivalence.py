@@ -155,9 +155,20 @@ def test_with_stepping_the_nodes_in_one_executor_give_the_studys_torques_and_zmp
 
 @pytest.mark.integration
 def test_the_executables_as_separate_processes_give_the_studys_torques_and_zmp(reference):
+    separate_processes(PARAMS, reference)
+
+
+@pytest.mark.integration
+def test_with_stepping_the_executables_as_separate_processes_give_the_studys_torques():
+    # Across processes the P2 of the state before may come after the state: it is waited for.
+    separate_processes(dict(PARAMS, recovery='stepping'), study_trace(RecoveryParams()))
+
+
+def separate_processes(params, reference):
+    """Run the five executables with `params` in lockstep; assert the study's `reference`."""
     periods = len(reference[0])
     exe = os.path.dirname(sys.executable)
-    args = ['--ros-args'] + [a for k, v in PARAMS.items() for a in ('-p', f'{k}:={v}')]
+    args = ['--ros-args'] + [a for k, v in params.items() for a in ('-p', f'{k}:={v}')]
 
     def start(name):
         return subprocess.Popen([os.path.join(exe, name)] + args, stdout=subprocess.DEVNULL,
