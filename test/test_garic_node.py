@@ -42,11 +42,16 @@ def test_five_node_graph_sums_p2_and_saves_the_learned_weights(tmp_path, compens
         # The graph keeps stepping while we look: the newest message may still be in flight.
         assert len(p2) > 900 and 0 <= garic.counters['published'] - len(p2) <= 3
         names = set(next(iter(p2.values())).name)
+        carried = [len(m.position) for m in p2.values() if m.name]
         if compensation == 'additive':
             assert names in ({*COMPENSATION_JOINTS[s]['x'], *COMPENSATION_JOINTS[s]['y']}
                              for s in ('left', 'right'))
+            assert not any(carried)
         else:                                    # the holding torque has every joint
             assert names == set(JOINT_NAMES)
+            # ... and carries the offsets it holds (the step recovery's), not all zero.
+            assert set(carried) == {len(JOINT_NAMES)}
+            assert any(np.any(np.array(m.position) != 0.0) for m in p2.values())
         # The command is P1 + P2 by name, for the same stamp.
         p1 = {stamp_ns(m.header.stamp): m for m in log.messages[topics.TRACKING_TORQUE]}
         stamp = sorted(set(p2) & set(p1))[500]

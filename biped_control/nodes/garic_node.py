@@ -276,16 +276,12 @@ class GaricNode(Node):
             return
         self.counters['failures'] += int(out.failure)
         self.counters['posture_held'] += int(out.offset is not None and out.offset.held)
-        if out.offset is None:
-            self.last_offset, p2 = None, wire.torque(stamp_ns, out.tau_nm)
-        else:
-            # Posture mode: P2 for every joint, and the offsets it holds as the position and
-            # velocity fields (for the tracking node's step recovery).
-            self.last_offset = (out.offset.dq_rad, out.offset.dqd_rad_s)
-            p2 = wire.joint_values(stamp_ns, list(out.tau_nm), *self.last_offset,
-                                   list(out.tau_nm.values()))
+        # Posture mode: P2 for every joint, and the offsets it holds as the position and
+        # velocity fields (for the tracking node's step recovery).
+        self.last_offset = (None if out.offset is None
+                            else (out.offset.dq_rad, out.offset.dqd_rad_s))
         self._answer(stamp_ns, [
-            (self.pub_torque, p2),
+            (self.pub_torque, wire.p2(stamp_ns, out.tau_nm, self.last_offset)),
             (self.pub_learning, wire.vector(
                 stamp_ns, (out.reinforcement, out.internal_reinforcement, out.value))),
             (self.pub_moment, wire.vector(stamp_ns, (*out.moment_nm, 0.0))),

@@ -122,6 +122,17 @@ def torque(t_ns: int, tau_by_name: Dict[str, float]):
     return joint_values(t_ns, list(tau_by_name), effort=list(tau_by_name.values()))
 
 
+def p2(t_ns: int, tau_by_name: Dict[str, float], offset=None):
+    """Return /garic/torque: P2 by joint name, with `offset` (dq0, dq0_dot) in position, velocity.
+
+    `offset` (posture mode: one value per joint of `tau_by_name`, in its order) or None.
+    """
+    if offset is None:
+        return torque(t_ns, tau_by_name)
+    return joint_values(t_ns, list(tau_by_name), offset[0], offset[1],
+                        list(tau_by_name.values()))
+
+
 def reference(t_ns: int, q_rad, qd_rad_s):
     """Return the tracking reference q0, q0_dot (`messages.reference_msg`), serialized."""
     return joint_values(t_ns, JOINT_NAMES, q_rad, qd_rad_s)
