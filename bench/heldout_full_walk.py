@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/heldout_full_walk.py [--seeds 20] [--deviations 10,5]
         [--cases tracking,fuzzy] [--modes posture] [--recovery none,stepping]
-        [--no-anti-windup] [--step-timing] [--workers N]
+        [--no-anti-windup] [--nominal-timing] [--workers N]
 
 The paper evaluates one half-step (`paper_half_step`'s window, 0.75 s from the third liftoff),
 and so does the main job. The half-step is the third step of a 5-step walk; here each held-out
@@ -13,8 +13,9 @@ goes on through the walk's last two steps, its stop in double support and 1 s of
 main job counts), falls by the end, trials that ended the window astray (a joint more than
 `cases.ASTRAY_DEG` from the nominal, no fall in the window) and trials that end the run
 standing with every joint within `cases.ASTRAY_DEG` of the nominal. `--no-anti-windup` runs
-the posture law without its hold (`posture_anti_windup:=false`); `--step-timing` lets the
-recovery bring touchdowns forward (`recovery_step_timing:=true`).
+the posture law without its hold (`posture_anti_windup:=false`); `--nominal-timing` keeps
+the nominal's touchdowns (`recovery_step_timing:=false`; by default the recovery brings one
+forward where the foothold is out of reach).
 """
 
 import argparse
@@ -32,6 +33,8 @@ import numpy as np
 SLOPE_DEG = (3.0, 2.0)
 #: Standing time after the walk's nominal end [s].
 STAND_S = 1.0
+#: The title's note for `--nominal-timing`.
+NOMINAL_TIMING_LABEL = ", the nominal's touchdowns"
 
 
 @dataclass(frozen=True)
@@ -82,8 +85,8 @@ def main() -> None:
     ap.add_argument('--weights', default=None, help="GARIC's weights file (case garic)")
     ap.add_argument('--no-anti-windup', action='store_true',
                     help='the posture law without its hold (posture_anti_windup false)')
-    ap.add_argument('--step-timing', action='store_true',
-                    help='recovery_step_timing: an earlier touchdown where needed')
+    ap.add_argument('--nominal-timing', action='store_true',
+                    help="recovery_step_timing:=false: the nominal's touchdowns")
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
     deviations = [float(d) for d in args.deviations.split(',')]
@@ -91,14 +94,15 @@ def main() -> None:
                for m in ((None,) if c == 'tracking' else args.modes.split(','))]
     rows = [(d, c, m, r) for d in deviations for c, m in configs
             for r in args.recovery.split(',')]
-    trials = [Trial(s, d, c, m, r, args.weights, not args.no_anti_windup, args.step_timing)
+    trials = [Trial(s, d, c, m, r, args.weights, not args.no_anti_windup,
+                    not args.nominal_timing)
               for d, c, m, r in rows for s in range(args.seeds)]
     t0 = time.monotonic()
     out = list(map_ordered(run, trials, args.workers))
     print(f'paper_half_step walked to the end (+{STAND_S:g} s standing), slope '
           f'{SLOPE_DEG[0]:g}/{SLOPE_DEG[1]:g} deg, seeds 0-{args.seeds - 1}'
           f'{", no anti-windup" if args.no_anti_windup else ""}'
-          f'{", earlier touchdowns" if args.step_timing else ""} '
+          f'{NOMINAL_TIMING_LABEL if args.nominal_timing else ""} '
           f'({time.monotonic() - t0:.0f} s, {args.workers} workers):\n')
     print('| deviation | case | recovery | falls in the window | falls by the end '
           f'| ended the window astray | standing within {cases.ASTRAY_DEG:g}° at the end |')

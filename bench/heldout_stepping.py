@@ -1,7 +1,7 @@
 """The paper's held-out half-step set with and without balance recovery by stepping.
 
     .venv/bin/python bench/heldout_stepping.py [--seeds 20] [--deviations 10,5]
-        [--threshold-m 0.03] [--step-timing] [--true-com-velocity] [--workers N]
+        [--threshold-m 0.03] [--nominal-timing] [--true-com-velocity] [--workers N]
 
 `paper_half_step` on the 3°/2° slope, seeds 0..N-1 (the experiment's held-out seeds), initial
 joint deviations up to each `--deviations` [deg], tracking alone (the case whose falls the issue
@@ -9,9 +9,10 @@ counts), `recovery` none and stepping, run and measured as the experiment does (
 the ZMP error against the nominal the tracking law published, a recovery's shifted one
 included). Prints falls, trials that ended astray (a joint more than `cases.ASTRAY_DEG` off its
 reference at the end, no fall), the mean RMS ZMP error of the trials that did not fall and the
-trials in which a foothold moved. `--step-timing` lets the recovery bring touchdowns forward
-(`recovery_step_timing`). `--true-com-velocity` gives the recovery the simulator's true CoM
-velocity instead of its estimate (`true_com_velocity.py`).
+trials in which a foothold moved. `--nominal-timing` keeps the nominal's touchdowns
+(`recovery_step_timing:=false`; by default one comes earlier where the foothold is out of
+reach). `--true-com-velocity` gives the recovery the simulator's true CoM velocity instead of
+its estimate (`true_com_velocity.py`).
 """
 
 import argparse
@@ -26,6 +27,8 @@ import numpy as np
 import true_com_velocity
 
 SLOPE_DEG = (3.0, 2.0)
+#: The title's note for `--nominal-timing`.
+NOMINAL_TIMING_LABEL = ", the nominal's touchdowns"
 
 
 @dataclass(frozen=True)
@@ -59,20 +62,21 @@ def main() -> None:
     ap.add_argument('--deviations', default='10,5')
     ap.add_argument('--threshold-m', type=float, default=RecoveryParams.step_threshold_m,
                     help='recovery_step_threshold_m')
-    ap.add_argument('--step-timing', action='store_true',
-                    help='recovery_step_timing: an earlier touchdown where needed')
+    ap.add_argument('--nominal-timing', action='store_true',
+                    help="recovery_step_timing:=false: the nominal's touchdowns")
     true_com_velocity.add_flag(ap)
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
     deviations = [float(d) for d in args.deviations.split(',')]
     rows = [(d, r) for d in deviations for r in ('none', 'stepping')]
-    trials = [Trial(s, d, r, args.threshold_m, args.step_timing, args.true_com_velocity)
+    trials = [Trial(s, d, r, args.threshold_m, not args.nominal_timing,
+                    args.true_com_velocity)
               for d, r in rows for s in range(args.seeds)]
     t0 = time.monotonic()
     out = list(map_ordered(run, trials, args.workers))
     print(f'paper_half_step, slope {SLOPE_DEG[0]:g}/{SLOPE_DEG[1]:g} deg, '
           f'seeds 0-{args.seeds - 1}, tracking alone'
-          f'{", earlier touchdowns" if args.step_timing else ""}'
+          f'{NOMINAL_TIMING_LABEL if args.nominal_timing else ""}'
           f'{true_com_velocity.LABEL if args.true_com_velocity else ""}'
           f' ({time.monotonic() - t0:.0f} s, '
           f'{args.workers} workers):\n')

@@ -44,8 +44,8 @@
     recovery: none                 # stepping: move the next footholds after a push (off for
                                    # the paper's reproduction)
     recovery_step_threshold_m: 0.03  # capture-point error the sole cannot absorb [m]
-    recovery_step_timing: false    # stepping: also an earlier touchdown where the foothold is
-                                   # out of the legs' reach
+    recovery_step_timing: true     # stepping: also an earlier touchdown where the foothold is
+                                   # out of the legs' reach (false: the nominal's timing)
     # --- biped_sim ---
     physics_dt_s: 0.001
     control_period_s: 0.002

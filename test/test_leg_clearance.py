@@ -70,7 +70,7 @@ def test_a_step_that_would_cross_the_legs_is_taken_narrower_only_as_far_as_they_
         stance_side_push_state, monkeypatch):
     gait, k, stance, (q, v) = stance_side_push_state
     # Narrow steps allowed: only the legs' clearance limits how far the foot moves in.
-    params = RecoveryParams(limits=StepLimits(min_width_m=0.0))
+    params = RecoveryParams(limits=StepLimits(min_width_m=0.0), adapt_timing=False)
     monkeypatch.setattr(shifted_plan, 'LEG_CLEARANCE_M', -np.inf)
     free = StepRecovery(gait, params)
     wanted = free.update(float(gait.t[k]), q, v, stance)

@@ -125,7 +125,7 @@ def test_a_foothold_out_of_reach_comes_within_it_by_landing_earlier(gait):
     q, v = nominal_state(gait, k, (0.3, 0.0, 0.0))
     t = float(gait.t[k])
     loose = {'max_clock_rate': 3.0, 'max_clock_rate_dot': 50.0}
-    late = StepRecovery(gait, RecoveryParams(**loose)).update(t, q, v, stance)
+    late = StepRecovery(gait, RecoveryParams(adapt_timing=False, **loose)).update(t, q, v, stance)
     rec = StepRecovery(gait, RecoveryParams(adapt_timing=True, **loose))
     early = rec.update(t, q, v, stance)
     limit = rec.params.limits.max_forward_m - rec.p.step_length_m

@@ -17,7 +17,7 @@ relative, world axes), and τ the time left to touchdown:
   at touchdown over the stance sole's centre; Englsberger et al. 2015), bounded by the legs'
   reach (`capture_point.clip_step`); every later foothold moves by the same Δu, so the walk goes
   on along a parallel line;
-- the timing (`adapt_timing`, off by default; after Khadiv et al. 2016): where the legs cannot
+- the timing (`adapt_timing`, on by default; after Khadiv et al. 2016): where the legs cannot
   reach that foothold, the touchdown comes earlier, at the latest τ' ≥ `limits.min_time_s` whose
   foothold they reach (else the τ' that comes nearest) and whose clock stays within
   `max_clock_rate` and `max_clock_rate_dot` (`plan_clock.gentlest_warp`: how fast the tracking
@@ -26,8 +26,8 @@ relative, world axes), and τ the time left to touchdown:
   plan expects ξ_plan(touchdown): the foot moves by Δξ e^{ωτ'} on the axes that need it plus
   ξ_plan(t_n + τ') − ξ_plan(touchdown) on every axis (zero for τ' = τ). The plan's clock runs
   ahead to the new touchdown while its CoM keeps the pendulum's pace (`plan_clock.py`); at most
-  one timing change per step. Measured, it raises the push towards the stance side and costs
-  held-out trials (bench/RESULTS.md, "Push recovery");
+  one timing change per step. Measured, it raises the push towards the stance side above 200 N
+  and costs no held-out trial (bench/RESULTS.md, "Push recovery");
 - the plan (`shifted_plan.py`): the CoM deviation follows the preview servo from the measured
   one, so the reference accepts the push's motion instead of the tracking loop fighting it with
   the ankle; the joints come from whole-body IK while the shift is under way.
@@ -71,7 +71,7 @@ class RecoveryParams:
     sole_margin_m: float = 0.03        # the ZMP the ankle can still reach: half-sole less this
     lock_time_s: float = 0.12          # no adjustment this close to touchdown [s]
     min_interval_s: float = 0.05       # between two adjustments [s]
-    adapt_timing: bool = False         # an earlier touchdown where the foothold is out of reach
+    adapt_timing: bool = True          # an earlier touchdown where the foothold is out of reach
     max_clock_rate: float = 1.5        # the nominal's clock at most this fast (the swing's pace)
     max_clock_rate_dot: float = 4.0    # and its rate changing at most this fast [1/s]
     limits: StepLimits = StepLimits()
