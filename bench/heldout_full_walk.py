@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/heldout_full_walk.py [--seeds 20] [--deviations 10,5]
         [--cases tracking,fuzzy] [--modes posture] [--recovery none,stepping]
-        [--no-anti-windup] [--nominal-timing] [--workers N]
+        [--no-anti-windup] [--nominal-timing] [--timing-readings N] [--workers N]
 
 The paper evaluates one half-step (`paper_half_step`'s window, 0.75 s from the third liftoff),
 and so does the main job. The half-step is the third step of a 5-step walk; here each held-out
@@ -15,7 +15,8 @@ main job counts), falls by the end, trials that ended the window astray (a joint
 standing with every joint within `cases.ASTRAY_DEG` of the nominal. `--no-anti-windup` runs
 the posture law without its hold (`posture_anti_windup:=false`); `--nominal-timing` keeps
 the nominal's touchdowns (`recovery_step_timing:=false`; by default the recovery brings one
-forward where the foothold is out of reach).
+forward where the foothold is out of reach; `--timing-readings N` on the N-th reading of a
+step that calls for it, by default the first).
 """
 
 import argparse
@@ -49,6 +50,7 @@ class Trial:
     weights: Optional[str] = None
     anti_windup: bool = True
     timing: bool = RecoveryParams.adapt_timing
+    timing_readings: int = RecoveryParams.timing_readings
 
 
 def run(trial: Trial):
@@ -56,8 +58,8 @@ def run(trial: Trial):
     sc = scenarios.build('paper_half_step', seed=trial.seed,
                          deviation_max_deg=trial.deviation_deg,
                          slope_sagittal_deg=SLOPE_DEG[0], slope_frontal_deg=SLOPE_DEG[1])
-    recovery = (RecoveryParams(adapt_timing=trial.timing) if trial.recovery == 'stepping'
-                else None)
+    recovery = (RecoveryParams(adapt_timing=trial.timing, timing_readings=trial.timing_readings)
+                if trial.recovery == 'stepping' else None)
     rules = cases.load_rules(compensation=trial.mode) if trial.mode else {}
     compensator = cases.make_compensator(trial.case, rules, EVAL_COMPENSATOR_SEED,
                                          trial.weights, compensation=trial.mode or 'posture')
@@ -87,15 +89,19 @@ def main() -> None:
                     help='the posture law without its hold (posture_anti_windup false)')
     ap.add_argument('--nominal-timing', action='store_true',
                     help="recovery_step_timing:=false: the nominal's touchdowns")
+    ap.add_argument('--timing-readings', type=int, default=RecoveryParams.timing_readings,
+                    help='an earlier touchdown on the N-th reading of a step calling for it')
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
+    if args.timing_readings < 1:
+        ap.error(f'--timing-readings must be at least 1, not {args.timing_readings}')
     deviations = [float(d) for d in args.deviations.split(',')]
     configs = [(c, m) for c in args.cases.split(',')
                for m in ((None,) if c == 'tracking' else args.modes.split(','))]
     rows = [(d, c, m, r) for d in deviations for c, m in configs
             for r in args.recovery.split(',')]
     trials = [Trial(s, d, c, m, r, args.weights, not args.no_anti_windup,
-                    not args.nominal_timing)
+                    not args.nominal_timing, args.timing_readings)
               for d, c, m, r in rows for s in range(args.seeds)]
     t0 = time.monotonic()
     out = list(map_ordered(run, trials, args.workers))

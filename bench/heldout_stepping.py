@@ -1,7 +1,8 @@
 """The paper's held-out half-step set with and without balance recovery by stepping.
 
     .venv/bin/python bench/heldout_stepping.py [--seeds 20] [--deviations 10,5]
-        [--threshold-m 0.03] [--nominal-timing] [--true-com-velocity] [--workers N]
+        [--threshold-m 0.03] [--nominal-timing] [--timing-readings N] [--true-com-velocity]
+        [--workers N]
 
 `paper_half_step` on the 3°/2° slope, seeds 0..N-1 (the experiment's held-out seeds), initial
 joint deviations up to each `--deviations` [deg], tracking alone (the case whose falls the issue
@@ -11,7 +12,8 @@ included). Prints falls, trials that ended astray (a joint more than `cases.ASTR
 reference at the end, no fall), the mean RMS ZMP error of the trials that did not fall and the
 trials in which a foothold moved. `--nominal-timing` keeps the nominal's touchdowns
 (`recovery_step_timing:=false`; by default one comes earlier where the foothold is out of
-reach). `--true-com-velocity` gives the recovery the simulator's true CoM velocity instead of
+reach; `--timing-readings N` on the N-th reading of a step that calls for it, by default the
+first). `--true-com-velocity` gives the recovery the simulator's true CoM velocity instead of
 its estimate (`true_com_velocity.py`).
 """
 
@@ -40,6 +42,7 @@ class Trial:
     recovery: str
     threshold_m: float = RecoveryParams.step_threshold_m
     timing: bool = RecoveryParams.adapt_timing
+    timing_readings: int = RecoveryParams.timing_readings
     true_velocity: bool = False
 
 
@@ -49,7 +52,8 @@ def run(trial: Trial):
         true_com_velocity.install()
     sc = scenarios.build('paper_half_step', seed=trial.seed,
                          deviation_max_deg=trial.deviation_deg)
-    recovery = (RecoveryParams(step_threshold_m=trial.threshold_m, adapt_timing=trial.timing)
+    recovery = (RecoveryParams(step_threshold_m=trial.threshold_m, adapt_timing=trial.timing,
+                               timing_readings=trial.timing_readings)
                 if trial.recovery == 'stepping' else None)
     r = cases.run('tracking', sc, SLOPE_DEG, trial.seed, None, recovery=recovery)
     return r.fell, r.astray, r.rms_zmp_m, len({s[0] for s in r.recovery_steps})
@@ -64,12 +68,16 @@ def main() -> None:
                     help='recovery_step_threshold_m')
     ap.add_argument('--nominal-timing', action='store_true',
                     help="recovery_step_timing:=false: the nominal's touchdowns")
+    ap.add_argument('--timing-readings', type=int, default=RecoveryParams.timing_readings,
+                    help='an earlier touchdown on the N-th reading of a step calling for it')
     true_com_velocity.add_flag(ap)
     ap.add_argument('--workers', type=int, default=default_workers())
     args = ap.parse_args()
+    if args.timing_readings < 1:
+        ap.error(f'--timing-readings must be at least 1, not {args.timing_readings}')
     deviations = [float(d) for d in args.deviations.split(',')]
     rows = [(d, r) for d in deviations for r in ('none', 'stepping')]
-    trials = [Trial(s, d, r, args.threshold_m, not args.nominal_timing,
+    trials = [Trial(s, d, r, args.threshold_m, not args.nominal_timing, args.timing_readings,
                     args.true_com_velocity)
               for d, r in rows for s in range(args.seeds)]
     t0 = time.monotonic()

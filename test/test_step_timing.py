@@ -103,8 +103,8 @@ def test_off_the_nominals_samples_the_deviation_stays_smooth_and_the_plans_zmp_s
     assert np.max(np.abs(dev[0, :, :2])) < 1e-3 and np.max(np.abs(dev[-1, :, 0])) < 5e-3
     k, stance, st = early_single_support(gait)
     q, v = nominal_state(gait, k, (0.3, 0.0, 0.0))
-    rec = StepRecovery(gait, RecoveryParams(adapt_timing=True, max_clock_rate=3.0,
-                                            max_clock_rate_dot=50.0))
+    rec = StepRecovery(gait, RecoveryParams(adapt_timing=True, timing_readings=1,
+                                            max_clock_rate=3.0, max_clock_rate_dot=50.0))
     early = rec.update(float(gait.t[k]) + 0.0013, q, v, stance)
     assert early.warp is not None
     # The plan's ZMP (/zmp/nominal) moves by centimetres per period, as the nominal's does at
@@ -126,7 +126,7 @@ def test_a_foothold_out_of_reach_comes_within_it_by_landing_earlier(gait):
     t = float(gait.t[k])
     loose = {'max_clock_rate': 3.0, 'max_clock_rate_dot': 50.0}
     late = StepRecovery(gait, RecoveryParams(adapt_timing=False, **loose)).update(t, q, v, stance)
-    rec = StepRecovery(gait, RecoveryParams(adapt_timing=True, **loose))
+    rec = StepRecovery(gait, RecoveryParams(adapt_timing=True, timing_readings=1, **loose))
     early = rec.update(t, q, v, stance)
     limit = rec.params.limits.max_forward_m - rec.p.step_length_m
     # The nominal's timing puts the foot at the legs' limit; the latest touchdown that brings
@@ -149,10 +149,29 @@ def test_a_foothold_out_of_reach_comes_within_it_by_landing_earlier(gait):
     assert rec.plan.clock.rates(mid)[1] > 1.5
 
 
+def test_with_two_timing_readings_a_touchdown_comes_earlier_only_on_the_second(gait):
+    k, stance, st = early_single_support(gait)
+    rec = StepRecovery(gait, RecoveryParams(timing_readings=2))
+    assert rec.params.adapt_timing
+    q, v = nominal_state(gait, k, (0.3, 0.0, 0.0))
+    first = rec.update(float(gait.t[k]), q, v, stance)
+    # The first reading that calls for an earlier touchdown moves the foothold alone, to the
+    # legs' limit: a clock run ahead is not taken back, a foothold is moved again.
+    assert first is not None and first.warp is None and rec.plan.clock.warps == []
+    assert first.du_m[0] == pytest.approx(rec.params.limits.max_forward_m - rec.p.step_length_m)
+    # A later reading of the same step still beyond the legs' reach lands it earlier.
+    later = k + int(round(rec.params.min_interval_s / (gait.t[1] - gait.t[0])))
+    q, v = nominal_state(gait, later, (0.6, 0.0, 0.0))
+    second = rec.update(float(gait.t[later]), q, v, stance)
+    assert second is not None and second.warp is not None and second.warp.lead_s > 0.0
+    assert rec.plan.clock.warps == [second.warp]
+    assert second.warp.end_s < st.touchdown_s - 0.01
+
+
 def test_the_clocks_limits_bound_the_earlier_touchdown(gait):
     k, stance, st = early_single_support(gait)
     q, v = nominal_state(gait, k, (0.3, 0.0, 0.0))
-    rec = StepRecovery(gait, RecoveryParams(adapt_timing=True))
+    rec = StepRecovery(gait, RecoveryParams(adapt_timing=True, timing_readings=1))
     adj = rec.update(float(gait.t[k]), q, v, stance)
     assert adj.warp is not None and adj.warp.lead_s > 0.0
     assert adj.warp.peak_rate <= rec.params.max_clock_rate + 1e-9

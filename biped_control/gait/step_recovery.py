@@ -26,8 +26,11 @@ relative, world axes), and τ the time left to touchdown:
   plan expects ξ_plan(touchdown): the foot moves by Δξ e^{ωτ'} on the axes that need it plus
   ξ_plan(t_n + τ') − ξ_plan(touchdown) on every axis (zero for τ' = τ). The plan's clock runs
   ahead to the new touchdown while its CoM keeps the pendulum's pace (`plan_clock.py`); at most
-  one timing change per step. Measured, it raises the push towards the stance side above 200 N
-  and costs no held-out trial (bench/RESULTS.md, "Push recovery");
+  one timing change per step, on the `timing_readings`-th reading of that step that calls for
+  one (by default the first; a clock run ahead is not taken back, while a foothold is moved
+  again by the next reading: waiting for a second, measured, is neither better nor worse).
+  Measured, it raises the push towards the stance side above 200 N (bench/RESULTS.md, "Push
+  recovery");
 - the plan (`shifted_plan.py`): the CoM deviation follows the preview servo from the measured
   one, so the reference accepts the push's motion instead of the tracking loop fighting it with
   the ankle; the joints come from whole-body IK while the shift is under way.
@@ -36,7 +39,7 @@ Times are the trial's; the plan reads the nominal at its clock's time. Pure nump
 """
 
 from dataclasses import dataclass
-from typing import List, Optional
+from typing import Dict, List, Optional
 
 from biped_control.dynamics.robot_model import RobotModel
 from biped_control.gait import footsteps as fs
@@ -72,6 +75,7 @@ class RecoveryParams:
     lock_time_s: float = 0.12          # no adjustment this close to touchdown [s]
     min_interval_s: float = 0.05       # between two adjustments [s]
     adapt_timing: bool = True          # an earlier touchdown where the foothold is out of reach
+    timing_readings: int = 1           # on the n-th reading of one step that calls for it
     max_clock_rate: float = 1.5        # the nominal's clock at most this fast (the swing's pace)
     max_clock_rate_dot: float = 4.0    # and its rate changing at most this fast [1/s]
     limits: StepLimits = StepLimits()
@@ -128,6 +132,7 @@ class StepRecovery:
         """Forget every adjustment and observation (a new episode walks the nominal again)."""
         self.plan.reset()
         self._retry_after_s = -np.inf
+        self._timing_calls: Dict[int, int] = {}      # step: readings that called for a timing
         self._lean.reset()
         self._deviation.reset()
         self._offset_lean.reset()
@@ -266,6 +271,10 @@ class StepRecovery:
         tau_new, new_warp = tau, None
         if self.params.adapt_timing and warp is None:
             tau_new, new_warp = self._touchdown_time(t_s, tau, out_of_reach)
+            if new_warp is not None:
+                calls = self._timing_calls[j] = self._timing_calls.get(j, 0) + 1
+                if calls < self.params.timing_readings:
+                    tau_new, new_warp = tau, None      # the foothold alone, this time
         target = clip_step(foothold(tau_new), stance_xy, side, self.params.limits)
         du = target - planned
         if not np.max(np.abs(du)) > MIN_SHIFT_M:
