@@ -109,18 +109,7 @@ def reference():
 
 @pytest.mark.slow
 def test_the_nodes_in_one_executor_give_the_studys_torques_and_zmp(reference):
-    periods = len(reference[0])
-    with GraphHarness() as h:
-        log = TopicLog(h.helper(), GRAPH_INPUTS, depth=100_000)
-        for node in (ZmpEstimatorNode, TrackingNode, GaricNode, TorqueMuxNode):
-            h.add(node, PARAMS)
-        sim = h.add(ScenarioSimNode, PARAMS)
-        push_when_heard(h, h.helper('pusher'))
-        assert h.spin_until(lambda: sim.push_counts['pushes_accepted'] == 1, 10)
-        start_ns = sim.stepping.episode_start_ns
-        assert h.spin_until(lambda: sim.t_ns >= start_ns + periods * PERIOD_NS, 600)
-        h.spin_for(0.2)
-        assert_identical(graph_trace(log, start_ns, periods), reference)
+    in_one_executor(PARAMS, reference)
 
 
 @pytest.mark.slow
@@ -138,10 +127,14 @@ def test_with_stepping_the_nodes_in_one_executor_give_the_studys_torques_and_zmp
     reference = study_trace(RecoveryParams(), log)
     assert log['trial'].recovery_steps, 'the trial no longer moves a foothold'
     assert sum(calls) > 0.9 * len(calls), 'the offsets do not reach the recovery'
+    in_one_executor(dict(PARAMS, recovery='stepping'), reference)
+
+
+def in_one_executor(params, reference):
+    """Run the five nodes with `params` in one executor; assert the study's `reference`."""
     periods = len(reference[0])
-    params = dict(PARAMS, recovery='stepping')
     with GraphHarness() as h:
-        graph = TopicLog(h.helper(), GRAPH_INPUTS, depth=100_000)
+        log = TopicLog(h.helper(), GRAPH_INPUTS, depth=100_000)
         for node in (ZmpEstimatorNode, TrackingNode, GaricNode, TorqueMuxNode):
             h.add(node, params)
         sim = h.add(ScenarioSimNode, params)
@@ -150,7 +143,7 @@ def test_with_stepping_the_nodes_in_one_executor_give_the_studys_torques_and_zmp
         start_ns = sim.stepping.episode_start_ns
         assert h.spin_until(lambda: sim.t_ns >= start_ns + periods * PERIOD_NS, 600)
         h.spin_for(0.2)
-        assert_identical(graph_trace(graph, start_ns, periods), reference)
+        assert_identical(graph_trace(log, start_ns, periods), reference)
 
 
 @pytest.mark.integration

@@ -94,6 +94,11 @@ class CompensatorOutput:
     failure: bool
     offset: Optional[PostureOffset] = None     # posture mode: the reference offsets
 
+    @property
+    def recovery_offset(self) -> Optional[Tuple[np.ndarray, np.ndarray]]:
+        """Return (dq0, dq0_dot), what P2's message carries for the step recovery, or None."""
+        return None if self.offset is None else (self.offset.dq_rad, self.offset.dqd_rad_s)
+
 
 @lru_cache(maxsize=2)
 def moment_signs(stance: str) -> Dict[str, float]:

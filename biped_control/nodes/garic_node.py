@@ -278,8 +278,7 @@ class GaricNode(Node):
         self.counters['posture_held'] += int(out.offset is not None and out.offset.held)
         # Posture mode: P2 for every joint, and the offsets it holds as the position and
         # velocity fields (for the tracking node's step recovery).
-        self.last_offset = (None if out.offset is None
-                            else (out.offset.dq_rad, out.offset.dqd_rad_s))
+        self.last_offset = out.recovery_offset
         self._answer(stamp_ns, [
             (self.pub_torque, wire.p2(stamp_ns, out.tau_nm, self.last_offset)),
             (self.pub_learning, wire.vector(

@@ -69,8 +69,7 @@ class CompensatorHook:
             zmp.zmp_m[:2] - ref.zmp_nominal_m, fz, t_s, state.q_rad, state.qd_rad_s, ref.q,
             ref.qd, state.trunk_quat_world_xyzw, out.tau_nm,
             state.trunk_angular_velocity_trunk_rad_s, self.posture_offset)
-        self.posture_offset = (None if res is None or res.offset is None
-                               else (res.offset.dq_rad, res.offset.dqd_rad_s))
+        self.posture_offset = None if res is None else res.recovery_offset
         if res is None:
             self.skipped += 1
             return {}

@@ -121,9 +121,8 @@ class Recorder:
             self._write(topics.GROUND_TRUTH_ODOM, t_ns, wire.odometry(state, t_ns))
         if self.hook is not None and len(self.hook.rows) > n_before:
             last = self.hook.last
-            offset = (None if last.offset is None
-                      else (last.offset.dq_rad, last.offset.dqd_rad_s))
-            self._write(topics.GARIC_TORQUE, t_ns, wire.p2(t_ns, last.tau_nm, offset))
+            self._write(topics.GARIC_TORQUE, t_ns,
+                        wire.p2(t_ns, last.tau_nm, last.recovery_offset))
             self._write(topics.GARIC_REINFORCEMENT, t_ns, wire.vector(
                 t_ns, (last.reinforcement, last.internal_reinforcement, last.value)))
         return tau
